@@ -1,0 +1,3 @@
+# Every target of the project gets these through cfdtiles_warnings.
+add_library(cfdtiles_warnings INTERFACE)
+target_compile_options(cfdtiles_warnings INTERFACE -Wall -Wextra -Werror -Wshadow=local -Wnon-virtual-dtor)

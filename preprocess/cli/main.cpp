@@ -1,0 +1,63 @@
+// cfdtiles-preprocess: turns an OpenFOAM case into a dataset of LoD tiles.
+// The only place that catches exceptions: they become a message on stderr and an exit code
+// (0 ok, 1 error in the data or the environment, 2 usage error).
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+
+namespace cfdtiles::cli {
+std::map<std::string, Command>& registry() {
+  static std::map<std::string, Command> commands;
+  return commands;
+}
+}  // namespace cfdtiles::cli
+
+namespace {
+void print_overview() {
+  std::cout << "usage: cfdtiles-preprocess <command> [options]\n\ncommands:\n";
+  for (const auto& [name, cmd] : cfdtiles::cli::registry()) std::cout << "  " << name << "  " << cmd.summary << "\n";
+  std::cout << "\n`cfdtiles-preprocess help <command>` shows a command's options.\n";
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace cfdtiles::cli;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    print_overview();
+    return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "help") {
+    if (args.size() > 1 && registry().count(args[1])) {
+      std::cout << registry()[args[1]].usage;
+      return 0;
+    }
+    print_overview();
+    return 0;
+  }
+  auto it = registry().find(args[0]);
+  if (it == registry().end()) {
+    std::cerr << "cfdtiles-preprocess: unknown command '" << args[0] << "'\n";
+    print_overview();
+    return 2;
+  }
+  try {
+    std::vector<std::string> rest(args.begin() + 1, args.end());
+    for (const auto& a : rest)
+      if (a == "--help" || a == "-h") {
+        std::cout << it->second.usage;
+        return 0;
+      }
+    return it->second.run(rest);
+  } catch (const UsageError& e) {
+    std::cerr << "cfdtiles-preprocess " << it->first << ": " << e.what() << "\n\n" << it->second.usage;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "cfdtiles-preprocess " << it->first << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}

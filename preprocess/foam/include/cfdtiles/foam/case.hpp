@@ -1,0 +1,150 @@
+#pragma once
+// The public face of the streaming OpenFOAM reader (library cfdtiles_foam).
+//
+// This is the contract the LoD builder, the accuracy tool, `inspect` and the tests use.
+// Nothing here needs the whole case in memory: lists are read in chunks and handed out
+// through pull-style streams; only per-patch metadata and per-piece sizes are kept.
+//
+// A case is a set of *pieces*: the reconstructed case is one piece; a decomposed case
+// (processor0/, processor1/, ...) is one piece per processor folder, each with its own
+// local cell numbering. Every stream below is per piece and yields cells in the piece's
+// cell order, so a centre stream and field streams of the same piece can be zipped.
+//
+// Errors: every problem in the data throws FoamError, whose message names the file, the
+// line or byte offset, and what was expected.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace cfdtiles::foam {
+
+struct FoamError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Bounds {
+  glm::dvec3 min{0.0};
+  glm::dvec3 max{0.0};
+  bool empty() const { return !(min.x <= max.x && min.y <= max.y && min.z <= max.z); }
+};
+
+struct Patch {
+  std::string name;
+  std::string type;  // "wall", "patch", "symmetryPlane", "empty", "processor", ...
+  int64_t start_face = 0;
+  int64_t n_faces = 0;
+};
+
+struct MeshInfo {
+  int64_t n_points = 0;
+  int64_t n_faces = 0;
+  int64_t n_internal_faces = 0;
+  int64_t n_cells = 0;
+  std::vector<Patch> patches;
+  std::string format;  // "ascii" or "binary" (of the faces file)
+  int label_bits = 32;
+  int scalar_bits = 64;
+};
+
+struct FieldInfo {
+  std::string name;
+  std::string cls;              // "volScalarField" or "volVectorField"
+  int components = 1;           // 1 or 3
+  std::vector<double> dimensions;  // 7 SI exponents [kg m s K mol A cd] (may be fractional)
+  bool uniform = false;         // internalField uniform ...
+  std::filesystem::path file;   // the file it came from (maybe .gz)
+};
+
+enum class CentreMethod {
+  openfoam,        // face centres/areas by triangle fan, pyramid-volume weighting (default)
+  vertex_average,  // the thesis' method: mean of the cell's unique points
+};
+
+// Cell centres of one piece, in cell order. next() fills `out` with the next chunk
+// (at most max_cells) and returns false at the end. first_cell() is the index of out[0].
+class CentreStream {
+ public:
+  virtual ~CentreStream() = default;
+  virtual bool next(std::vector<glm::dvec3>& out, size_t max_cells) = 0;
+  virtual int64_t first_cell() const = 0;
+};
+
+// Values of one field of one piece, in cell order, components interleaved per cell
+// (out.size() == cells * components). Same chunking contract as CentreStream.
+class FieldStream {
+ public:
+  virtual ~FieldStream() = default;
+  virtual bool next(std::vector<double>& out, size_t max_cells) = 0;
+  virtual int64_t first_cell() const = 0;
+  virtual const FieldInfo& info() const = 0;
+};
+
+// Faces of the patches selected, as polygons of point coordinates (for the GLB writer).
+// next() returns false at the end; `points` holds the current face's vertices in order.
+class PatchFaceStream {
+ public:
+  virtual ~PatchFaceStream() = default;
+  virtual bool next(std::vector<glm::dvec3>& points, size_t& patch_index) = 0;
+};
+
+struct ReadOptions {
+  // Memory the reader may use for its own buffers (cell-centre computation spills to temp
+  // files beyond it). Default 256 MiB.
+  uint64_t memory_budget = 256ull << 20;
+  std::filesystem::path temp_dir;  // empty: std::filesystem::temp_directory_path()
+  CentreMethod centres = CentreMethod::openfoam;
+};
+
+class Piece {
+ public:
+  virtual ~Piece() = default;
+  virtual const std::filesystem::path& root() const = 0;  // case dir or processorN dir
+  virtual const MeshInfo& mesh() const = 0;               // sizes + patches (cheap: headers + boundary)
+  virtual Bounds point_bounds() const = 0;                // streams the points once
+  virtual std::vector<FieldInfo> fields(const std::string& time) const = 0;
+  virtual std::unique_ptr<CentreStream> centres(const ReadOptions& opt = {}) const = 0;
+  virtual std::unique_ptr<FieldStream> field(const std::string& time, const std::string& name) const = 0;
+  // patch_indices index mesh().patches.
+  virtual std::unique_ptr<PatchFaceStream> patch_faces(const std::vector<size_t>& patch_indices) const = 0;
+};
+
+class Case {
+ public:
+  // Opens a case directory: detects reconstructed vs processorN/ layout (the collated
+  // processorsN/ layout is refused with a clear message), lists time directories.
+  static Case open(const std::filesystem::path& dir);
+
+  const std::filesystem::path& dir() const { return dir_; }
+  bool decomposed() const { return decomposed_; }
+  // Time directory names sorted numerically ("0", "1e-05", "0.005", "400"); includes "0".
+  const std::vector<std::string>& times() const { return times_; }
+  // The time to read: `wanted` if given (must exist, else FoamError listing the times),
+  // otherwise the latest time that has fields.
+  std::string resolve_time(const std::optional<std::string>& wanted) const;
+
+  size_t piece_count() const { return pieces_.size(); }
+  const Piece& piece(size_t i) const { return *pieces_.at(i); }
+
+  // Totals over all pieces (sum of cells etc.; patches merged by name).
+  MeshInfo mesh_totals() const;
+  Bounds point_bounds() const;
+  // Field list of a time (from the first piece; all pieces must agree).
+  std::vector<FieldInfo> fields(const std::string& time) const;
+
+ private:
+  std::filesystem::path dir_;
+  bool decomposed_ = false;
+  std::vector<std::string> times_;
+  std::vector<std::shared_ptr<Piece>> pieces_;
+};
+
+// Human-readable unit string from SI exponents, e.g. [0 2 -2 0 0 0 0] -> "m^2 s^-2".
+std::string units_from_dimensions(const std::vector<double>& dims);
+
+}  // namespace cfdtiles::foam

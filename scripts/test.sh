@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Run every test: the README's test command, and what .ci/run calls.
+#   scripts/test.sh            installs what is missing, builds, runs the whole suite
+# Environment: CFDTILES_JOBS (default nproc), CFDTILES_SANITIZE=1 adds the ASan+UBSan build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=${CFDTILES_JOBS:-$(nproc)}
+
+bash scripts/setup.sh --test-deps --build-dir build -DCFDTILES_BUILD_TESTS=ON
+echo "== C++ tests (ctest)"
+ctest --test-dir build --output-on-failure -j "$jobs" --timeout 600
+
+if [ -f web/package.json ]; then
+  echo "== web tests (node + headless chromium)"
+  (cd web && CFDTILES_BIN_DIR="$PWD/../build/bin" npm test)
+fi
+
+if [ "${CFDTILES_SANITIZE:-0}" = 1 ]; then
+  echo "== ASan+UBSan build of the whole C++ suite"
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCFDTILES_SANITIZE=ON -DCFDTILES_BUILD_BENCH=OFF
+  cmake --build build-asan -j "$jobs"
+  ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900
+fi
+echo "== all tests passed"

@@ -1,0 +1,1 @@
+# cfdtiles-serve and its library (request handling apart from sessions and the listener).

@@ -1,0 +1,50 @@
+#pragma once
+// Tile codecs: value encodings (f32, f16, q16, q8, u8), byte shuffle, zstd frames.
+// Encoders run on trusted data and throw std::invalid_argument on impossible input
+// (e.g. f16 of 1e30). Decoders take untrusted bytes and return std::errc, never throw
+// (fast_float style).
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+namespace cfdtiles {
+
+enum class Encoding : uint8_t { f32 = 0, f16 = 1, q16 = 2, q8 = 3, u8 = 4 };
+
+std::string_view encoding_name(Encoding e);           // "f32", ...
+std::optional<Encoding> parse_encoding(std::string_view name);
+size_t element_size(Encoding e);                       // stored bytes per value
+std::string_view dtype_name(Encoding e);               // "float32", "float16", "uint16", "uint8"
+
+struct EncodedTile {
+  std::vector<uint8_t> bytes;  // the zstd frame as stored in the pack
+  uint64_t raw_size = 0;       // decompressed size
+  double min = 0, max = 0;     // over all values (dequantisation range)
+  bool shuffled = false;
+};
+
+// values: float values (all components); encodes, optionally shuffles, compresses.
+EncodedTile encode_tile(std::span<const float> values, Encoding e, bool shuffle, int zstd_level);
+// Flags tile: raw bytes, encoding u8.
+EncodedTile encode_bytes(std::span<const uint8_t> bytes, bool shuffle, int zstd_level);
+
+// Decoding of untrusted input --------------------------------------------------------------
+// Decompress one zstd frame; fails (std::errc::invalid_argument / value_too_large) if the
+// frame is damaged, has no content size, or the size differs from expected_raw_size.
+std::errc zstd_decompress(std::span<const uint8_t> frame, uint64_t expected_raw_size, std::vector<uint8_t>& out);
+// Undo the byte shuffle in place.
+std::errc unshuffle(std::vector<uint8_t>& bytes, size_t elem_size);
+void shuffle_bytes(std::span<const uint8_t> in, size_t elem_size, std::vector<uint8_t>& out);
+// Full decode: frame → float values (dequantised). For u8 each byte becomes a float.
+std::errc decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Encoding e, bool shuffled, double min,
+                      double max, std::vector<float>& out);
+
+// IEEE half conversions (round to nearest even).
+uint16_t float_to_half(float f);
+float half_to_float(uint16_t h);
+
+}  // namespace cfdtiles

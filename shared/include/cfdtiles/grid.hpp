@@ -1,0 +1,54 @@
+#pragma once
+// Region grid maths (DESIGN.md "Region grid"; thesis eq. 3.3/3.4, alg. 5.2) and LoD tile
+// geometry. Pure functions on doubles; used by the preprocessor, the server and tests.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <glm/vec3.hpp>
+
+namespace cfdtiles {
+
+struct Box {
+  glm::dvec3 min{0.0};
+  glm::dvec3 max{0.0};
+  glm::dvec3 extent() const { return max - min; }
+  glm::dvec3 centre() const { return 0.5 * (min + max); }
+};
+
+// Caps that keep a dataset servable; `plan` and `build` refuse to go past them.
+inline constexpr int64_t kMaxRegions = 1'000'000;
+inline constexpr int kMaxLod = 9;  // 512^3 voxels per tile; with halo 514^3*12 B ~ 1.6 GB for a vector
+
+struct RegionGrid {
+  Box bounds;                    // study area
+  double requested_size = 0;     // m
+  std::array<int64_t, 3> dims{1, 1, 1};  // nx, ny, nz
+  glm::dvec3 size{0.0};          // actual region size per axis
+
+  // n_d = max(1, round_half_away(L_d / m)); size_d = L_d / n_d. A zero-length axis (2D case)
+  // gets one region of size 0. Throws std::invalid_argument for m <= 0, non-finite input,
+  // or a region count past kMaxRegions (the message states the cap and the count).
+  static RegionGrid make(const Box& bounds, double m);
+
+  int64_t count() const { return dims[0] * dims[1] * dims[2]; }
+  int64_t id(int64_t ix, int64_t iy, int64_t iz) const { return ix + iy * dims[0] + iz * dims[0] * dims[1]; }
+  std::array<int64_t, 3> index(int64_t id) const;
+  // Region of a point: clamp(floor((x - min)/size), 0, n-1) per axis.
+  std::array<int64_t, 3> locate(const glm::dvec3& p) const;
+  int64_t region_of(const glm::dvec3& p) const;
+  Box region_box(int64_t id) const;
+};
+
+// Voxels per axis of a tile at `lod` with `halo` (0/1): 2^lod + 2*halo.
+inline int64_t tile_edge(int lod, int halo) { return (int64_t{1} << lod) + 2 * halo; }
+inline int64_t tile_voxels(int lod, int halo) { int64_t n = tile_edge(lod, halo); return n * n * n; }
+
+// Voxel of a point inside its region at `lod` (region-local, no halo), clamped to [0, 2^lod).
+std::array<int64_t, 3> voxel_of(const RegionGrid& g, int64_t region, int lod, const glm::dvec3& p);
+
+// Checks a max LoD against kMaxLod; throws std::invalid_argument naming the tile size.
+void check_max_lod(int max_lod, int halo, int components);
+
+}  // namespace cfdtiles

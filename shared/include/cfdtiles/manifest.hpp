@@ -1,0 +1,84 @@
+#pragma once
+// manifest.json (schema in docs/dataset-format.md): the C++ model, writer and validating
+// reader. The reader returns an error message naming the bad property (e.g.
+// "regions[3].tiles.p.bytes: expected 6 entries (max_lod+1), got 5"), never throws.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cfdtiles/codec.hpp"
+#include "cfdtiles/grid.hpp"
+
+namespace cfdtiles {
+
+inline constexpr int kManifestVersion = 1;
+inline constexpr const char* kFlagsQuantity = "_flags";
+
+struct Quantity {
+  std::string name;
+  std::string kind;  // "scalar", "vector", "flags"
+  int components = 1;
+  Encoding encoding = Encoding::f32;
+  bool shuffle = true;
+  std::vector<double> dimensions;  // 7 SI exponents
+  std::string units;
+  std::vector<double> min, max;    // scalar: 1 value; vector: x, y, z, magnitude; flags: empty
+  int64_t invalid_cells = 0;
+};
+
+struct RegionTiles {
+  std::vector<uint64_t> bytes;               // per lod
+  std::vector<std::vector<double>> min, max; // per lod; 1 value (scalar) or 4 (vector)
+  std::vector<int64_t> inferred;             // flags only: inferred voxels per lod
+};
+
+struct Region {
+  int64_t id = 0;
+  std::array<int64_t, 3> index{};
+  Box bounds;
+  int64_t cells = 0;
+  std::vector<RegionTiles> tiles;  // parallel to Manifest::quantities
+};
+
+struct GeometryFile {
+  std::string file;
+  uint64_t bytes = 0;
+  std::vector<std::string> patches;
+  int64_t triangles = 0;
+  glm::dvec3 origin{0.0};
+};
+
+struct Manifest {
+  // source
+  std::string source_path, source_time;
+  int64_t source_cells = 0;
+  bool source_decomposed = false;
+  uint64_t input_bytes = 0;
+
+  RegionGrid grid;  // bounds, requested size, dims, size
+  int max_lod = 0;
+  int halo = 1;
+  std::vector<std::string> times;
+  uint64_t pack_bytes = 0;
+  uint64_t index_entries = 0;
+  std::vector<Quantity> quantities;  // `_flags` last
+  std::vector<Region> regions;       // non-empty, ascending id
+  std::vector<int64_t> empty_regions;
+  std::vector<GeometryFile> geometry;
+  nlohmann::json build;  // free-form build statistics
+
+  int quantity_index(const std::string& name) const;  // -1 if absent
+  const Region* region(int64_t id) const;             // binary search; nullptr if empty/absent
+};
+
+nlohmann::json to_json(const Manifest& m);
+// Parses and validates (types, ranges, consistency with the grid). nullopt + error on failure.
+std::optional<Manifest> manifest_from_json(const nlohmann::json& j, std::string& error);
+std::optional<Manifest> parse_manifest(std::string_view text, std::string& error);
+std::optional<Manifest> read_manifest_file(const std::string& path, std::string& error);
+
+}  // namespace cfdtiles

@@ -1,0 +1,103 @@
+#pragma once
+// tiles.pack + tiles.idx (layout drawn in docs/dataset-format.md and in pack.cpp).
+// PackWriter appends tiles in any order and writes the sorted index at finish().
+// PackReader validates both files at open (magic, version, sizes, checksum, entries
+// inside the pack) and answers lookups; reading a tile uses pread.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "cfdtiles/codec.hpp"
+#include "cfdtiles/tile_key.hpp"
+
+namespace cfdtiles {
+
+inline constexpr char kPackMagic[8] = {'C', 'F', 'D', 'T', 'P', 'A', 'C', 'K'};
+inline constexpr char kIndexMagic[8] = {'C', 'F', 'D', 'T', 'I', 'D', 'X', '1'};
+inline constexpr uint32_t kPackVersion = 1;
+
+#pragma pack(push, 1)
+struct PackHeader {
+  char magic[8];
+  uint32_t version;
+  uint32_t reserved0;
+  uint64_t tile_count;
+  uint64_t file_size;
+  uint8_t reserved[32];
+};
+struct IndexHeader {
+  char magic[8];
+  uint32_t version;
+  uint32_t entry_size;
+  uint64_t entry_count;
+  uint64_t pack_size;
+  uint64_t entries_hash;  // XXH64 of all entry bytes
+  uint8_t reserved[24];
+};
+struct IndexEntry {
+  uint32_t region;
+  uint16_t quantity;
+  uint8_t lod;
+  uint8_t encoding;  // Encoding
+  uint32_t time;
+  uint32_t flags;    // bit 0: byte-shuffled
+  uint64_t offset;
+  uint64_t stored_size;
+  uint64_t raw_size;
+  uint64_t hash;     // XXH64 of the stored bytes
+  double min;
+  double max;
+  TileKey key() const { return TileKey{time, region, quantity, lod}; }
+};
+#pragma pack(pop)
+static_assert(sizeof(PackHeader) == 64);
+static_assert(sizeof(IndexHeader) == 64);
+static_assert(sizeof(IndexEntry) == 64);
+
+inline constexpr uint32_t kEntryShuffled = 1u;
+
+class PackWriter {
+ public:
+  // Creates dir/tiles.pack and dir/tiles.idx. Write errors (disk full) throw
+  // std::system_error naming the file.
+  explicit PackWriter(const std::filesystem::path& dir);
+  ~PackWriter();
+  PackWriter(const PackWriter&) = delete;
+  PackWriter& operator=(const PackWriter&) = delete;
+  // Thread-safe; returns the entry written.
+  IndexEntry add(const TileKey& key, Encoding e, const EncodedTile& tile);
+  // Sorts entries, writes the index, fsyncs both files. Returns pack bytes.
+  uint64_t finish();
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+class PackReader {
+ public:
+  // Validates; on any problem returns nullopt and sets `error` to a message naming the file
+  // and what is wrong (never throws on bad files).
+  static std::optional<PackReader> open(const std::filesystem::path& dir, std::string& error);
+  PackReader(PackReader&&) noexcept;
+  PackReader& operator=(PackReader&&) noexcept;
+  ~PackReader();
+
+  const std::vector<IndexEntry>& entries() const { return entries_; }
+  const IndexEntry* find(const TileKey& key) const;  // binary search; nullptr if absent
+  // pread of the stored frame; std::errc::io_error on a short read.
+  std::errc read(const IndexEntry& e, std::vector<uint8_t>& out) const;
+  uint64_t pack_size() const { return pack_size_; }
+
+ private:
+  PackReader() = default;
+  int fd_ = -1;
+  uint64_t pack_size_ = 0;
+  std::vector<IndexEntry> entries_;
+};
+
+}  // namespace cfdtiles

@@ -1,0 +1,1 @@
+# cfdtiles-synth: the OpenFOAM case generator (see tools/synth/README or --help).
