@@ -22,13 +22,14 @@ done
 # Build and run-time packages (Debian 12 names).
 pkgs=(build-essential cmake pkg-config git ca-certificates
       libboost1.81-dev nlohmann-json3-dev libzstd-dev libglm-dev libgtest-dev zlib1g-dev zstd)
+# Node.js + npm fetch the web client's few npm packages (pinned by web/package-lock.json). They may
+# come from elsewhere (nodesource's nodejs conflicts with Debian's npm): add Debian's packages only
+# when the commands are missing.
+command -v node >/dev/null || pkgs+=(nodejs)
+command -v npm >/dev/null || pkgs+=(npm)
 # What the test suite also drives: a real browser, nginx and curl on loopback, clang for fuzzers.
 if [ "$test_deps" = 1 ]; then
   pkgs+=(chromium curl nginx-light wrk clang libclang-rt-14-dev python3 procps)
-  # Node.js may come from elsewhere (nodesource's nodejs conflicts with Debian's npm): only add
-  # Debian's packages when the commands are missing.
-  command -v node >/dev/null || pkgs+=(nodejs)
-  command -v npm >/dev/null || pkgs+=(npm)
 fi
 
 missing=()
@@ -44,7 +45,7 @@ if [ "${#missing[@]}" -gt 0 ]; then
   $sudo_cmd apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-if [ "$test_deps" = 1 ] && [ -f web/package-lock.json ]; then
+if [ -f web/package-lock.json ] && { [ ! -d web/node_modules ] || [ web/package-lock.json -nt web/node_modules ]; }; then
   # Browser-side packages come from the npm registry, pinned by the committed lockfile.
   (cd web && npm ci --no-audit --no-fund --loglevel=error)
 fi
