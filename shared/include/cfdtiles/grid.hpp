@@ -3,10 +3,9 @@
 // geometry. Pure functions on doubles; used by the preprocessor, the server and tests.
 #include <array>
 #include <cstdint>
+#include <glm/vec3.hpp>
 #include <optional>
 #include <string>
-
-#include <glm/vec3.hpp>
 
 namespace cfdtiles {
 
@@ -22,10 +21,10 @@ inline constexpr int64_t kMaxRegions = 1'000'000;
 inline constexpr int kMaxLod = 9;  // 512^3 voxels per tile; with halo 514^3*12 B ~ 1.6 GB for a vector
 
 struct RegionGrid {
-  Box bounds;                    // study area
-  double requested_size = 0;     // m
+  Box bounds;                            // study area
+  double requested_size = 0;             // m
   std::array<int64_t, 3> dims{1, 1, 1};  // nx, ny, nz
-  glm::dvec3 size{0.0};          // actual region size per axis
+  glm::dvec3 size{0.0};                  // actual region size per axis
 
   // n_d = max(1, round_half_away(L_d / m)); size_d = L_d / n_d. A zero-length axis (2D case)
   // gets one region of size 0. Throws std::invalid_argument for m <= 0, non-finite input,
@@ -42,8 +41,11 @@ struct RegionGrid {
 };
 
 // Voxels per axis of a tile at `lod` with `halo` (0/1): 2^lod + 2*halo.
-inline int64_t tile_edge(int lod, int halo) { return (int64_t{1} << lod) + 2 * halo; }
-inline int64_t tile_voxels(int lod, int halo) { int64_t n = tile_edge(lod, halo); return n * n * n; }
+constexpr int64_t tile_edge(int lod, int halo) { return (int64_t{1} << lod) + 2 * halo; }
+constexpr int64_t tile_voxels(int lod, int halo) {
+  int64_t n = tile_edge(lod, halo);
+  return n * n * n;
+}
 
 // Voxel of a point inside its region at `lod` (region-local, no halo), clamped to [0, 2^lod).
 std::array<int64_t, 3> voxel_of(const RegionGrid& g, int64_t region, int lod, const glm::dvec3& p);

@@ -1,0 +1,132 @@
+// Region grid maths (DESIGN.md "Region grid"). Everything is double precision; the region
+// boundaries are computed by one function (edge()) that both locate() and region_box() use,
+// so a point on a boundary always lands in the region whose box contains it, even with
+// large coordinate offsets (1e7 m) and small regions.
+#include "cfdtiles/grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace cfdtiles {
+namespace {
+
+// Coordinate of boundary i (0..n) along one axis. Boundary 0 is exactly min and boundary n
+// exactly max, whatever the rounding of min + L*i/n.
+double edge(double min, double max, int64_t n, int64_t i) {
+  if (i <= 0) return min;
+  if (i >= n) return max;
+  return min + (max - min) * static_cast<double>(i) / static_cast<double>(n);
+}
+
+// Index of x among n half-open slabs [edge(i), edge(i+1)) (the last one closed), clamped.
+int64_t locate_axis(double x, double min, double max, int64_t n) {
+  const double length = max - min;
+  if (n <= 1 || !(length > 0)) return 0;
+  const double t = (x - min) / length * static_cast<double>(n);
+  // !(t >= 0) also catches NaN, so the cast below never sees a non-finite value.
+  int64_t i = !(t >= 0) ? 0 : (t >= static_cast<double>(n) ? n - 1 : static_cast<int64_t>(std::floor(t)));
+  i = std::clamp<int64_t>(i, 0, n - 1);
+  // The division may be off by one ulp at a boundary; settle against the exact edges.
+  while (i < n - 1 && x >= edge(min, max, n, i + 1)) ++i;
+  while (i > 0 && x < edge(min, max, n, i)) --i;
+  return i;
+}
+
+}  // namespace
+
+RegionGrid RegionGrid::make(const Box& bounds, double m) {
+  if (!std::isfinite(m) || m <= 0) {
+    std::ostringstream s;
+    s << "region size must be a positive finite number, got " << m;
+    throw std::invalid_argument(s.str());
+  }
+  for (int d = 0; d < 3; ++d) {
+    if (!std::isfinite(bounds.min[d]) || !std::isfinite(bounds.max[d]))
+      throw std::invalid_argument("study area bounds must be finite");
+    if (bounds.min[d] > bounds.max[d]) {
+      std::ostringstream s;
+      s << "study area min > max on axis "
+        << "xyz"[d] << " (" << bounds.min[d] << " > " << bounds.max[d] << ")";
+      throw std::invalid_argument(s.str());
+    }
+  }
+  RegionGrid g;
+  g.bounds = bounds;
+  g.requested_size = m;
+  const glm::dvec3 length = bounds.extent();
+  double n[3];
+  for (int d = 0; d < 3; ++d) {
+    if (!std::isfinite(length[d])) throw std::invalid_argument("study area extent overflows a double");
+    // std::round rounds half away from zero, as DESIGN.md asks.
+    n[d] = std::max(1.0, std::round(length[d] / m));
+  }
+  // In double: the product of three huge axis counts would overflow int64.
+  const double total = n[0] * n[1] * n[2];
+  if (!(total <= static_cast<double>(kMaxRegions))) {
+    std::ostringstream s;
+    s.precision(15);
+    s << "region size " << m << " gives " << n[0] << " x " << n[1] << " x " << n[2] << " = " << total
+      << " regions, past the cap of " << kMaxRegions << " regions; use a larger region size";
+    throw std::invalid_argument(s.str());
+  }
+  for (int d = 0; d < 3; ++d) {
+    g.dims[d] = static_cast<int64_t>(n[d]);
+    g.size[d] = length[d] > 0 ? length[d] / n[d] : 0.0;
+  }
+  return g;
+}
+
+std::array<int64_t, 3> RegionGrid::index(int64_t region) const {
+  const int64_t nxy = dims[0] * dims[1];
+  return {region % dims[0], (region / dims[0]) % dims[1], region / nxy};
+}
+
+std::array<int64_t, 3> RegionGrid::locate(const glm::dvec3& p) const {
+  std::array<int64_t, 3> i{};
+  for (int d = 0; d < 3; ++d) i[d] = locate_axis(p[d], bounds.min[d], bounds.max[d], dims[d]);
+  return i;
+}
+
+int64_t RegionGrid::region_of(const glm::dvec3& p) const {
+  const auto i = locate(p);
+  return id(i[0], i[1], i[2]);
+}
+
+Box RegionGrid::region_box(int64_t region) const {
+  const auto i = index(region);
+  Box b;
+  for (int d = 0; d < 3; ++d) {
+    b.min[d] = edge(bounds.min[d], bounds.max[d], dims[d], i[d]);
+    b.max[d] = edge(bounds.min[d], bounds.max[d], dims[d], i[d] + 1);
+  }
+  return b;
+}
+
+std::array<int64_t, 3> voxel_of(const RegionGrid& g, int64_t region, int lod, const glm::dvec3& p) {
+  const Box b = g.region_box(region);
+  const int64_t n = int64_t{1} << lod;
+  std::array<int64_t, 3> v{};
+  for (int d = 0; d < 3; ++d) v[d] = locate_axis(p[d], b.min[d], b.max[d], n);
+  return v;
+}
+
+void check_max_lod(int max_lod, int halo, int components) {
+  if (halo != 0 && halo != 1) throw std::invalid_argument("halo must be 0 or 1, got " + std::to_string(halo));
+  if (components < 1) throw std::invalid_argument("components must be >= 1, got " + std::to_string(components));
+  if (max_lod < 0) throw std::invalid_argument("max LoD must be >= 0, got " + std::to_string(max_lod));
+  if (max_lod > kMaxLod) {
+    // Say what the refused LoD would cost so the user sees why the cap exists.
+    const int shift = std::min(max_lod, 20);
+    const int64_t edge_voxels = tile_edge(shift, halo);
+    const double bytes = std::pow(static_cast<double>(edge_voxels), 3) * components * 4.0;
+    std::ostringstream s;
+    s.precision(3);
+    s << "max LoD " << max_lod << " is past the cap of " << kMaxLod << ": a tile would have " << edge_voxels
+      << "^3 voxels x " << components << " components = " << bytes / 1e9 << " GB as float32";
+    throw std::invalid_argument(s.str());
+  }
+}
+
+}  // namespace cfdtiles

@@ -1,0 +1,9 @@
+# Tests of cfdtiles_shared (grid maths, codecs, hash, pack, manifest) and of `plan`.
+cfdtiles_add_gtest(shared_grid_test grid_test.cpp)
+target_link_libraries(shared_grid_test PRIVATE cfdtiles_shared)
+
+cfdtiles_add_gtest(shared_hash_test hash_test.cpp)
+target_link_libraries(shared_hash_test PRIVATE cfdtiles_shared)
+
+cfdtiles_add_gtest(shared_codec_test codec_test.cpp)
+target_link_libraries(shared_codec_test PRIVATE cfdtiles_shared)
