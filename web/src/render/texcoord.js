@@ -1,0 +1,41 @@
+// Mapping from region-local positions to tile texture coordinates, and the
+// ray-march step size. The same formulas are written in GLSL in
+// shaders/raymarch.js; these JS versions are the tested reference.
+//
+// A tile of LoD d with halo h has N = 2^d + 2h texels per axis; texel i holds
+// region-local voxel i - h. The texture coordinate of region-local p in [0,1]
+// is u = (h + p * 2^d) / (2^d + 2h): voxel centres land on texel centres and,
+// with a one-voxel halo, two neighbouring regions sample identical values on
+// their shared face (thesis Fig. 4.8), so linear filtering shows no seam.
+
+/** Texture coordinate (one axis) of region-local position p for a tile. */
+export function haloTexcoord(p, lod, halo) {
+  const n = 2 ** lod;
+  return (halo + p * n) / (n + 2 * halo);
+}
+
+/** Scale and offset so that u = p * scale + offset (what the shader gets). */
+export function haloTexcoordTransform(lod, halo) {
+  const n = 2 ** lod;
+  return {scale: n / (n + 2 * halo), offset: halo / (n + 2 * halo)};
+}
+
+/** LoD of a tile from its edge length and halo; -1 when the shape is not 2^d + 2h. */
+export function lodFromShape(edge, halo) {
+  const n = edge - 2 * halo;
+  if (n < 1 || (n & (n - 1)) !== 0) return -1;
+  return Math.log2(n);
+}
+
+/**
+ * Ray-march step length in world units: stepsPerVoxel samples per voxel of
+ * the drawn LoD along the region's smallest voxel edge, so the step count
+ * follows the voxels crossed rather than a fixed number (the thesis' 1024).
+ */
+export function stepLength(boundsMin, boundsMax, lod, stepsPerVoxel) {
+  const n = 2 ** lod;
+  const voxel = Math.min(
+      (boundsMax[0] - boundsMin[0]) / n, (boundsMax[1] - boundsMin[1]) / n,
+      (boundsMax[2] - boundsMin[2]) / n);
+  return voxel / Math.max(1e-3, stepsPerVoxel);
+}
