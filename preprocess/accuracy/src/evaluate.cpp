@@ -1,0 +1,330 @@
+// The accuracy evaluation (see evaluate.hpp). Pass 1 streams the fields only, for their
+// ranges (NRMSE, histogram scale, relative-error threshold); pass 2 streams centres and
+// fields together and samples every LoD of every dataset at each centre.
+#include "cfdtiles/accuracy/evaluate.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "cfdtiles/accuracy/sampler.hpp"
+#include "cfdtiles/accuracy/tile_cache.hpp"
+#include "cfdtiles/manifest.hpp"
+#include "cfdtiles/pack.hpp"
+
+namespace cfdtiles::accuracy {
+namespace {
+
+struct CaseField {
+  std::string name;
+  int components = 1;
+  std::vector<double> min, max;  // per component, then magnitude (vectors)
+  int64_t invalid = 0;
+};
+
+bool all_finite(const double* v, int n) {
+  for (int c = 0; c < n; ++c)
+    if (!std::isfinite(v[c])) return false;
+  return true;
+}
+
+double norm(const double* v, int n) {
+  double s = 0;
+  for (int c = 0; c < n; ++c) s += v[c] * v[c];
+  return std::sqrt(s);
+}
+
+// Pass 1: ranges and invalid counts of the fields, all pieces.
+void scan_fields(const foam::Case& cs, const std::string& time, std::vector<CaseField>& fields, size_t chunk) {
+  std::vector<double> buf;
+  for (auto& f : fields) {
+    const size_t slots = f.components + (f.components > 1 ? 1 : 0);
+    f.min.assign(slots, std::numeric_limits<double>::infinity());
+    f.max.assign(slots, -std::numeric_limits<double>::infinity());
+    for (size_t i = 0; i < cs.piece_count(); ++i) {
+      auto stream = cs.piece(i).field(time, f.name);
+      while (stream->next(buf, chunk)) {
+        for (size_t k = 0; k + f.components <= buf.size(); k += f.components) {
+          const double* v = &buf[k];
+          if (!all_finite(v, f.components)) {
+            ++f.invalid;
+            continue;
+          }
+          for (int c = 0; c < f.components; ++c) {
+            f.min[c] = std::min(f.min[c], v[c]);
+            f.max[c] = std::max(f.max[c], v[c]);
+          }
+          if (f.components > 1) {
+            const double m = norm(v, f.components);
+            f.min.back() = std::min(f.min.back(), m);
+            f.max.back() = std::max(f.max.back(), m);
+          }
+        }
+      }
+    }
+    for (size_t s = 0; s < slots; ++s)
+      if (f.min[s] > f.max[s]) f.min[s] = f.max[s] = 0;  // no finite value at all
+  }
+}
+
+using LodStats = std::array<std::array<ErrorStats, 3>, 2>;
+
+struct DatasetState {
+  struct Q {
+    uint16_t index = 0;  // position in the manifest's quantities
+    size_t field = 0;    // position in the case field list
+    int components = 1;
+    size_t metric = 0;  // first metric of this quantity (vectors have two)
+  };
+  DatasetReport rep;
+  Manifest manifest;
+  std::optional<PackReader> pack;
+  std::unique_ptr<TileCache> cache;
+  uint32_t time_index = 0;
+  std::vector<Q> qs;
+  std::vector<std::vector<LodStats>> stats;  // [metric][lod]
+};
+
+std::unique_ptr<DatasetState> open_dataset(const std::filesystem::path& dir, uint64_t cache_bytes) {
+  auto ds = std::make_unique<DatasetState>();
+  std::string err;
+  auto m = read_manifest_file((dir / "manifest.json").string(), err);
+  if (!m) throw std::runtime_error((dir / "manifest.json").string() + ": " + err);
+  ds->manifest = std::move(*m);
+  ds->pack = PackReader::open(dir, err);
+  if (!ds->pack) throw std::runtime_error(dir.string() + ": " + err);
+  ds->cache = std::make_unique<TileCache>(*ds->pack, cache_bytes);
+  ds->rep.dir = dir;
+  return ds;
+}
+
+// Byte counts per quantity and LoD, from the index.
+void count_bytes(DatasetState& ds) {
+  const Manifest& m = ds.manifest;
+  for (const auto& q : m.quantities) {
+    QuantityReport qr;
+    qr.name = q.name;
+    qr.encoding = std::string(encoding_name(q.encoding));
+    qr.components = q.components;
+    qr.lods.resize(m.max_lod + 1);
+    ds.rep.quantities.push_back(std::move(qr));
+  }
+  for (const IndexEntry& e : ds.pack->entries()) {
+    if (e.time != ds.time_index || e.quantity >= ds.rep.quantities.size() || e.lod > m.max_lod) continue;
+    QuantityReport& qr = ds.rep.quantities[e.quantity];
+    LodBytes& b = qr.lods[e.lod];
+    ++b.tiles;
+    b.stored += e.stored_size;
+    b.raw += e.raw_size;
+    b.voxels += static_cast<uint64_t>(tile_voxels(e.lod, m.halo)) * qr.components;
+  }
+}
+
+void classify_regions(DatasetState& ds) {
+  std::vector<int64_t> cells;
+  for (const auto& r : ds.manifest.regions) cells.push_back(r.cells);
+  if (cells.empty()) return;
+  auto mid = cells.begin() + static_cast<std::ptrdiff_t>(cells.size() / 2);
+  std::nth_element(cells.begin(), mid, cells.end());
+  ds.rep.median_cells = *mid;
+  for (const auto& r : ds.manifest.regions) {
+    const bool dense = r.cells >= ds.rep.median_cells;
+    (dense ? ds.rep.dense_regions : ds.rep.sparse_regions) += 1;
+    (dense ? ds.rep.dense_cells : ds.rep.sparse_cells) += r.cells;
+  }
+}
+
+// Maps the dataset's quantities onto case fields (adding new ones) and sets up the metrics.
+void bind_quantities(DatasetState& ds, std::vector<CaseField>& fields, const std::vector<foam::FieldInfo>& infos,
+                     const std::string& time) {
+  const Manifest& m = ds.manifest;
+  for (size_t qi = 0; qi < m.quantities.size(); ++qi) {
+    const Quantity& q = m.quantities[qi];
+    if (q.kind == "flags") continue;
+    auto info = std::find_if(infos.begin(), infos.end(), [&](const foam::FieldInfo& f) { return f.name == q.name; });
+    if (info == infos.end())
+      throw std::runtime_error(ds.rep.dir.string() + ": quantity '" + q.name + "' is not a field of the case at time " +
+                               time);
+    if (info->components != q.components)
+      throw std::runtime_error(ds.rep.dir.string() + ": quantity '" + q.name + "' has " + std::to_string(q.components) +
+                               " components, the case field " + std::to_string(info->components));
+    auto f = std::find_if(fields.begin(), fields.end(), [&](const CaseField& c) { return c.name == q.name; });
+    if (f == fields.end()) {
+      fields.push_back(CaseField{q.name, q.components, {}, {}, 0});
+      f = fields.end() - 1;
+    }
+    DatasetState::Q bound;
+    bound.index = static_cast<uint16_t>(qi);
+    bound.field = static_cast<size_t>(f - fields.begin());
+    bound.components = q.components;
+    bound.metric = ds.rep.metrics.size();
+    ds.qs.push_back(bound);
+    if (q.components == 1) {
+      ds.rep.metrics.push_back(Metric{q.name, q.name, "scalar"});
+    } else {
+      ds.rep.metrics.push_back(Metric{"|" + q.name + "|", q.name, "magnitude"});
+      ds.rep.metrics.push_back(Metric{q.name, q.name, "vector"});
+    }
+  }
+}
+
+// Ranges known: set them on the metrics and create the accumulators.
+void init_stats(DatasetState& ds, const std::vector<CaseField>& fields, double rel_eps) {
+  for (const auto& q : ds.qs) {
+    const CaseField& f = fields[q.field];
+    const size_t n_metrics = q.components == 1 ? 1 : 2;
+    for (size_t k = 0; k < n_metrics; ++k) {
+      Metric& mt = ds.rep.metrics[q.metric + k];
+      mt.min = f.min.back();  // scalar: its only slot; vector: magnitude
+      mt.max = f.max.back();
+    }
+  }
+  ds.stats.clear();
+  for (const Metric& mt : ds.rep.metrics) {
+    const double range = mt.range();
+    const double big = std::max(std::fabs(mt.min), std::fabs(mt.max));
+    const double scale = range > 0 ? range : (big > 0 ? big : 1.0);
+    ErrorStats proto(scale, rel_eps * range);
+    LodStats lod_stats;
+    for (auto& per_method : lod_stats) per_method.fill(proto);
+    ds.stats.emplace_back(ds.manifest.max_lod + 1, lod_stats);
+  }
+}
+
+struct CellSamples {
+  std::vector<double> nearest, trilinear;
+};
+
+// Pass 2 work for one cell of one dataset.
+void compare_cell(DatasetState& ds, const glm::dvec3& p, const std::vector<std::vector<double>>& field_bufs, size_t k,
+                  CellSamples& tmp) {
+  const Manifest& m = ds.manifest;
+  const RegionGrid& grid = m.grid;
+  const int64_t r = grid.region_of(p);
+  const Region* reg = m.region(r);
+  if (!reg) {
+    ++ds.rep.cells_without_tiles;
+    return;
+  }
+  const int cls = reg->cells >= ds.rep.median_cells ? kDense : kSparse;
+  const Box box = grid.region_box(r);
+  for (int lod = 0; lod <= m.max_lod; ++lod) {
+    const SamplePoint sp = locate_sample(grid, box, r, TileGeometry{lod, m.halo, 1}, p);
+    for (const auto& q : ds.qs) {
+      const double* orig = &field_bufs[q.field][k * q.components];
+      if (!all_finite(orig, q.components)) continue;  // the build skipped or refused it; counted in pass 1
+      const TileKey key{ds.time_index, static_cast<uint32_t>(r), q.index, static_cast<uint8_t>(lod)};
+      DecodedTile tile = ds.cache->get(key);
+      const TileGeometry g{lod, m.halo, q.components};
+      if (!tile || tile->size() != g.values())
+        throw std::runtime_error(ds.rep.dir.string() + ": region " + std::to_string(r) + " quantity '" +
+                                 m.quantities[q.index].name + "' LoD " + std::to_string(lod) +
+                                 (tile ? " tile has the wrong size" : " has no tile"));
+      tmp.nearest.resize(q.components);
+      tmp.trilinear.resize(q.components);
+      sample_nearest(*tile, g, sp, tmp.nearest);
+      sample_trilinear(*tile, g, sp, tmp.trilinear);
+      const std::vector<double>* samples[2] = {&tmp.nearest, &tmp.trilinear};
+      for (int method = 0; method < 2; ++method) {
+        const double* s = samples[method]->data();
+        LodStats& first = ds.stats[q.metric][lod];
+        if (q.components == 1) {
+          first[method][kAll].add(s[0], orig[0]);
+          first[method][cls].add(s[0], orig[0]);
+          continue;
+        }
+        const double mag_new = norm(s, q.components), mag_old = norm(orig, q.components);
+        first[method][kAll].add(mag_new, mag_old);
+        first[method][cls].add(mag_new, mag_old);
+        double diff[3] = {0, 0, 0};
+        for (int c = 0; c < q.components && c < 3; ++c) diff[c] = s[c] - orig[c];
+        const double err = norm(diff, std::min(q.components, 3));
+        LodStats& vec = ds.stats[q.metric + 1][lod];
+        vec[method][kAll].add_error(err, mag_old);
+        vec[method][cls].add_error(err, mag_old);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Report evaluate(const std::filesystem::path& case_dir, const std::vector<std::filesystem::path>& dataset_dirs,
+                const Options& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (dataset_dirs.empty()) throw std::invalid_argument("no dataset given");
+  std::vector<std::unique_ptr<DatasetState>> datasets;
+  for (const auto& d : dataset_dirs) datasets.push_back(open_dataset(d, opt.cache_bytes));
+
+  const foam::Case cs = foam::Case::open(case_dir);
+  Report report;
+  report.case_dir = case_dir;
+  report.rel_eps = opt.rel_eps;
+  report.time = cs.resolve_time(opt.time ? opt.time : std::optional<std::string>(datasets[0]->manifest.source_time));
+  const auto infos = cs.fields(report.time);
+
+  std::vector<CaseField> fields;
+  for (auto& ds : datasets) {
+    const auto& times = ds->manifest.times;
+    auto t = std::find(times.begin(), times.end(), report.time);
+    if (t == times.end())
+      throw std::runtime_error(ds->rep.dir.string() + ": dataset has no time '" + report.time + "' (built from time '" +
+                               ds->manifest.source_time + "')");
+    ds->time_index = static_cast<uint32_t>(t - times.begin());
+    ds->rep.max_lod = ds->manifest.max_lod;
+    ds->rep.halo = ds->manifest.halo;
+    ds->rep.dims = ds->manifest.grid.dims;
+    ds->rep.region_size = ds->manifest.grid.requested_size;
+    bind_quantities(*ds, fields, infos, report.time);
+    count_bytes(*ds);
+    classify_regions(*ds);
+  }
+  scan_fields(cs, report.time, fields, opt.chunk_cells);
+  for (const auto& f : fields) report.invalid_cells.emplace_back(f.name, f.invalid);
+  for (auto& ds : datasets) init_stats(*ds, fields, opt.rel_eps);
+
+  foam::ReadOptions ropt;
+  ropt.centres = opt.centres;
+  std::vector<glm::dvec3> centres;
+  std::vector<std::vector<double>> bufs(fields.size());
+  CellSamples tmp;
+  for (size_t pi = 0; pi < cs.piece_count(); ++pi) {
+    const foam::Piece& piece = cs.piece(pi);
+    auto cstream = piece.centres(ropt);
+    std::vector<std::unique_ptr<foam::FieldStream>> fstreams;
+    for (const auto& f : fields) fstreams.push_back(piece.field(report.time, f.name));
+    while (cstream->next(centres, opt.chunk_cells)) {
+      for (size_t fi = 0; fi < fields.size(); ++fi) {
+        const bool more = fstreams[fi]->next(bufs[fi], opt.chunk_cells);
+        if (!more || bufs[fi].size() != centres.size() * fields[fi].components)
+          throw std::runtime_error(piece.root().string() + ": field '" + fields[fi].name +
+                                   "' has a different cell count than the mesh");
+      }
+      for (size_t k = 0; k < centres.size(); ++k)
+        for (auto& ds : datasets) compare_cell(*ds, centres[k], bufs, k, tmp);
+      report.cells += static_cast<int64_t>(centres.size());
+    }
+  }
+
+  for (auto& ds : datasets) {
+    for (size_t mi = 0; mi < ds->rep.metrics.size(); ++mi) {
+      const double range = ds->rep.metrics[mi].range();
+      std::vector<LodResult> per_lod(ds->stats[mi].size());
+      for (size_t lod = 0; lod < per_lod.size(); ++lod)
+        for (int method = 0; method < 2; ++method)
+          for (int cls = 0; cls < 3; ++cls) per_lod[lod][method][cls] = ds->stats[mi][lod][method][cls].summary(range);
+      ds->rep.results.push_back(std::move(per_lod));
+    }
+    ds->rep.cache_hits = ds->cache->hits();
+    ds->rep.cache_misses = ds->cache->misses();
+    ds->rep.cache_peak_bytes = ds->cache->peak_bytes();
+    report.datasets.push_back(std::move(ds->rep));
+  }
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace cfdtiles::accuracy

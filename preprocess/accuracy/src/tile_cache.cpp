@@ -1,0 +1,47 @@
+#include "cfdtiles/accuracy/tile_cache.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "cfdtiles/codec.hpp"
+
+namespace cfdtiles::accuracy {
+namespace {
+std::string describe(const TileKey& k) {
+  return "tile (time " + std::to_string(k.time) + ", region " + std::to_string(k.region) + ", quantity " +
+         std::to_string(k.quantity) + ", lod " + std::to_string(k.lod) + ")";
+}
+}  // namespace
+
+DecodedTile TileCache::get(const TileKey& key) {
+  if (auto it = slots_.find(key); it != slots_.end()) {
+    ++hits_;
+    lru_.splice(lru_.begin(), lru_, it->second.lru);
+    return it->second.tile;
+  }
+  ++misses_;
+  const IndexEntry* e = pack_.find(key);
+  if (!e) return nullptr;
+  if (pack_.read(*e, frame_) != std::errc()) throw std::runtime_error("tiles.pack: short read of " + describe(key));
+  auto values = std::make_shared<std::vector<float>>();
+  const std::errc ec = decode_tile(frame_, e->raw_size, static_cast<Encoding>(e->encoding),
+                                   (e->flags & kEntryShuffled) != 0, e->min, e->max, *values);
+  if (ec != std::errc())
+    throw std::runtime_error("tiles.pack: " + describe(key) +
+                             " does not decode: " + std::make_error_code(ec).message());
+  const uint64_t size = values->size() * sizeof(float);
+  while (!lru_.empty() && bytes_ + size > cap_) {
+    auto victim = slots_.find(lru_.back());
+    bytes_ -= victim->second.tile->size() * sizeof(float);
+    slots_.erase(victim);
+    lru_.pop_back();
+  }
+  lru_.push_front(key);
+  DecodedTile tile = std::move(values);
+  slots_.emplace(key, Slot{tile, lru_.begin()});
+  bytes_ += size;
+  peak_ = std::max(peak_, bytes_);
+  return tile;
+}
+
+}  // namespace cfdtiles::accuracy

@@ -1,0 +1,76 @@
+// `cfdtiles-preprocess accuracy CASE OUT [OUT...]`: the error of every LoD of one or more
+// datasets against every cell of the case they were built from (docs/accuracy.md).
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+#include "args.hpp"
+#include "cfdtiles/accuracy/evaluate.hpp"
+#include "cfdtiles/accuracy/report.hpp"
+#include "command.hpp"
+
+namespace cfdtiles::cli {
+namespace {
+
+const char* kUsage =
+    "usage: cfdtiles-preprocess accuracy CASE OUT [OUT...] [options]\n"
+    "\n"
+    "Samples every LoD of each dataset OUT at every cell centre of CASE (nearest voxel and\n"
+    "trilinear with the halo) and reports, per field and vector magnitude, LoD and region class\n"
+    "(dense/sparse): MAE, RMSE, NRMSE, max, p99 and the mean relative error. Several OUTs (e.g.\n"
+    "one per encoding) are compared in one pass over the case.\n"
+    "\n"
+    "options:\n"
+    "  --json FILE        write the full report as JSON\n"
+    "  --markdown FILE    write the Markdown table (default: print it)\n"
+    "  --svg FILE         write the plot: NRMSE and bytes against LoD, one line per dataset\n"
+    "  --time T           time directory (default: the one the first dataset was built from)\n"
+    "  --rel-eps X        relative error leaves out cells with |value| < X * range (default 1e-6)\n"
+    "  --cache SIZE       byte cap of the decoded-tile LRU (default 512M)\n"
+    "  --centres M        openfoam | vertex-average: must match the build (default openfoam)\n";
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error(path + ": cannot write");
+}
+
+int run(std::span<const std::string> argv) {
+  Args args(argv, {"json", "markdown", "svg", "time", "rel-eps", "cache", "centres"}, {});
+  const auto& pos = args.positionals();
+  if (pos.size() < 2) throw UsageError("expected CASE and at least one dataset OUT");
+  accuracy::Options opt;
+  opt.time = args.get("time");
+  if (auto e = args.get_double("rel-eps")) {
+    if (*e < 0) throw UsageError("option --rel-eps: must be >= 0");
+    opt.rel_eps = *e;
+  }
+  if (auto c = args.get_bytes("cache")) opt.cache_bytes = *c;
+  const std::string centres = args.get_or("centres", "openfoam");
+  if (centres == "openfoam")
+    opt.centres = foam::CentreMethod::openfoam;
+  else if (centres == "vertex-average")
+    opt.centres = foam::CentreMethod::vertex_average;
+  else
+    throw UsageError("option --centres: expected openfoam or vertex-average, got '" + centres + "'");
+
+  std::vector<std::filesystem::path> datasets(pos.begin() + 1, pos.end());
+  const accuracy::Report report = accuracy::evaluate(pos[0], datasets, opt);
+
+  if (auto j = args.get("json")) write_file(*j, accuracy::report_json(report).dump(1) + "\n");
+  if (auto s = args.get("svg")) write_file(*s, accuracy::report_svg(report));
+  const std::string md = accuracy::report_markdown(report);
+  if (auto m = args.get("markdown"))
+    write_file(*m, md);
+  else
+    std::cout << md;
+  std::cerr << "accuracy: " << report.cells << " cells x " << datasets.size() << " dataset(s) in " << report.seconds
+            << " s\n";
+  return 0;
+}
+
+const Registration reg{"accuracy", "error of every LoD against every cell of the case", kUsage, run};
+
+}  // namespace
+}  // namespace cfdtiles::cli
