@@ -7,3 +7,6 @@ target_link_libraries(shared_hash_test PRIVATE cfdtiles_shared)
 
 cfdtiles_add_gtest(shared_codec_test codec_test.cpp)
 target_link_libraries(shared_codec_test PRIVATE cfdtiles_shared)
+
+cfdtiles_add_gtest(shared_pack_test pack_test.cpp)
+target_link_libraries(shared_pack_test PRIVATE cfdtiles_shared)
