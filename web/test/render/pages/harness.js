@@ -1,0 +1,94 @@
+// Page side of the renderer's shader tests: builds synthetic tiles from
+// analytic fields, renders them with the real renderer and reports pixels.
+// Node drives it through playwright (see ../browser/*.test.mjs).
+
+import {createRenderer} from '../../../src/render/renderer.js';
+import {sampleColormap} from '../../../src/render/colormaps.js';
+import {showRenderError} from '../../../src/render/legend.js';
+import {buildGLB} from '../glb-builder.mjs';
+
+let renderer = null;
+let pixels = null;
+const kept = new Map();
+const canvas = document.getElementById('c');
+
+/** Tile of LoD `lod` with halo `halo` for region bounds [bmin,bmax], f(x,y,z) -> number | [x,y,z]. */
+function fieldTile(lod, halo, bmin, bmax, f, components = 1) {
+  const n = 2 ** lod, N = n + 2 * halo;
+  const data = new Float32Array(N * N * N * components);
+  const vs = [0, 1, 2].map((k) => (bmax[k] - bmin[k]) / n);
+  let min = Infinity, max = -Infinity, o = 0;
+  for (let k = 0; k < N; ++k) {
+    for (let j = 0; j < N; ++j) {
+      for (let i = 0; i < N; ++i) {
+        // Halo voxels hold the neighbour's voxel value: the field at that voxel's centre.
+        const p = [i, j, k].map((q, a) => bmin[a] + (q - halo + 0.5) * vs[a]);
+        const v = f(...p);
+        for (let c = 0; c < components; ++c) {
+          const x = components === 1 ? v : v[c];
+          data[o++] = x;
+          if (x < min) min = x;
+          if (x > max) max = x;
+        }
+      }
+    }
+  }
+  return {data, shape: [N, N, N, components], halo, min, max};
+}
+
+window.harness = {
+  setup(opts = {}) {
+    try {
+      if (renderer) renderer.dispose();
+      renderer = createRenderer(canvas, {manifest: opts.manifest || {origin: [0, 0, 0]}, preserveDrawingBuffer: true});
+      return {ok: true};
+    } catch (e) {
+      showRenderError(document.body, e);
+      return {ok: false, error: e.message};
+    }
+  },
+  // field: JS source of a function (x,y,z) => value; compiled here so tests can pass it.
+  upload(key, lod, halo, bounds, fieldSource, components = 1) {
+    const f = new Function('x', 'y', 'z', `return (${fieldSource});`);
+    return renderer.uploadTile(key, fieldTile(lod, halo, bounds.min, bounds.max, f, components));
+  },
+  uploadRaw(key, tile) {
+    const t = {...tile, data: tile.dtype === 'u8' ? Uint8Array.from(tile.data) : Float32Array.from(tile.data)};
+    return renderer.uploadTile(key, t);
+  },
+  setGeometry(spec) { return renderer.setGeometry(buildGLB(spec)); },
+  render(view, drawList, params) {
+    renderer.render(view, drawList, params);
+    pixels = renderer.readPixels();
+    return renderer.stats();
+  },
+  // Pixel (x, y) with y = 0 at the top, as in screenshots.
+  pixel(x, y) {
+    const row = canvas.height - 1 - y, o = (row * canvas.width + x) * 4;
+    return [pixels[o], pixels[o + 1], pixels[o + 2], pixels[o + 3]];
+  },
+  row(y) {
+    return Array.from({length: canvas.width}, (_, x) => this.pixel(x, y));
+  },
+  // Number of pixels differing from `bg` by more than tol in any channel.
+  countNot(bg, tol = 8) {
+    let n = 0;
+    for (let i = 0; i < pixels.length; i += 4) {
+      if (Math.abs(pixels[i] - bg[0]) > tol || Math.abs(pixels[i + 1] - bg[1]) > tol ||
+          Math.abs(pixels[i + 2] - bg[2]) > tol) ++n;
+    }
+    return n;
+  },
+  // Keeps the current pixels under `name`; meanDiff compares two kept images (RGB mean |a-b|).
+  keep(name) { kept.set(name, pixels.slice()); },
+  meanDiff(a, b) {
+    const x = kept.get(a), y = kept.get(b);
+    let sum = 0;
+    for (let i = 0; i < x.length; ++i) if (i % 4 !== 3) sum += Math.abs(x[i] - y[i]);
+    return sum / (x.length * 0.75);
+  },
+  colormap: (name, t) => sampleColormap(name, t),
+  stats: () => renderer.stats(),
+  release: (key) => renderer.releaseTile(key),
+};
+window.harnessReady = true;
