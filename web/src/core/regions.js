@@ -1,0 +1,135 @@
+// Regions of a validated manifest laid out as typed arrays, so the scheduler can visit 100k regions
+// per frame without touching objects. Built once per dataset.
+
+/**
+ * @param {object} manifest  a manifest accepted by validateManifest()
+ * @returns prepared regions: n, ids, centres (cx, cy, cz), size (half the mean dimension, thesis
+ *   3.4.2), ext (largest dimension: the screen-height share of the scalar swap rule), box corners,
+ *   and per quantity the value ranges used for culling (see cullRanges).
+ */
+export function prepareRegions(manifest) {
+  const regions = manifest.regions;
+  const n = regions.length;
+  const L1 = manifest.max_lod + 1;
+  const f64 = () => new Float64Array(n);
+  const r = {
+    n,
+    maxLod: manifest.max_lod,
+    halo: manifest.halo,
+    ids: new Float64Array(n),
+    cx: f64(), cy: f64(), cz: f64(), size: f64(), ext: f64(),
+    minx: f64(), miny: f64(), minz: f64(), maxx: f64(), maxy: f64(), maxz: f64(),
+    quantities: manifest.quantities.map((q) => ({ name: q.name, kind: q.kind, components: q.components })),
+    ranges: [],
+    indexOfId: new Map(),
+  };
+  for (let i = 0; i < n; ++i) {
+    const g = regions[i];
+    const lo = g.bounds.min;
+    const hi = g.bounds.max;
+    r.ids[i] = g.id;
+    r.indexOfId.set(g.id, i);
+    r.minx[i] = lo[0]; r.miny[i] = lo[1]; r.minz[i] = lo[2];
+    r.maxx[i] = hi[0]; r.maxy[i] = hi[1]; r.maxz[i] = hi[2];
+    r.cx[i] = (lo[0] + hi[0]) / 2; r.cy[i] = (lo[1] + hi[1]) / 2; r.cz[i] = (lo[2] + hi[2]) / 2;
+    const dx = hi[0] - lo[0];
+    const dy = hi[1] - lo[1];
+    const dz = hi[2] - lo[2];
+    r.size[i] = (dx + dy + dz) / 6;
+    r.ext[i] = Math.max(dx, dy, dz);
+  }
+  for (const q of manifest.quantities) {
+    r.ranges.push(q.kind === 'flags' ? null : cullRanges(manifest, q, L1));
+  }
+  return r;
+}
+
+/**
+ * Per region and LoD, the interval of values a tile can show, [lo, hi] laid out as
+ * lo[(i * L1 + lod) * C + c] with C = 1 (scalar) or 4 (vector: x, y, z, magnitude).
+ *
+ * For scalars with a halo the interval is the union over the region and its 26 neighbours: the
+ * manifest's min/max cover the region's own voxels only, but trilinear interpolation inside the
+ * region's box also mixes in halo voxels, which are copies of the neighbours' voxels at the same
+ * LoD (or clamped own voxels). The union is therefore a safe bound for every interpolated value,
+ * so culling with it never removes a surface that would have been drawn. Vectors are drawn per
+ * voxel (barbs, no interpolation), so their own ranges are exact.
+ */
+function cullRanges(manifest, q, L1) {
+  const regions = manifest.regions;
+  const n = regions.length;
+  const C = q.kind === 'vector' ? 4 : 1;
+  const lo = new Float64Array(n * L1 * C);
+  const hi = new Float64Array(n * L1 * C);
+  for (let i = 0; i < n; ++i) {
+    const t = regions[i].tiles[q.name];
+    for (let l = 0; l < L1; ++l) {
+      for (let c = 0; c < C; ++c) {
+        const k = (i * L1 + l) * C + c;
+        lo[k] = C === 1 ? t.min[l] : t.min[l][c];
+        hi[k] = C === 1 ? t.max[l] : t.max[l][c];
+      }
+    }
+  }
+  if (C !== 1 || manifest.halo === 0) return { C, lo, hi };
+
+  const [nx, ny, nz] = manifest.grid.dims;
+  const slot = new Map();
+  for (let i = 0; i < n; ++i) slot.set(regions[i].id, i);
+  const ulo = new Float64Array(lo);
+  const uhi = new Float64Array(hi);
+  for (let i = 0; i < n; ++i) {
+    const [ix, iy, iz] = regions[i].index;
+    for (let dz = -1; dz <= 1; ++dz) {
+      const z = iz + dz;
+      if (z < 0 || z >= nz) continue;
+      for (let dy = -1; dy <= 1; ++dy) {
+        const y = iy + dy;
+        if (y < 0 || y >= ny) continue;
+        for (let dx = -1; dx <= 1; ++dx) {
+          const x = ix + dx;
+          if (x < 0 || x >= nx || (dx === 0 && dy === 0 && dz === 0)) continue;
+          const j = slot.get(x + y * nx + z * nx * ny);
+          if (j === undefined) continue; // empty neighbour: the halo repeats own voxels
+          for (let l = 0; l < L1; ++l) {
+            const a = i * L1 + l;
+            const b = j * L1 + l;
+            if (lo[b] < ulo[a]) ulo[a] = lo[b];
+            if (hi[b] > uhi[a]) uhi[a] = hi[b];
+          }
+        }
+      }
+    }
+  }
+  return { C, lo: ulo, hi: uhi };
+}
+
+/**
+ * Whether tile (i, lod) can show anything under the filter.
+ *  {kind: 'iso', value}          scalar: lo <= value <= hi
+ *  {kind: 'range', min, max}     scalar: [lo, hi] meets [min, max]
+ *  {kind: 'vector', x, y, z, mag} each an optional [a, b]: a barb is drawn only when every
+ *                                component passes, so the tile must meet every given interval
+ *  null                          everything passes
+ */
+export function tilePasses(ranges, L1, i, lod, filter) {
+  if (!filter || !ranges) return true;
+  const { C, lo, hi } = ranges;
+  const k = (i * L1 + lod) * C;
+  switch (filter.kind) {
+    case 'iso':
+      return lo[k] <= filter.value && filter.value <= hi[k];
+    case 'range':
+      return hi[k] >= filter.min && lo[k] <= filter.max;
+    case 'vector': {
+      const parts = [filter.x, filter.y, filter.z, filter.mag];
+      for (let c = 0; c < 4 && c < C; ++c) {
+        const p = parts[c];
+        if (p && (hi[k + c] < p[0] || lo[k + c] > p[1])) return false;
+      }
+      return true;
+    }
+    default:
+      return true;
+  }
+}
