@@ -73,9 +73,9 @@ export function arrowMesh(sides = 8, shaftRadius = 0.035, headRadius = 0.1, head
     push(a0, [0, c0, s0]), push(b1, [0, c1, s1]), push(a1, [0, c1, s1]);
     // Cone side.
     const h0 = [headStart, headRadius * c0, headRadius * s0], h1 = [headStart, headRadius * c1, headRadius * s1];
-    const nn = (c, s_) => {
-      const l = Math.hypot(coneSlope, 1);
-      return [coneSlope / l, c / l, s_ / l];
+    const nn = (c, s_) => {  // outward cone normal at the direction (c, s_) around the axis
+      const r = Math.hypot(c, s_), l = Math.hypot(coneSlope, 1);
+      return [coneSlope / l, c / r / l, s_ / r / l];
     };
     push(h0, nn(c0, s0)), push(h1, nn(c1, s1)), push([1, 0, 0], nn((c0 + c1) / 2, (s0 + s1) / 2));
     // Cone base and shaft start caps.

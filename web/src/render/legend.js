@@ -4,39 +4,49 @@
 
 import {cssColour, sampleColormap} from './colormaps.js';
 
-function niceNumber(x, round) {
-  const e = Math.floor(Math.log10(x));
-  const f = x / 10 ** e;
-  let nf;
-  if (round) nf = f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10;
-  else nf = f <= 1 ? 1 : f <= 2 ? 2 : f <= 5 ? 5 : 10;
-  return nf * 10 ** e;
-}
-
 /**
- * About n "nice" tick values (multiples of 1, 2 or 5 times a power of ten)
- * inside [min, max], ascending. Degenerate ranges give the single value.
+ * About n "nice" tick values (1, 2 or 5 times a power of ten apart) inside
+ * [min, max], ascending: of the nice steps near (max - min) / n, the one whose
+ * tick count inside the range is closest to n (ties: the larger step).
+ * Degenerate ranges give the single value; non-finite ones none.
  */
 export function legendTicks(min, max, n = 5) {
   if (!Number.isFinite(min) || !Number.isFinite(max)) return [];
   if (max < min) [min, max] = [max, min];
   if (max === min) return [min];
-  const step = niceNumber(niceNumber(max - min, false) / Math.max(1, n - 1), true);
-  const first = Math.ceil(min / step - 1e-9) * step;
+  n = Math.max(2, Math.round(n));
+  const base = 10 ** Math.floor(Math.log10((max - min) / n));
+  const inside = (step) => Math.floor(max / step + 1e-9) - Math.ceil(min / step - 1e-9) + 1;
+  let best = null;
+  for (const m of [1, 2, 5, 10, 20, 50]) {
+    const step = m * base;
+    const score = Math.abs(inside(step) - n);
+    if (!best || score <= best.score) best = {step, score};
+  }
+  const {step} = best;
   const ticks = [];
-  for (let v = first; v <= max + step * 1e-9; v += step) {
-    ticks.push(Math.abs(v) < step * 1e-9 ? 0 : Number(v.toPrecision(12)));
+  for (let i = Math.ceil(min / step - 1e-9); i <= Math.floor(max / step + 1e-9); ++i) {
+    ticks.push(i === 0 ? 0 : Number((i * step).toPrecision(12)));
   }
   return ticks;
 }
 
-/** Label for a tick: as many decimals as the tick step needs, exponent form for extremes. */
-export function formatTick(v, step) {
-  if (v === 0) return '0';
-  const a = Math.abs(v);
-  if (a >= 1e5 || a < 1e-3) return v.toExponential(Math.max(0, Math.min(6, -Math.floor(Math.log10(step / a)))));
-  const decimals = Math.max(0, Math.min(10, -Math.floor(Math.log10(step) + 1e-9)));
-  return v.toFixed(decimals);
+/**
+ * Labels for a set of ticks, formatted alike: fixed decimals as many as the
+ * step needs, or exponent notation (with digits down to the step) when the
+ * values are very large or very small.
+ */
+export function formatTicks(values) {
+  if (values.length === 0) return [];
+  const step = values.length > 1 ? Math.abs(values[1] - values[0]) : Math.abs(values[0]) || 1;
+  const maxAbs = Math.max(...values.map(Math.abs));
+  const stepExp = Math.floor(Math.log10(step) + 1e-9);
+  if (maxAbs >= 1e6 || (maxAbs > 0 && maxAbs < 1e-3)) {
+    const digits = Math.max(0, Math.min(15, Math.floor(Math.log10(maxAbs) + 1e-9) - stepExp));
+    return values.map((v) => (v === 0 ? '0' : v.toExponential(digits)));
+  }
+  const decimals = Math.max(0, Math.min(15, -stepExp));
+  return values.map((v) => (v === 0 ? '0' : v.toFixed(decimals)));
 }
 
 /**
@@ -75,14 +85,14 @@ export function createLegend(parent, doc = parent.ownerDocument) {
     }
     ticks.replaceChildren();
     const values = legendTicks(min, max, n);
-    const step = values.length > 1 ? values[1] - values[0] : Math.abs(max) || 1;
-    for (const v of values) {
+    const labels = formatTicks(values);
+    values.forEach((v, i) => {
       const t = doc.createElement('span');
       const f = max > min ? (v - min) / (max - min) : 0.5;
       t.style.cssText = `position:absolute;left:${(100 * f).toFixed(2)}%;transform:translateX(-50%);white-space:nowrap`;
-      t.textContent = formatTick(v, step);
+      t.textContent = labels[i];
       ticks.appendChild(t);
-    }
+    });
     const swatch = doc.createElement('span');
     swatch.style.cssText = `display:inline-block;width:10px;height:10px;margin-right:4px;vertical-align:middle;` +
         `background:${cssColour(Array.isArray(nanColor) ? nanColor.slice(0, 3) : [1, 0, 1])}`;
