@@ -14,13 +14,13 @@
 // line or byte offset, and what was expected.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <glm/vec3.hpp>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <glm/vec3.hpp>
 
 namespace cfdtiles::foam {
 
@@ -54,11 +54,11 @@ struct MeshInfo {
 
 struct FieldInfo {
   std::string name;
-  std::string cls;              // "volScalarField" or "volVectorField"
-  int components = 1;           // 1 or 3
+  std::string cls;                 // "volScalarField" or "volVectorField"
+  int components = 1;              // 1 or 3
   std::vector<double> dimensions;  // 7 SI exponents [kg m s K mol A cd] (may be fractional)
-  bool uniform = false;         // internalField uniform ...
-  std::filesystem::path file;   // the file it came from (maybe .gz)
+  bool uniform = false;            // internalField uniform ...
+  std::filesystem::path file;      // the file it came from (maybe .gz)
 };
 
 enum class CentreMethod {
@@ -146,5 +146,10 @@ class Case {
 
 // Human-readable unit string from SI exponents, e.g. [0 2 -2 0 0 0 0] -> "m^2 s^-2".
 std::string units_from_dimensions(const std::vector<double>& dims);
+
+// Non-fatal problems (e.g. a dictionary directive the reader skips) are reported here.
+// The default handler prints "warning: ..." to stderr. Not thread-safe to change while reading.
+using WarningHandler = std::function<void(const std::string&)>;
+void set_warning_handler(WarningHandler handler);
 
 }  // namespace cfdtiles::foam

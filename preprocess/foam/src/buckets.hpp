@@ -1,0 +1,70 @@
+#pragma once
+// Records grouped by cell range: the spill structure behind the bounded-memory centre
+// computation. With one range everything stays in memory; with several, every range has a
+// write buffer that is flushed to its own anonymous temp file, and take() reads one range back.
+#include <algorithm>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "point_store.hpp"
+
+namespace cfdtiles::foam {
+
+template <class Rec>  // Rec has a uint32_t `cell`: the cell index local to its range
+class Buckets {
+ public:
+  Buckets(int64_t n_cells, int64_t cells_per_range, uint64_t buffer_bytes, const std::filesystem::path& temp_dir)
+      : n_cells_(n_cells), per_range_(std::max<int64_t>(1, cells_per_range)) {
+    size_t ranges = static_cast<size_t>(std::max<int64_t>(1, (n_cells + per_range_ - 1) / per_range_));
+    recs_.resize(ranges);
+    if (ranges > 1) {
+      buffer_recs_ = std::max<size_t>(1024, static_cast<size_t>(buffer_bytes / sizeof(Rec) / ranges));
+      for (size_t r = 0; r < ranges; ++r) files_.push_back(std::make_unique<TempFile>(temp_dir));
+    }
+  }
+  // Expected records in all (for one in-memory range: reserved up front, no regrowth).
+  void reserve(uint64_t total) {
+    if (files_.empty()) recs_[0].reserve(static_cast<size_t>(total));
+  }
+  size_t ranges() const { return recs_.size(); }
+  int64_t begin(size_t r) const { return static_cast<int64_t>(r) * per_range_; }
+  int64_t end(size_t r) const { return std::min(n_cells_, begin(r) + per_range_); }
+
+  void add(int64_t cell, Rec rec) {
+    size_t r = static_cast<size_t>(cell / per_range_);
+    rec.cell = static_cast<uint32_t>(cell - static_cast<int64_t>(r) * per_range_);
+    std::vector<Rec>& v = recs_[r];
+    v.push_back(rec);
+    if (!files_.empty() && v.size() >= buffer_recs_) flush(r);
+  }
+
+  // All records of range r, in the order they were added; the range's memory is released.
+  std::vector<Rec> take(size_t r) {
+    std::vector<Rec> out;
+    if (files_.empty()) {
+      out.swap(recs_[r]);
+      return out;
+    }
+    flush(r);
+    out.resize(static_cast<size_t>(files_[r]->size() / sizeof(Rec)));
+    files_[r]->read_at(0, out.data(), out.size() * sizeof(Rec));
+    files_[r].reset();
+    return out;
+  }
+
+ private:
+  void flush(size_t r) {
+    std::vector<Rec>& v = recs_[r];
+    if (!v.empty()) files_[r]->append(v.data(), v.size() * sizeof(Rec));
+    v.clear();
+  }
+
+  int64_t n_cells_;
+  int64_t per_range_;
+  size_t buffer_recs_ = 0;
+  std::vector<std::vector<Rec>> recs_;
+  std::vector<std::unique_ptr<TempFile>> files_;
+};
+
+}  // namespace cfdtiles::foam

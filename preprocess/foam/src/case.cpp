@@ -1,0 +1,148 @@
+#include "cfdtiles/foam/case.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <map>
+
+#include "fields.hpp"
+#include "piece.hpp"
+
+namespace cfdtiles::foam {
+namespace {
+
+std::optional<double> time_value(const std::string& name) {
+  double v = 0;
+  auto [p, ec] = std::from_chars(name.data(), name.data() + name.size(), v);
+  if (ec != std::errc() || p != name.data() + name.size()) return std::nullopt;
+  return v;
+}
+
+// "processor12" -> 12; nullopt for anything else.
+std::optional<int> processor_number(const std::string& name, const char* prefix) {
+  size_t n = std::char_traits<char>::length(prefix);
+  if (name.size() <= n || name.compare(0, n, prefix) != 0) return std::nullopt;
+  int v = 0;
+  auto [p, ec] = std::from_chars(name.data() + n, name.data() + name.size(), v);
+  if (ec != std::errc() || p != name.data() + name.size()) return std::nullopt;
+  return v;
+}
+
+std::vector<std::string> list_times(const std::filesystem::path& root) {
+  std::vector<std::pair<double, std::string>> t;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(root, ec)) {
+    if (!e.is_directory(ec)) continue;
+    std::string name = e.path().filename().string();
+    if (auto v = time_value(name)) t.emplace_back(*v, name);
+  }
+  std::sort(t.begin(), t.end());
+  std::vector<std::string> out;
+  for (auto& [v, name] : t) out.push_back(std::move(name));
+  return out;
+}
+
+}  // namespace
+
+Case Case::open(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec))
+    throw FoamError(dir.string() + ": not a directory (expected an OpenFOAM case)");
+  Case c;
+  c.dir_ = dir;
+  std::map<int, std::filesystem::path> processors;
+  std::string collated;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (!e.is_directory(ec)) continue;
+    std::string name = e.path().filename().string();
+    if (auto n = processor_number(name, "processor")) processors[*n] = e.path();
+    if (name.rfind("processors", 0) == 0 && name.size() > 10 && std::isdigit(static_cast<unsigned char>(name[10])))
+      collated = name;
+  }
+  if (!processors.empty()) {
+    c.decomposed_ = true;
+    int expect = 0;
+    for (const auto& [n, path] : processors) {
+      if (n != expect)
+        throw FoamError(dir.string() + ": processor folders are not numbered 0.." +
+                        std::to_string(processors.size() - 1) + " (processor" + std::to_string(expect) +
+                        " is missing)");
+      ++expect;
+      c.pieces_.push_back(open_piece(path));
+    }
+  } else if (!collated.empty()) {
+    throw FoamError((dir / collated).string() +
+                    ": collated decomposition (processorsN/) is not supported; reconstruct the case with "
+                    "reconstructPar, or decompose it with `decomposePar -fileHandler uncollated`");
+  } else {
+    if (!std::filesystem::is_directory(dir / "constant" / "polyMesh", ec))
+      throw FoamError(dir.string() + ": not an OpenFOAM case (expected constant/polyMesh or processorN/ folders)");
+    c.pieces_.push_back(open_piece(dir));
+  }
+  c.times_ = list_times(c.pieces_.front()->root());
+  return c;
+}
+
+std::string Case::resolve_time(const std::optional<std::string>& wanted) const {
+  if (wanted) {
+    auto v = time_value(*wanted);
+    for (const auto& t : times_)
+      if (t == *wanted || (v && time_value(t) == v)) return t;
+    std::string list;
+    for (const auto& t : times_) list += (list.empty() ? "" : " ") + t;
+    throw FoamError(dir_.string() + ": no time '" + *wanted + "' (times: " + (list.empty() ? "none" : list) + ")");
+  }
+  for (auto it = times_.rbegin(); it != times_.rend(); ++it)
+    if (!fields(*it).empty()) return *it;
+  return times_.empty() ? std::string() : times_.back();
+}
+
+MeshInfo Case::mesh_totals() const {
+  MeshInfo total = pieces_.front()->mesh();
+  total.n_points = total.n_faces = total.n_internal_faces = total.n_cells = 0;
+  total.patches.clear();
+  for (const auto& p : pieces_) {
+    const MeshInfo& m = p->mesh();
+    total.n_points += m.n_points;
+    total.n_faces += m.n_faces;
+    total.n_internal_faces += m.n_internal_faces;
+    total.n_cells += m.n_cells;
+    for (const auto& patch : m.patches) {
+      auto it = std::find_if(total.patches.begin(), total.patches.end(),
+                             [&](const Patch& q) { return q.name == patch.name; });
+      if (it == total.patches.end()) {
+        total.patches.push_back(patch);
+      } else {
+        it->n_faces += patch.n_faces;
+      }
+    }
+  }
+  return total;
+}
+
+Bounds Case::point_bounds() const {
+  Bounds b;
+  bool first = true;
+  for (const auto& p : pieces_) {
+    Bounds pb = p->point_bounds();
+    if (pb.empty()) continue;
+    if (first) {
+      b = pb;
+      first = false;
+    } else {
+      b.min = glm::dvec3(std::min(b.min.x, pb.min.x), std::min(b.min.y, pb.min.y), std::min(b.min.z, pb.min.z));
+      b.max = glm::dvec3(std::max(b.max.x, pb.max.x), std::max(b.max.y, pb.max.y), std::max(b.max.z, pb.max.z));
+    }
+  }
+  if (first) {
+    b.min = glm::dvec3(1.0);
+    b.max = glm::dvec3(0.0);
+  }
+  return b;
+}
+
+std::vector<FieldInfo> Case::fields(const std::string& time) const {
+  if (time.empty()) return {};
+  return pieces_.front()->fields(time);
+}
+
+}  // namespace cfdtiles::foam

@@ -1,0 +1,26 @@
+#pragma once
+// Cell centres of one piece, with bounded memory.
+//
+// Face pass: the faces, owner and neighbour files are streamed together in chunks; each face's
+// centre and area vector (OpenFOAM's formula, geometry.hpp) is computed from the point store
+// and emitted as one record per adjacent cell into the bucket of that cell's range.
+// Finalise: the buckets are taken one cell range at a time, in cell order: the records give
+// cEst (the mean of the face centres) and then the pyramid-weighted centre of every cell.
+//
+// Memory bound: points (24 B each; spilled to an mmapped temp file beyond budget/4) + one
+// chunk of each input file (4 MiB scanner buffers) + the records of one cell range (56 B per
+// face side; ranges are sized so that they fit in half the budget, with a 1.5x margin for
+// uneven faces per cell) + bucket write buffers (half the budget in all). A mesh whose records
+// fit in one range keeps them in memory; larger ones spill every range to a temp file.
+// CentreMethod::vertex_average follows the same scheme with (cell, point label) records.
+#include <filesystem>
+#include <memory>
+
+#include "cfdtiles/foam/case.hpp"
+
+namespace cfdtiles::foam {
+
+std::unique_ptr<CentreStream> make_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
+                                                 const ReadOptions& opt);
+
+}  // namespace cfdtiles::foam

@@ -1,0 +1,98 @@
+#include "point_store.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+#include "cfdtiles/foam/case.hpp"
+#include "mesh_files.hpp"
+
+namespace cfdtiles::foam {
+
+std::filesystem::path temp_dir_or_default(const std::filesystem::path& dir) {
+  return dir.empty() ? std::filesystem::temp_directory_path() : dir;
+}
+
+TempFile::TempFile(const std::filesystem::path& dir) {
+  std::string pattern = (temp_dir_or_default(dir) / "cfdtiles-foam-XXXXXX").string();
+  fd_ = ::mkostemp(pattern.data(), O_CLOEXEC);
+  if (fd_ < 0) throw FoamError("cannot create a temp file in " + dir.string() + ": " + std::strerror(errno));
+  ::unlink(pattern.c_str());
+}
+
+TempFile::~TempFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void TempFile::append(const void* data, size_t bytes) {
+  const char* p = static_cast<const char*>(data);
+  while (bytes > 0) {
+    ssize_t w = ::pwrite(fd_, p, bytes, static_cast<off_t>(size_));
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw FoamError(std::string("writing a temp file failed (disk full?): ") + std::strerror(errno));
+    }
+    p += w;
+    bytes -= static_cast<size_t>(w);
+    size_ += static_cast<uint64_t>(w);
+  }
+}
+
+void TempFile::read_at(uint64_t offset, void* dst, size_t bytes) const {
+  char* p = static_cast<char*>(dst);
+  while (bytes > 0) {
+    ssize_t r = ::pread(fd_, p, bytes, static_cast<off_t>(offset));
+    if (r <= 0) {
+      if (r < 0 && errno == EINTR) continue;
+      throw FoamError("reading a temp file failed");
+    }
+    p += r;
+    bytes -= static_cast<size_t>(r);
+    offset += static_cast<uint64_t>(r);
+  }
+}
+
+PointStore::PointStore(const std::filesystem::path& points_file, uint64_t memory_budget,
+                       const std::filesystem::path& temp_dir) {
+  ListFile file(points_file, Elem::vector, {"vectorField"}, "points");
+  ListReader& list = file.list();
+  n_ = static_cast<size_t>(list.size());
+  const uint64_t bytes = static_cast<uint64_t>(n_) * sizeof(glm::dvec3);
+  constexpr size_t kChunk = 1 << 16;
+  if (bytes <= memory_budget / 4) {
+    memory_.resize(n_);
+    for (size_t done = 0; done < n_; done += kChunk) {
+      size_t m = std::min(kChunk, n_ - done);
+      list.read_scalars(&memory_[done].x, m);
+    }
+    list.finish();
+    data_ = memory_.data();
+    return;
+  }
+  TempFile spill(temp_dir);
+  std::vector<glm::dvec3> chunk(kChunk);
+  for (size_t done = 0; done < n_; done += kChunk) {
+    size_t m = std::min(kChunk, n_ - done);
+    list.read_scalars(&chunk[0].x, m);
+    spill.append(chunk.data(), m * sizeof(glm::dvec3));
+  }
+  list.finish();
+  if (bytes == 0) return;
+  map_ = ::mmap(nullptr, bytes, PROT_READ, MAP_SHARED, spill.fd(), 0);
+  if (map_ == MAP_FAILED) {
+    map_ = nullptr;
+    throw FoamError("cannot mmap the points spill file: " + std::string(std::strerror(errno)));
+  }
+  map_bytes_ = bytes;
+  data_ = static_cast<const glm::dvec3*>(map_);
+}
+
+PointStore::~PointStore() {
+  if (map_) ::munmap(map_, map_bytes_);
+}
+
+}  // namespace cfdtiles::foam

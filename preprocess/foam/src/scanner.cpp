@@ -1,0 +1,318 @@
+#include "scanner.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+
+#include "cfdtiles/foam/case.hpp"
+
+namespace cfdtiles::foam {
+namespace {
+
+// Longest text token we accept; a longer run is corrupt data, not a number or a word.
+constexpr size_t kMaxToken = 1 << 16;
+// Numbers are parsed in place once this many bytes are buffered (or the file ends).
+constexpr size_t kNumberWindow = 128;
+
+bool is_space(char c) { return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+bool is_delim(char c) {
+  return is_space(c) || c == '(' || c == ')' || c == '{' || c == '}' || c == '[' || c == ']' || c == ';' || c == '"' ||
+         c == ',';
+}
+
+}  // namespace
+
+std::string Token::describe() const {
+  switch (kind) {
+    case eof:
+      return "end of file";
+    case punct:
+      return "'" + text + "'";
+    case string:
+      return "string \"" + text + "\"";
+    case number:
+      return "number " + text;
+    case word:
+      break;
+  }
+  return "word '" + text + "'";
+}
+
+Scanner::Scanner(const std::filesystem::path& path, size_t chunk_bytes) : path_(path) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw FoamError(path.string() + ": cannot open: " + std::strerror(errno));
+  unsigned char magic[2] = {0, 0};
+  ssize_t got = ::pread(fd_, magic, 2, 0);
+  if (got == 2 && magic[0] == 0x1f && magic[1] == 0x8b) {
+    int dup_fd = ::dup(fd_);
+    gzFile gz = dup_fd >= 0 ? gzdopen(dup_fd, "rb") : nullptr;
+    if (!gz) {
+      if (dup_fd >= 0) ::close(dup_fd);
+      ::close(fd_);
+      throw FoamError(path.string() + ": cannot open as gzip");
+    }
+    gzbuffer(gz, 1 << 18);
+    gz_ = gz;
+  }
+  cap_ = std::max<size_t>(chunk_bytes, 2 * kMaxToken);
+  buf_.reset(new char[cap_]);
+  cur_ = end_ = buf_.get();
+}
+
+Scanner::~Scanner() {
+  if (gz_) gzclose(static_cast<gzFile>(gz_));
+  if (fd_ >= 0) ::close(fd_);
+}
+
+size_t Scanner::read_some(char* dst, size_t n) {
+  if (gz_) {
+    int got = gzread(static_cast<gzFile>(gz_), dst, static_cast<unsigned>(std::min<size_t>(n, 1u << 30)));
+    if (got < 0) {
+      int err = 0;
+      const char* msg = gzerror(static_cast<gzFile>(gz_), &err);
+      throw FoamError(path_.string() + ": gzip error near byte " + std::to_string(offset()) + ": " + msg);
+    }
+    return static_cast<size_t>(got);
+  }
+  for (;;) {
+    ssize_t got = ::read(fd_, dst, n);
+    if (got >= 0) return static_cast<size_t>(got);
+    if (errno != EINTR) throw FoamError(path_.string() + ": read error: " + std::strerror(errno));
+  }
+}
+
+size_t Scanner::ensure(size_t n) {
+  size_t have = static_cast<size_t>(end_ - cur_);
+  if (have >= n || eof_) return have;
+  // Move the unread tail to the front and fill the rest of the buffer.
+  size_t consumed = static_cast<size_t>(cur_ - buf_.get());
+  if (have) std::memmove(buf_.get(), cur_, have);
+  base_offset_ += consumed;
+  cur_ = buf_.get();
+  end_ = cur_ + have;
+  while (static_cast<size_t>(end_ - cur_) < n && !eof_) {
+    size_t room = cap_ - static_cast<size_t>(end_ - buf_.get());
+    if (room == 0) break;
+    size_t got = read_some(end_, room);
+    if (got == 0) eof_ = true;
+    end_ += got;
+  }
+  return static_cast<size_t>(end_ - cur_);
+}
+
+void Scanner::skip_ws() {
+  for (;;) {
+    while (cur_ < end_ && is_space(*cur_)) {
+      if (*cur_ == '\n') ++line_;
+      ++cur_;
+    }
+    if (cur_ == end_) {
+      if (ensure(1) == 0) return;
+      continue;
+    }
+    if (*cur_ != '/') return;
+    if (ensure(2) < 2) return;
+    if (cur_[1] == '/') {
+      for (;;) {
+        while (cur_ < end_ && *cur_ != '\n') ++cur_;
+        if (cur_ < end_ || ensure(1) == 0) break;
+      }
+    } else if (cur_[1] == '*') {
+      int64_t start_line = line_;
+      cur_ += 2;
+      for (;;) {
+        if (ensure(2) < 2) {
+          line_ = start_line;
+          fail("'*/' closing the comment opened here");
+        }
+        if (cur_[0] == '*' && cur_[1] == '/') {
+          cur_ += 2;
+          break;
+        }
+        if (*cur_ == '\n') ++line_;
+        ++cur_;
+      }
+    } else {
+      return;
+    }
+  }
+}
+
+int Scanner::peek() {
+  if (has_pushed_) return pushed_.kind == Token::eof ? -1 : (pushed_.kind == Token::punct ? pushed_.text[0] : 0);
+  skip_ws();
+  return cur_ < end_ ? static_cast<unsigned char>(*cur_) : -1;
+}
+
+void Scanner::push_back(Token t) {
+  pushed_ = std::move(t);
+  has_pushed_ = true;
+}
+
+Token Scanner::next() {
+  if (has_pushed_) {
+    has_pushed_ = false;
+    return std::move(pushed_);
+  }
+  skip_ws();
+  Token t;
+  t.line = line_;
+  if (cur_ == end_) return t;
+  char c = *cur_;
+  if (c == '(' || c == ')' || c == '{' || c == '}' || c == '[' || c == ']' || c == ';' || c == ',') {
+    t.kind = Token::punct;
+    t.text.assign(1, c);
+    ++cur_;
+    return t;
+  }
+  if (c == '"') {
+    t.kind = Token::string;
+    ++cur_;
+    for (;;) {
+      if (cur_ == end_ && ensure(1) == 0) fail("closing '\"' of the string");
+      char d = *cur_++;
+      if (d == '"') break;
+      if (d == '\\' && (cur_ < end_ || ensure(1))) d = *cur_++;
+      if (d == '\n') ++line_;
+      t.text.push_back(d);
+      if (t.text.size() > kMaxToken) fail("a string shorter than 64 KiB");
+    }
+    return t;
+  }
+  // A word or a number: everything up to the next delimiter.
+  for (;;) {
+    if (cur_ == end_ && ensure(1) == 0) break;
+    if (is_delim(*cur_)) break;
+    t.text.push_back(*cur_++);
+    if (t.text.size() > kMaxToken) fail("a token shorter than 64 KiB");
+  }
+  t.kind = Token::word;
+  char f = t.text[0];
+  if ((f >= '0' && f <= '9') || f == '-' || f == '+' || f == '.') {
+    const char* b = t.text.data() + (f == '+' ? 1 : 0);
+    const char* e = t.text.data() + t.text.size();
+    auto [p, ec] = std::from_chars(b, e, t.value);
+    if (ec == std::errc() && p == e) t.kind = Token::number;
+  }
+  return t;
+}
+
+void Scanner::expect(char c, const char* what) {
+  if (has_pushed_) {
+    Token t = next();
+    if (!t.is(c)) fail(std::string("'") + c + "' " + what + ", found " + t.describe());
+    return;
+  }
+  skip_ws();
+  if (cur_ == end_ || *cur_ != c) {
+    Token t = next();
+    fail(std::string("'") + c + "' " + what + ", found " + t.describe());
+  }
+  ++cur_;
+}
+
+bool Scanner::try_int(int64_t& v) {
+  if (has_pushed_) return false;
+  skip_ws();
+  ensure(kNumberWindow);
+  const char* b = cur_ + (cur_ < end_ && *cur_ == '+' ? 1 : 0);
+  auto [p, ec] = std::from_chars(b, static_cast<const char*>(end_), v);
+  if (ec != std::errc() || (p < end_ && !is_delim(*p))) return false;
+  cur_ = const_cast<char*>(p);
+  return true;
+}
+
+bool Scanner::try_double(double& v) {
+  if (has_pushed_) return false;
+  skip_ws();
+  ensure(kNumberWindow);
+  const char* b = cur_ + (cur_ < end_ && *cur_ == '+' ? 1 : 0);
+  auto [p, ec] = std::from_chars(b, static_cast<const char*>(end_), v);
+  if (ec == std::errc::result_out_of_range && p != b) {
+    // Denormals and overflows (OpenFOAM does write e.g. 1e-320): take strtod's rounding.
+    v = std::strtod(std::string(b, p).c_str(), nullptr);
+  } else if (ec != std::errc()) {
+    return false;
+  }
+  if (p < end_ && !is_delim(*p)) return false;
+  cur_ = const_cast<char*>(p);
+  return true;
+}
+
+int64_t Scanner::read_int(const char* what) {
+  int64_t v = 0;
+  if (try_int(v)) return v;
+  Token t = next();
+  if (t.kind == Token::number && t.value == static_cast<double>(static_cast<int64_t>(t.value)))
+    return static_cast<int64_t>(t.value);
+  fail(std::string("an integer (") + what + "), found " + t.describe());
+}
+
+double Scanner::read_double(const char* what) {
+  double v = 0;
+  if (try_double(v)) return v;
+  Token t = next();
+  if (t.kind == Token::number) return t.value;
+  fail(std::string("a number (") + what + "), found " + t.describe());
+}
+
+void Scanner::read_raw(void* dst, size_t n, const char* what) {
+  char* out = static_cast<char*>(dst);
+  while (n > 0) {
+    size_t have = static_cast<size_t>(end_ - cur_);
+    if (have == 0) {
+      have = ensure(std::min(n, cap_));
+      if (have == 0) fail_binary(std::to_string(n) + " more bytes of binary " + what + " (the file is truncated)");
+    }
+    size_t take = std::min(have, n);
+    std::memcpy(out, cur_, take);
+    cur_ += take;
+    out += take;
+    n -= take;
+  }
+}
+
+void Scanner::skip_raw(uint64_t n, const char* what) {
+  uint64_t have = static_cast<uint64_t>(end_ - cur_);
+  if (n <= have) {
+    cur_ += n;
+    return;
+  }
+  uint64_t target = offset() + n;
+  seek(target);
+  if (ensure(1) == 0) {
+    // Past the end: report where the data stops.
+    fail_binary(std::to_string(n) + " bytes of binary " + what + " (the file is truncated)");
+  }
+}
+
+void Scanner::seek(uint64_t abs_offset) {
+  if (gz_) {
+    if (gzseek(static_cast<gzFile>(gz_), static_cast<z_off_t>(abs_offset), SEEK_SET) < 0)
+      fail_binary("a seekable gzip stream");
+  } else if (::lseek(fd_, static_cast<off_t>(abs_offset), SEEK_SET) < 0) {
+    fail_binary("a seekable file");
+  }
+  base_offset_ = abs_offset;
+  cur_ = end_ = buf_.get();
+  eof_ = false;
+  has_pushed_ = false;
+  lines_known_ = false;
+}
+
+std::string Scanner::where() const {
+  if (!lines_known_) return path_.string() + ": byte offset " + std::to_string(offset());
+  return path_.string() + ":" + std::to_string(line_);
+}
+
+void Scanner::fail(const std::string& expected) const { throw FoamError(where() + ": expected " + expected); }
+
+void Scanner::fail_binary(const std::string& expected) const {
+  throw FoamError(path_.string() + ": byte offset " + std::to_string(offset()) + ": expected " + expected);
+}
+
+}  // namespace cfdtiles::foam

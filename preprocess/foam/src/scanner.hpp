@@ -1,0 +1,85 @@
+#pragma once
+// Scanner: a buffered, chunked reader over one OpenFOAM file (plain or gzip, detected by the
+// magic bytes) with a small tokenizer on top. It keeps one chunk (4 MiB by default) in memory,
+// counts lines while it skips whitespace and comments, and knows the absolute byte offset of
+// the cursor, so every error can name the file and the line (text) or byte offset (binary).
+//
+// Numbers are parsed straight out of the buffer with std::from_chars; binary payloads are
+// copied by length (read_raw) and never scanned as text.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cfdtiles::foam {
+
+struct Token {
+  enum Kind { eof, punct, word, string, number } kind = eof;
+  std::string text;  // punct: the character; string: without the quotes
+  double value = 0;  // number
+  int64_t line = 0;
+  bool is(char c) const { return kind == punct && text.size() == 1 && text[0] == c; }
+  bool is_word(const char* w) const { return kind == word && text == w; }
+  std::string describe() const;  // for messages: "word 'abc'", "end of file", ...
+};
+
+class Scanner {
+ public:
+  explicit Scanner(const std::filesystem::path& path, size_t chunk_bytes = 4u << 20);
+  ~Scanner();
+  Scanner(const Scanner&) = delete;
+  Scanner& operator=(const Scanner&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  int64_t line() const { return line_; }
+  uint64_t offset() const { return base_offset_ + static_cast<uint64_t>(cur_ - buf_.get()); }
+
+  // Skips whitespace, // and /* */ comments. Returns the next byte, or -1 at the end.
+  int peek();
+  Token next();
+  void push_back(Token t);  // one token of look-ahead
+
+  // Typed reads (skip whitespace first); they throw FoamError naming `what` on mismatch.
+  void expect(char c, const char* what);
+  int64_t read_int(const char* what);
+  // Fast paths for long lists: false (nothing consumed) when the next token is not a number.
+  bool try_int(int64_t& v);
+  bool try_double(double& v);
+  double read_double(const char* what);
+  // Binary payload: exactly n bytes from the cursor (no whitespace skipping).
+  void read_raw(void* dst, size_t n, const char* what);
+  void skip_raw(uint64_t n, const char* what);
+  // Repositions to an absolute byte offset (line numbers are unknown afterwards).
+  void seek(uint64_t abs_offset);
+  // The byte at the cursor without skipping anything; -1 at the end.
+  int peek_raw() { return ensure(1) ? static_cast<unsigned char>(*cur_) : -1; }
+
+  [[noreturn]] void fail(const std::string& expected) const;         // at the line
+  [[noreturn]] void fail_binary(const std::string& expected) const;  // at the byte offset
+  std::string where() const;
+
+ private:
+  // Makes at least n bytes available from the cursor unless the file ends first; returns the
+  // number available (may be < n only at the end of the file).
+  size_t ensure(size_t n);
+  void skip_ws();
+  size_t read_some(char* dst, size_t n);
+
+  std::filesystem::path path_;
+  int fd_ = -1;
+  void* gz_ = nullptr;           // gzFile when the file is gzip
+  std::unique_ptr<char[]> buf_;  // not zero-filled: only the bytes read are touched
+  size_t cap_ = 0;
+  char* cur_ = nullptr;
+  char* end_ = nullptr;
+  uint64_t base_offset_ = 0;  // absolute offset of buf_[0]
+  bool eof_ = false;
+  bool lines_known_ = true;
+  int64_t line_ = 1;
+  bool has_pushed_ = false;
+  Token pushed_;
+};
+
+}  // namespace cfdtiles::foam
