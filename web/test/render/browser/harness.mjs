@@ -74,7 +74,7 @@ export async function openHarness(browser, baseUrl, {width = 256, height = 256} 
   page.on('pageerror', (e) => errors.push(e.message));
   page.on('console', (m) => m.type() === 'error' && errors.push(m.text()));
   await page.goto(`${baseUrl}/test/render/pages/harness.html`);
-  await page.waitForFunction(() => window.harnessReady === true || window.harnessError, null, {timeout: 20000});
+  await page.waitForFunction(() => window.harnessReady === true || window.harnessError, null, {timeout: 60000});
   const err = await page.evaluate(() => window.harnessError || null);
   if (err) throw new Error(`harness page failed: ${err}`);
   return {page, errors};

@@ -4,7 +4,7 @@
 
 import {createRenderer} from '../../../src/render/renderer.js';
 import {sampleColormap} from '../../../src/render/colormaps.js';
-import {showRenderError} from '../../../src/render/legend.js';
+import {createLegend, showRenderError} from '../../../src/render/legend.js';
 import {buildGLB} from '../glb-builder.mjs';
 
 let renderer = null;
@@ -40,7 +40,8 @@ window.harness = {
   setup(opts = {}) {
     try {
       if (renderer) renderer.dispose();
-      renderer = createRenderer(canvas, {manifest: opts.manifest || {origin: [0, 0, 0]}, preserveDrawingBuffer: true});
+      renderer = createRenderer(canvas, {manifest: opts.manifest || {origin: [0, 0, 0]}, preserveDrawingBuffer: true,
+        textureFormat: opts.textureFormat});
       return {ok: true};
     } catch (e) {
       showRenderError(document.body, e);
@@ -89,6 +90,17 @@ window.harness = {
   },
   colormap: (name, t) => sampleColormap(name, t),
   stats: () => renderer.stats(),
+  // Draws a legend into the page and returns its text parts.
+  legend(opts) {
+    const l = createLegend(document.body);
+    l.update(opts);
+    const el = l.element;
+    const out = {title: el.querySelector('.cfd-legend-title').textContent,
+      ticks: [...el.querySelectorAll('.cfd-legend-ticks span')].map((t) => t.textContent),
+      nan: el.querySelector('.cfd-legend-nan').textContent};
+    l.dispose();
+    return out;
+  },
   release: (key) => renderer.releaseTile(key),
 };
 window.harnessReady = true;
