@@ -10,3 +10,6 @@ target_link_libraries(shared_codec_test PRIVATE cfdtiles_shared)
 
 cfdtiles_add_gtest(shared_pack_test pack_test.cpp)
 target_link_libraries(shared_pack_test PRIVATE cfdtiles_shared)
+
+cfdtiles_add_gtest(shared_manifest_test manifest_test.cpp)
+target_link_libraries(shared_manifest_test PRIVATE cfdtiles_shared)
