@@ -24,7 +24,7 @@ import {createTileStore} from './tile-store.js';
 const DEFAULTS = {
   mode: 'iso', iso: null, range: null, colormap: 'viridis', opacity: 0.05, barbScale: 1,
   barbColor: 'xyz', barbFilter: {}, showInferred: false, slice: null, nanColor: [1, 0, 1, 1],
-  stepsPerVoxel: 2, jitter: true, opacityUnit: null, background: [0.12, 0.13, 0.15],
+  transfer: 'flat', stepsPerVoxel: 2, jitter: true, opacityUnit: null, background: [0.12, 0.13, 0.15],
   buildingColor: [0.78, 0.78, 0.75],
 };
 
@@ -222,6 +222,7 @@ export function createRenderer(canvas, opts = {}) {
     p.f2('u_range', params.range);
     p.f1('u_opacity', Math.min(1, Math.max(0, params.opacity)));
     p.i1('u_jitter', params.jitter ? 1 : 0);
+    p.i1('u_ramp', params.transfer === 'ramp' ? 1 : 0);
     p.f4('u_nanColour', parseColour(params.nanColor));
     p.i1('u_sliceOn', slice ? 1 : 0);
     p.f4('u_slice', slice ? [...slice.normal, slice.d] : [0, 0, 0, 0]);

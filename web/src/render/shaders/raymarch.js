@@ -34,6 +34,7 @@ uniform float u_valMin, u_valRange;
 uniform int u_mode;                    // 0 iso-surface, 1 volume
 uniform float u_iso;
 uniform vec2 u_range;                  // colormap / transfer-function range [a, b]
+uniform bool u_ramp;                   // opacity rises linearly over [a, b] (else flat)
 uniform float u_opacity, u_ds0, u_step;
 uniform int u_maxSteps;
 uniform bool u_jitter;
@@ -136,7 +137,7 @@ void main() {
       a = u_opacity * u_nanColour.a;
     } else if (v >= u_range.x && v <= u_range.y) {
       c = colormap(v);
-      a = u_opacity;
+      a = u_ramp ? u_opacity * (v - u_range.x) / max(u_range.y - u_range.x, 1e-30) : u_opacity;
     }
     if (a > 0.0) {
       a = 1.0 - pow(max(1.0 - a, 0.0), (tb - ta) / u_ds0);

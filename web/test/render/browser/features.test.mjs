@@ -45,6 +45,18 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
     // Keep z <= 0 (facing the camera): the centre ray crosses only half the box.
     await ev(({v, draw, p}) => harness.render(v, draw, {...p, slice: {normal: [0, 0, 1], d: 0}}), {v: front(6), draw, p: volume});
     near(await ev(() => harness.pixel(128, 128)), blend(c, 1 - 0.9 ** 10), 3, 'half depth');
+    // Ramp transfer function: opacity x (v - a) / (b - a) = 0.1 x 0.25 per unit.
+    await ev(({v, draw, p}) => harness.render(v, draw, {...p, transfer: 'ramp'}), {v: front(6), draw, p: volume});
+    near(await ev(() => harness.pixel(128, 128)), blend(c, 1 - 0.975 ** 20), 3, 'ramp');
+  });
+
+  it('rays start at the camera when it is inside a region box', async () => {
+    await ev(() => harness.setup());
+    await ev(({b}) => harness.upload({region: 0, quantity: 'c', lod: 3}, 3, 1, b, '0.25'), {b: cube});
+    const draw = [{region: 0, lod: 3, quantity: 'c', bounds: cube}];
+    await ev(({v, draw, p}) => harness.render(v, draw, p), {v: front(0.5, 30), draw, p: volume});
+    const c = await ev(() => harness.colormap('viridis', 0.25));
+    near(await ev(() => harness.pixel(128, 128)), blend(c, 1 - 0.9 ** 15), 3, 'inside, 1.5 to the back face');
   });
 
   it('NaN voxels take the NaN colour', async () => {

@@ -20,10 +20,22 @@ export const CHROMIUM_ARGS = [
   '--no-first-run', '--disable-quic',
 ];
 
-/** Serves WEB_ROOT on 127.0.0.1 (random port). Returns {url, close}. */
-export async function startStaticServer(root = WEB_ROOT) {
+/**
+ * Serves WEB_ROOT on 127.0.0.1 (random port); with `apiUpstream` (a
+ * cfdtiles-serve URL) requests under /api/ are forwarded there, so pages see
+ * the real server on their own origin. Returns {url, close}.
+ */
+export async function startStaticServer(root = WEB_ROOT, {apiUpstream = null} = {}) {
   const server = http.createServer((req, res) => {
     const rel = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    if (apiUpstream && rel.startsWith('/api/')) {
+      const up = http.request(new URL(req.url, apiUpstream), {method: req.method, headers: req.headers}, (r) => {
+        res.writeHead(r.statusCode, r.headers);
+        r.pipe(res);
+      });
+      up.on('error', (e) => res.writeHead(502).end(String(e)));
+      return req.pipe(up);
+    }
     const file = path.resolve(root, '.' + rel);
     if (!file.startsWith(root)) return res.writeHead(403).end();
     try {
