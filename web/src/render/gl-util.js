@@ -32,14 +32,18 @@ export function compileProgram(gl, vsSource, fsSource, name) {
   // Typed setters; unknown (optimised-out) uniforms are silently skipped by GL.
   return {
     program,
-    use() { gl.useProgram(program); },
+    use() {
+      gl.useProgram(program);
+    },
     f1: (u, v) => gl.uniform1f(loc(u), v),
     f2: (u, v) => gl.uniform2fv(loc(u), v),
     f3: (u, v) => gl.uniform3fv(loc(u), v),
     f4: (u, v) => gl.uniform4fv(loc(u), v),
     i1: (u, v) => gl.uniform1i(loc(u), v),
     m4: (u, v) => gl.uniformMatrix4fv(loc(u), false, v),
-    dispose() { gl.deleteProgram(program); },
+    dispose() {
+      gl.deleteProgram(program);
+    },
   };
 }
 
@@ -61,7 +65,11 @@ export function createRenderTarget(gl, width, height) {
   gl.bindFramebuffer(gl.FRAMEBUFFER, null);
   if (status !== gl.FRAMEBUFFER_COMPLETE) throw new Error(`opaque render target incomplete (0x${status.toString(16)})`);
   return {
-    width, height, colour, depth, fbo,
+    width,
+    height,
+    colour,
+    depth,
+    fbo,
     dispose() {
       gl.deleteFramebuffer(fbo);
       gl.deleteTexture(colour);

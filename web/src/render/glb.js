@@ -4,11 +4,21 @@
 // {ok: true, positions: Float32Array, indices: Uint32Array, triangles} or
 // {ok: false, error: "what is wrong"}.
 
-const MAGIC = 0x46546c67;      // "glTF"
-const CHUNK_JSON = 0x4e4f534a; // "JSON"
-const CHUNK_BIN = 0x004e4942;  // "BIN\0"
-const COMPONENT = {5121: [Uint8Array, 1], 5123: [Uint16Array, 2], 5125: [Uint32Array, 4], 5126: [Float32Array, 4]};
-const TYPE_SIZE = {SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4};
+const MAGIC = 0x46546c67;       // "glTF"
+const CHUNK_JSON = 0x4e4f534a;  // "JSON"
+const CHUNK_BIN = 0x004e4942;   // "BIN\0"
+const COMPONENT = {
+  5121: [Uint8Array, 1],
+  5123: [Uint16Array, 2],
+  5125: [Uint32Array, 4],
+  5126: [Float32Array, 4]
+};
+const TYPE_SIZE = {
+  SCALAR: 1,
+  VEC2: 2,
+  VEC3: 3,
+  VEC4: 4
+};
 
 const fail = (error) => ({ok: false, error});
 
@@ -26,8 +36,10 @@ function splitChunks(buffer) {
     const len = dv.getUint32(off, true);
     const type = dv.getUint32(off + 4, true);
     if (off + 8 + len > total) return fail(`GLB chunk at byte ${off} runs past the end`);
-    if (type === CHUNK_JSON && !json) json = new Uint8Array(buffer, off + 8, len);
-    else if (type === CHUNK_BIN && !bin) bin = new Uint8Array(buffer, off + 8, len);
+    if (type === CHUNK_JSON && !json)
+      json = new Uint8Array(buffer, off + 8, len);
+    else if (type === CHUNK_BIN && !bin)
+      bin = new Uint8Array(buffer, off + 8, len);
     off += 8 + len + ((4 - (len % 4)) % 4);
   }
   if (!json) return fail('GLB has no JSON chunk');
@@ -60,8 +72,11 @@ function readAccessor(doc, bin, index) {
   }
   const out = new Ctor(count * width);
   const dv = new DataView(bin.buffer, bin.byteOffset, bin.byteLength);
-  const get = {1: (o) => dv.getUint8(o), 2: (o) => dv.getUint16(o, true),
-    4: Ctor === Float32Array ? (o) => dv.getFloat32(o, true) : (o) => dv.getUint32(o, true)}[size];
+  const get = {
+    1: (o) => dv.getUint8(o),
+    2: (o) => dv.getUint16(o, true),
+    4: Ctor === Float32Array ? (o) => dv.getFloat32(o, true) : (o) => dv.getUint32(o, true)
+  }[size];
   for (let i = 0; i < count; ++i) {
     for (let k = 0; k < width; ++k) out[i * width + k] = get(start + i * stride + k * size);
   }
@@ -74,10 +89,22 @@ function nodeMatrix(node) {
   const [qx, qy, qz, qw] = node.rotation || [0, 0, 0, 1];
   const [sx, sy, sz] = node.scale || [1, 1, 1];
   return [
-    (1 - 2 * (qy * qy + qz * qz)) * sx, 2 * (qx * qy + qz * qw) * sx, 2 * (qx * qz - qy * qw) * sx, 0,
-    2 * (qx * qy - qz * qw) * sy, (1 - 2 * (qx * qx + qz * qz)) * sy, 2 * (qy * qz + qx * qw) * sy, 0,
-    2 * (qx * qz + qy * qw) * sz, 2 * (qy * qz - qx * qw) * sz, (1 - 2 * (qx * qx + qy * qy)) * sz, 0,
-    tx, ty, tz, 1,
+    (1 - 2 * (qy * qy + qz * qz)) * sx,
+    2 * (qx * qy + qz * qw) * sx,
+    2 * (qx * qz - qy * qw) * sx,
+    0,
+    2 * (qx * qy - qz * qw) * sy,
+    (1 - 2 * (qx * qx + qz * qz)) * sy,
+    2 * (qy * qz + qx * qw) * sy,
+    0,
+    2 * (qx * qz + qy * qw) * sz,
+    2 * (qy * qz - qx * qw) * sz,
+    (1 - 2 * (qx * qx + qy * qy)) * sz,
+    0,
+    tx,
+    ty,
+    tz,
+    1,
   ];
 }
 

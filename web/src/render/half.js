@@ -17,7 +17,7 @@ export function toHalf(value) {
   }
   const e = exp - 127 + 15;
   if (e >= 0x1f) return sign | 0x7c00;  // overflow -> Inf
-  if (e <= 0) {                          // subnormal half or zero
+  if (e <= 0) {                         // subnormal half or zero
     if (e < -10) return sign;
     mant |= 0x800000;
     const shift = 14 - e;

@@ -109,9 +109,9 @@ export function showRenderError(parent, error, doc = parent.ownerDocument) {
   box.style.cssText = 'font:16px sans-serif;color:#fff;background:#602;padding:24px;margin:24px;border-radius:6px';
   const msg = String(error && error.message ? error.message : error);
   box.textContent = msg.includes('WebGL2') ?
-    `This viewer needs WebGL2, which this browser or GPU does not provide (${msg}). ` +
-        'Try a current Chrome, Firefox or Safari, and check that hardware acceleration is enabled.' :
-    `The renderer could not start: ${msg}`;
+      `This viewer needs WebGL2, which this browser or GPU does not provide (${msg}). ` +
+          'Try a current Chrome, Firefox or Safari, and check that hardware acceleration is enabled.' :
+      `The renderer could not start: ${msg}`;
   parent.replaceChildren(box);
   return box;
 }

@@ -11,7 +11,7 @@
 //   const r = createRenderer(canvas, {manifest});
 //   r.uploadTile(key, tile); r.setGeometry(glb); r.render(view, drawList, params);
 
-import {BARB_STRIDE, arrowMesh, generateBarbs} from './barbs.js';
+import {arrowMesh, BARB_STRIDE, generateBarbs} from './barbs.js';
 import {cameraMatrices, dot, sub} from './camera-math.js';
 import {colormapLUT} from './colormaps.js';
 import {compileProgram, createRenderTarget} from './gl-util.js';
@@ -22,9 +22,22 @@ import {haloTexcoordTransform, stepLength} from './texcoord.js';
 import {createTileStore} from './tile-store.js';
 
 const DEFAULTS = {
-  mode: 'iso', iso: null, range: null, colormap: 'viridis', opacity: 0.05, barbScale: 1,
-  barbColor: 'xyz', barbFilter: {}, showInferred: false, slice: null, nanColor: [1, 0, 1, 1],
-  transfer: 'flat', stepsPerVoxel: 2, jitter: true, opacityUnit: null, background: [0.12, 0.13, 0.15],
+  mode: 'iso',
+  iso: null,
+  range: null,
+  colormap: 'viridis',
+  opacity: 0.05,
+  barbScale: 1,
+  barbColor: 'xyz',
+  barbFilter: {},
+  showInferred: false,
+  slice: null,
+  nanColor: [1, 0, 1, 1],
+  transfer: 'flat',
+  stepsPerVoxel: 2,
+  jitter: true,
+  opacityUnit: null,
+  background: [0.12, 0.13, 0.15],
   buildingColor: [0.78, 0.78, 0.75],
 };
 
@@ -39,7 +52,11 @@ export function parseColour(c, fallback = [1, 0, 1, 1]) {
 
 export function createRenderer(canvas, opts = {}) {
   const gl = canvas.getContext('webgl2', {
-    antialias: false, alpha: false, depth: false, stencil: false, premultipliedAlpha: true,
+    antialias: false,
+    alpha: false,
+    depth: false,
+    stencil: false,
+    premultipliedAlpha: true,
     preserveDrawingBuffer: !!opts.preserveDrawingBuffer,
   });
   if (!gl) throw new Error('WebGL2 not available');
@@ -48,8 +65,7 @@ export function createRenderer(canvas, opts = {}) {
   const floatLinear = !!gl.getExtension('OES_texture_float_linear');
   const useFloat32 = opts.textureFormat === 'r32f' && floatLinear;
   const store = createTileStore(gl, {useFloat32});
-  const sceneRadius = manifest.bounds ?
-    0.5 * Math.hypot(...sub(manifest.bounds.max, manifest.bounds.min)) : 1000;
+  const sceneRadius = manifest.bounds ? 0.5 * Math.hypot(...sub(manifest.bounds.max, manifest.bounds.min)) : 1000;
   const regionSize = manifest.grid?.region_size;
 
   const progs = {
@@ -64,15 +80,18 @@ export function createRenderer(canvas, opts = {}) {
   gl.bindVertexArray(cubeVao);
   const cubeVbo = gl.createBuffer();
   gl.bindBuffer(gl.ARRAY_BUFFER, cubeVbo);
-  gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1]),
+  gl.bufferData(
+      gl.ARRAY_BUFFER, new Float32Array([0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1, 1, 1, 1]),
       gl.STATIC_DRAW);
   gl.enableVertexAttribArray(0);
   gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
   const cubeIbo = gl.createBuffer();
   gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, cubeIbo);
-  gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, new Uint16Array([
-    0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5,
-  ]), gl.STATIC_DRAW);
+  gl.bufferData(
+      gl.ELEMENT_ARRAY_BUFFER, new Uint16Array([
+        0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5,
+      ]),
+      gl.STATIC_DRAW);
   gl.bindVertexArray(null);
 
   // Arrow mesh shared by every barb set.
@@ -107,10 +126,15 @@ export function createRenderer(canvas, opts = {}) {
     const sig = JSON.stringify([params.barbFilter, params.showInferred, slice, flags ? flags.uid : 0]);
     if (entry.barbs && entry.barbs.sig === sig) return entry.barbs;
     if (entry.barbs) entry.barbs.dispose();
-    const {instances, count} = generateBarbs({data: entry.cpu, shape: [entry.n, entry.n, entry.n, entry.c], halo: entry.halo}, {
-      boundsMin: entry.boundsRel.min, boundsMax: entry.boundsRel.max, filter: params.barbFilter,
-      flags: flags ? flags.cpu : null, showInferred: params.showInferred, slice,
-    });
+    const {instances, count} =
+        generateBarbs({data: entry.cpu, shape: [entry.n, entry.n, entry.n, entry.c], halo: entry.halo}, {
+          boundsMin: entry.boundsRel.min,
+          boundsMax: entry.boundsRel.max,
+          filter: params.barbFilter,
+          flags: flags ? flags.cpu : null,
+          showInferred: params.showInferred,
+          slice,
+        });
     const vao = gl.createVertexArray();
     gl.bindVertexArray(vao);
     gl.bindBuffer(gl.ARRAY_BUFFER, arrowVbo);
@@ -128,7 +152,10 @@ export function createRenderer(canvas, opts = {}) {
     }
     gl.bindVertexArray(null);
     entry.barbs = {
-      sig, vao, count, bytes: instances.byteLength,
+      sig,
+      vao,
+      count,
+      bytes: instances.byteLength,
       dispose() {
         gl.deleteVertexArray(vao);
         gl.deleteBuffer(vbo);
@@ -234,11 +261,13 @@ export function createRenderer(canvas, opts = {}) {
     p.i1('u_tex', 0);
     gl.bindVertexArray(cubeVao);
     // Back to front by distance of the box centre (same-size grid boxes: exact order).
-    const sorted = items.map((it) => {
-      const b = it.entry.boundsRel;
-      const c = [0, 1, 2].map((k) => 0.5 * (b.min[k] + b.max[k]) - cam.eye[k]);
-      return {it, d: dot(c, c)};
-    }).sort((a, b) => b.d - a.d);
+    const sorted = items
+                       .map((it) => {
+                         const b = it.entry.boundsRel;
+                         const c = [0, 1, 2].map((k) => 0.5 * (b.min[k] + b.max[k]) - cam.eye[k]);
+                         return {it, d: dot(c, c)};
+                       })
+                       .sort((a, b) => b.d - a.d);
     for (const {it} of sorted) {
       const e = it.entry;
       if (params.mode === 'iso' && !(params.iso >= e.valMin && params.iso <= e.valMin + e.valRange)) continue;
@@ -271,8 +300,10 @@ export function createRenderer(canvas, opts = {}) {
     const p = {...DEFAULTS, ...params};
     if (!p.range) {
       // Vectors: magnitude from 0 to the largest magnitude (last of [x,y,z,mag]).
-      if (Array.isArray(q?.max)) p.range = [0, q.max[q.max.length - 1]];
-      else p.range = q && Number.isFinite(q.min) && Number.isFinite(q.max) ? [q.min, q.max] : [0, 1];
+      if (Array.isArray(q?.max))
+        p.range = [0, q.max[q.max.length - 1]];
+      else
+        p.range = q && Number.isFinite(q.min) && Number.isFinite(q.max) ? [q.min, q.max] : [0, 1];
     }
     if (p.iso === null || p.iso === undefined) p.iso = 0.5 * (p.range[0] + p.range[1]);
     return p;
@@ -285,7 +316,9 @@ export function createRenderer(canvas, opts = {}) {
       e.uid = ++uploadCounter;
       return bytes;
     },
-    releaseTile(key) { store.release(key); },
+    releaseTile(key) {
+      store.release(key);
+    },
     setGeometry(buffer) {
       const res = parseGLB(buffer);
       if (!res.ok) return {ok: false, error: `geometry: ${res.error}`};
@@ -303,7 +336,9 @@ export function createRenderer(canvas, opts = {}) {
       gl.bindVertexArray(null);
       const geomOrigin = manifest.geometry?.[0]?.origin || origin;
       geometry = {
-        vao, count: res.indices.length, offset: new Float32Array(sub(geomOrigin, origin)),
+        vao,
+        count: res.indices.length,
+        offset: new Float32Array(sub(geomOrigin, origin)),
         bytes: res.positions.byteLength + res.indices.byteLength,
         dispose() {
           gl.deleteVertexArray(vao);
@@ -338,11 +373,15 @@ export function createRenderer(canvas, opts = {}) {
     },
     stats() {
       let barbBytes = 0;
-      for (const e of store.entries()) if (e.barbs) barbBytes += e.barbs.bytes;
+      for (const e of store.entries())
+        if (e.barbs) barbBytes += e.barbs.bytes;
       return {
         gpuBytes: store.textureBytes + barbBytes + (geometry ? geometry.bytes : 0) + arrow.byteLength,
-        textures: store.textureCount, drawCalls: frame.drawCalls, barbs: frame.barbs,
-        textureFormat: useFloat32 ? 'r32f' : 'r16f', floatLinear,
+        textures: store.textureCount,
+        drawCalls: frame.drawCalls,
+        barbs: frame.barbs,
+        textureFormat: useFloat32 ? 'r32f' : 'r16f',
+        floatLinear,
       };
     },
     /** RGBA8 pixels of the canvas (row 0 = bottom); call right after render(). */

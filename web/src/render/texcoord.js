@@ -34,8 +34,7 @@ export function lodFromShape(edge, halo) {
  */
 export function stepLength(boundsMin, boundsMax, lod, stepsPerVoxel) {
   const n = 2 ** lod;
-  const voxel = Math.min(
-      (boundsMax[0] - boundsMin[0]) / n, (boundsMax[1] - boundsMin[1]) / n,
-      (boundsMax[2] - boundsMin[2]) / n);
+  const voxel =
+      Math.min((boundsMax[0] - boundsMin[0]) / n, (boundsMax[1] - boundsMin[1]) / n, (boundsMax[2] - boundsMin[2]) / n);
   return voxel / Math.max(1e-3, stepsPerVoxel);
 }

@@ -13,7 +13,8 @@ export const tileId = (key) => `${key.region}|${key.quantity}|${key.lod}`;
 
 function checkTile(key, tile) {
   const what = `tile ${tileId(key)}`;
-  if (!tile || !Array.isArray(tile.shape) || tile.shape.length !== 4) throw new Error(`${what}: shape must be [N,N,N,C]`);
+  if (!tile || !Array.isArray(tile.shape) || tile.shape.length !== 4)
+    throw new Error(`${what}: shape must be [N,N,N,C]`);
   const [nz, ny, nx, c] = tile.shape;
   if (nz !== ny || ny !== nx || !(c >= 1)) throw new Error(`${what}: shape ${tile.shape} is not [N,N,N,C]`);
   if (!tile.data || tile.data.length !== nx * ny * nz * c) {
@@ -110,9 +111,21 @@ export function createTileStore(gl, {useFloat32}) {
     upload,
     release,
     get: (key) => tiles.get(tileId(key)),
-    get textureBytes() { return textureBytes; },
-    get textureCount() { let k = 0; for (const t of tiles.values()) if (t.tex) ++k; return k; },
-    *entries() { yield* tiles.values(); },
-    dispose() { for (const t of [...tiles.values()]) release(t.key); },
+    get textureBytes() {
+      return textureBytes;
+    },
+    get textureCount() {
+      let k = 0;
+      for (const t of tiles.values())
+        if (t.tex) ++k;
+      return k;
+    },
+    *
+        entries() {
+          yield* tiles.values();
+        },
+    dispose() {
+      for (const t of [...tiles.values()]) release(t.key);
+    },
   };
 }

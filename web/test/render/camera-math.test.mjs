@@ -24,8 +24,11 @@ describe('camera matrices', () => {
   });
   it('UTM-sized coordinates give the same float32 matrices as a local frame', () => {
     const utm = [431234.56, 5801234.78, 12.5];
-    const shifted = {...view, position: view.position.map((v, k) => v + utm[k]),
-      target: view.target.map((v, k) => v + utm[k])};
+    const shifted = {
+      ...view,
+      position: view.position.map((v, k) => v + utm[k]),
+      target: view.target.map((v, k) => v + utm[k])
+    };
     const a = Float32Array.from(cameraMatrices(view, [0, 0, 0], 100).viewProj);
     const b = Float32Array.from(cameraMatrices(shifted, utm, 100).viewProj);
     for (let i = 0; i < 16; ++i) assert.ok(Math.abs(a[i] - b[i]) <= 1e-6 * Math.max(1, Math.abs(a[i])), `${i}`);

@@ -1,7 +1,7 @@
 import assert from 'node:assert/strict';
 import {describe, it} from 'node:test';
 
-import {COLORMAPS, colormapLUT, sampleColormap} from '../../src/render/colormaps.js';
+import {colormapLUT, COLORMAPS, sampleColormap} from '../../src/render/colormaps.js';
 
 const to8 = (c) => c.map((v) => Math.round(v * 255));
 

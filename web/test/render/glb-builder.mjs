@@ -24,7 +24,8 @@ export function buildGLB({positions, indices = null, translation = null, indexTy
   };
   if (idx) {
     doc.bufferViews.push({buffer: 0, byteOffset: idxOffset, byteLength: idx.byteLength, target: 34963});
-    doc.accessors.push({bufferView: 1, componentType: indexType === 'uint16' ? 5123 : 5125, count: idx.length, type: 'SCALAR'});
+    doc.accessors.push(
+        {bufferView: 1, componentType: indexType === 'uint16' ? 5123 : 5125, count: idx.length, type: 'SCALAR'});
     doc.meshes[0].primitives[0].indices = 1;
   }
   let json = new TextEncoder().encode(JSON.stringify(doc));

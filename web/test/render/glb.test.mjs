@@ -2,9 +2,13 @@ import assert from 'node:assert/strict';
 import {describe, it} from 'node:test';
 
 import {parseGLB} from '../../src/render/glb.js';
+
 import {buildGLB} from './glb-builder.mjs';
 
-const quad = {positions: [0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0], indices: [0, 1, 2, 0, 2, 3]};
+const quad = {
+  positions: [0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0],
+  indices: [0, 1, 2, 0, 2, 3]
+};
 
 describe('GLB parser', () => {
   it('reads positions and uint32 / uint16 indices', () => {
@@ -31,8 +35,22 @@ describe('GLB parser', () => {
     const cases = [
       [null, /not an ArrayBuffer/],
       [new ArrayBuffer(8), /too short/],
-      [(() => { const b = good.slice(0); new DataView(b).setUint32(0, 0x12345678, true); return b; })(), /bad magic/],
-      [(() => { const b = good.slice(0); new DataView(b).setUint32(4, 1, true); return b; })(), /version 1/],
+      [
+        (() => {
+          const b = good.slice(0);
+          new DataView(b).setUint32(0, 0x12345678, true);
+          return b;
+        })(),
+        /bad magic/
+      ],
+      [
+        (() => {
+          const b = good.slice(0);
+          new DataView(b).setUint32(4, 1, true);
+          return b;
+        })(),
+        /version 1/
+      ],
       [good.slice(0, good.byteLength - 8), /header says/],
       [buildGLB({...quad, indices: [0, 1, 7]}), /index 7 out of range/],
       [buildGLB({...quad, indices: [0, 1]}), /multiple of 3/],

@@ -15,7 +15,7 @@ describe('float32 -> half conversion', () => {
     assert.equal(toHalf(2 ** -14), 0x0400);  // smallest normal
   });
   it('rounds to nearest even and overflows to infinity', () => {
-    assert.equal(toHalf(1 + 2 ** -11), 0x3c00);  // halfway, even stays
+    assert.equal(toHalf(1 + 2 ** -11), 0x3c00);      // halfway, even stays
     assert.equal(toHalf(1 + 3 * 2 ** -11), 0x3c02);  // halfway, rounds up to even
     assert.equal(toHalf(65520), 0x7c00);
     assert.equal(toHalf(1e6), 0x7c00);

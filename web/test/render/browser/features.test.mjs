@@ -10,11 +10,15 @@ import {browserUnavailable, launch, openHarness, saveArtifact, startStaticServer
 const skip = await browserUnavailable();
 const W = 256, H = 256;
 const BG = [31, 33, 38];
-const cube = {min: [-1, -1, -1], max: [1, 1, 1]};
+const cube = {
+  min: [-1, -1, -1],
+  max: [1, 1, 1]
+};
 const front = (dist, fov = 30, o = [0, 0, 0]) =>
-  ({position: [o[0], o[1], o[2] + dist], target: o, up: [0, 1, 0], fov, width: W, height: H});
+    ({position: [o[0], o[1], o[2] + dist], target: o, up: [0, 1, 0], fov, width: W, height: H});
 const near = (got, want, tol, what) => {
-  for (let k = 0; k < 3; ++k) assert.ok(Math.abs(got[k] - want[k]) <= tol, `${what}: got ${got} want ${want.map((v) => v.toFixed(1))}`);
+  for (let k = 0; k < 3; ++k)
+    assert.ok(Math.abs(got[k] - want[k]) <= tol, `${what}: got ${got} want ${want.map((v) => v.toFixed(1))}`);
 };
 const blend = (c, a) => [0, 1, 2].map((k) => 255 * a * c[k] + (1 - a) * BG[k]);
 
@@ -30,7 +34,15 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
     if (server) await server.close();
   });
   const ev = (fn, arg) => page.evaluate(fn, arg);
-  const volume = {mode: 'volume', quantity: 'c', range: [0, 1], opacity: 0.1, opacityUnit: 0.1, colormap: 'viridis', jitter: false};
+  const volume = {
+    mode: 'volume',
+    quantity: 'c',
+    range: [0, 1],
+    opacity: 0.1,
+    opacityUnit: 0.1,
+    colormap: 'viridis',
+    jitter: false
+  };
 
   it('the slice plane clips the volume', async () => {
     await ev(() => harness.setup());
@@ -38,12 +50,16 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
     const draw = [{region: 0, lod: 3, quantity: 'c', bounds: cube}];
     const c = await ev(() => harness.colormap('viridis', 0.25));
     // Keep x <= 0: the right half of the image is background.
-    await ev(({v, draw, p}) => harness.render(v, draw, {...p, slice: {normal: [1, 0, 0], d: 0}}), {v: front(6), draw, p: volume});
+    await ev(
+        ({v, draw, p}) => harness.render(v, draw, {...p, slice: {normal: [1, 0, 0], d: 0}}),
+        {v: front(6), draw, p: volume});
     await saveArtifact(page, 'slice-x');
     near(await ev(() => harness.pixel(100, 128)), blend(c, 1 - 0.9 ** 20), 3, 'kept side');
     near(await ev(() => harness.pixel(156, 128)), BG, 1, 'clipped side');
     // Keep z <= 0 (facing the camera): the centre ray crosses only half the box.
-    await ev(({v, draw, p}) => harness.render(v, draw, {...p, slice: {normal: [0, 0, 1], d: 0}}), {v: front(6), draw, p: volume});
+    await ev(
+        ({v, draw, p}) => harness.render(v, draw, {...p, slice: {normal: [0, 0, 1], d: 0}}),
+        {v: front(6), draw, p: volume});
     near(await ev(() => harness.pixel(128, 128)), blend(c, 1 - 0.9 ** 10), 3, 'half depth');
     // Ramp transfer function: opacity x (v - a) / (b - a) = 0.1 x 0.25 per unit.
     await ev(({v, draw, p}) => harness.render(v, draw, {...p, transfer: 'ramp'}), {v: front(6), draw, p: volume});
@@ -76,15 +92,22 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
     const s0 = await ev(() => harness.stats());
     if (!s0.floatLinear) return;  // OES_texture_float_linear absent: R16F is used, nothing to compare
     assert.equal(s0.textureFormat, 'r32f');
-    const bytes = await ev(({b}) => harness.upload({region: 0, quantity: 'f', lod: 4}, 4, 1, b, 'Math.hypot(x, y, z)'), {b: cube});
+    const bytes = await ev(
+        ({b}) => harness.upload({region: 0, quantity: 'f', lod: 4}, 4, 1, b, 'Math.hypot(x, y, z)'), {b: cube});
     assert.equal(bytes, 18 ** 3 * 4);
     const params = {mode: 'iso', quantity: 'f', iso: 0.5, range: [0, 2]};
-    await ev(({v, b, p}) => harness.render(v, [{region: 0, lod: 4, quantity: 'f', bounds: b}], p), {v: front(5), b: cube, p: params});
+    await ev(
+        ({v, b, p}) => harness.render(v, [{region: 0, lod: 4, quantity: 'f', bounds: b}], p),
+        {v: front(5), b: cube, p: params});
     const n32 = await ev((bg) => harness.countNot(bg, 6), BG);
     await ev(() => harness.setup());
-    assert.equal(await ev(({b}) => harness.upload({region: 0, quantity: 'f', lod: 4}, 4, 1, b, 'Math.hypot(x, y, z)'), {b: cube}),
+    assert.equal(
+        await ev(
+            ({b}) => harness.upload({region: 0, quantity: 'f', lod: 4}, 4, 1, b, 'Math.hypot(x, y, z)'), {b: cube}),
         18 ** 3 * 2);
-    await ev(({v, b, p}) => harness.render(v, [{region: 0, lod: 4, quantity: 'f', bounds: b}], p), {v: front(5), b: cube, p: params});
+    await ev(
+        ({v, b, p}) => harness.render(v, [{region: 0, lod: 4, quantity: 'f', bounds: b}], p),
+        {v: front(5), b: cube, p: params});
     const n16 = await ev((bg) => harness.countNot(bg, 6), BG);
     assert.ok(Math.abs(n32 - n16) < 0.01 * n16, `r32f ${n32} px, r16f ${n16} px`);
   });
@@ -95,10 +118,15 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
     for (const o of [[0, 0, 0], utm]) {
       await ev(({o}) => harness.setup({manifest: {origin: o}}), {o});
       const b = {min: cube.min.map((v, k) => v + o[k]), max: cube.max.map((v, k) => v + o[k])};
-      await ev(({b, o}) => harness.upload({region: 0, quantity: 'f', lod: 4}, 4, 1, b,
-          `Math.hypot(x - ${o[0]}, y - ${o[1]}, z - ${o[2]})`), {b, o});
-      await ev(({v, b}) => harness.render(v, [{region: 0, lod: 4, quantity: 'f', bounds: b}],
-          {mode: 'iso', quantity: 'f', iso: 0.6, range: [0, 2]}), {v: front(5, 30, o), b});
+      await ev(
+          ({b, o}) => harness.upload(
+              {region: 0, quantity: 'f', lod: 4}, 4, 1, b, `Math.hypot(x - ${o[0]}, y - ${o[1]}, z - ${o[2]})`),
+          {b, o});
+      await ev(
+          ({v, b}) => harness.render(
+              v, [{region: 0, lod: 4, quantity: 'f', bounds: b}],
+              {mode: 'iso', quantity: 'f', iso: 0.6, range: [0, 2]}),
+          {v: front(5, 30, o), b});
       await ev((k) => harness.keep(k), `o${shots.length}`);
       shots.push(await ev((bg) => harness.countNot(bg, 6), BG));
     }
@@ -107,7 +135,8 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
   });
 
   it('draws a legend with field name, units, nice ticks and the NaN swatch', async () => {
-    const l = await ev(() => harness.legend({name: 'p', units: 'm^2 s^-2', min: -12.3, max: 45.6, colormap: 'coolwarm'}));
+    const l =
+        await ev(() => harness.legend({name: 'p', units: 'm^2 s^-2', min: -12.3, max: 45.6, colormap: 'coolwarm'}));
     assert.equal(l.title, 'p [m^2 s^-2]');
     assert.deepEqual(l.ticks, ['-10', '0', '10', '20', '30', '40']);
     assert.match(l.nan, /NaN/);

@@ -47,7 +47,8 @@ async function main() {
     const key = {region: reg.id, quantity, lod};
     r.uploadTile(key, {...(await fetchTile(ds, reg.id, quantity, lod)), halo: manifest.halo});
     if (mode === 'barbs') {
-      r.uploadTile({region: reg.id, quantity: '_flags', lod},
+      r.uploadTile(
+          {region: reg.id, quantity: '_flags', lod},
           {...(await fetchTile(ds, reg.id, '_flags', lod)), halo: manifest.halo});
     }
     drawList.push({region: reg.id, lod, quantity, bounds: reg.bounds});
@@ -55,22 +56,37 @@ async function main() {
   const isVector = Array.isArray(qinfo.max);
   const range = nums(q.get('range')) || (isVector ? [0, qinfo.max[3]] : [qinfo.min, qinfo.max]);
   const params = {
-    mode, quantity, range, iso: q.has('iso') ? Number(q.get('iso')) : 0.5 * (range[0] + range[1]),
-    colormap: q.get('colormap') || 'viridis', opacity: Number(q.get('opacity') || 0.05),
-    barbScale: Number(q.get('barbScale') || 1), barbColor: q.get('barbColor') || 'xyz',
+    mode,
+    quantity,
+    range,
+    iso: q.has('iso') ? Number(q.get('iso')) : 0.5 * (range[0] + range[1]),
+    colormap: q.get('colormap') || 'viridis',
+    opacity: Number(q.get('opacity') || 0.05),
+    barbScale: Number(q.get('barbScale') || 1),
+    barbColor: q.get('barbColor') || 'xyz',
     barbFilter: q.has('mag') ? {mag: nums(q.get('mag'))} : {},
   };
   const b = manifest.bounds;
   const c = nums(q.get('cam')) || [
-    b.min[0] - 0.4 * (b.max[0] - b.min[0]), b.min[1] - 0.6 * (b.max[1] - b.min[1]), b.max[2] + (b.max[2] - b.min[2]),
-    0.5 * (b.min[0] + b.max[0]), 0.5 * (b.min[1] + b.max[1]), b.min[2],
+    b.min[0] - 0.4 * (b.max[0] - b.min[0]),
+    b.min[1] - 0.6 * (b.max[1] - b.min[1]),
+    b.max[2] + (b.max[2] - b.min[2]),
+    0.5 * (b.min[0] + b.max[0]),
+    0.5 * (b.min[1] + b.max[1]),
+    b.min[2],
   ];
   canvas.style.width = `${w}px`;
   canvas.style.height = `${h}px`;
-  r.render({position: c.slice(0, 3), target: c.slice(3, 6), up: [0, 0, 1], fov: 45, width: w, height: h}, drawList, params);
+  r.render(
+      {position: c.slice(0, 3), target: c.slice(3, 6), up: [0, 0, 1], fov: 45, width: w, height: h}, drawList, params);
   const legend = createLegend(document.getElementById('legend'));
-  legend.update({name: isVector ? `|${quantity}|` : quantity, units: qinfo.units, min: range[0], max: range[1],
-    colormap: params.colormap});
+  legend.update({
+    name: isVector ? `|${quantity}|` : quantity,
+    units: qinfo.units,
+    min: range[0],
+    max: range[1],
+    colormap: params.colormap
+  });
   if (mode === 'barbs' && params.barbColor === 'xyz') legend.element.style.display = 'none';
   document.getElementById('label').textContent = q.get('label') || '';
   window.viewDone = {stats: r.stats(), regions: drawList.length};

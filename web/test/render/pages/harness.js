@@ -2,9 +2,9 @@
 // analytic fields, renders them with the real renderer and reports pixels.
 // Node drives it through playwright (see ../browser/*.test.mjs).
 
-import {createRenderer} from '../../../src/render/renderer.js';
 import {sampleColormap} from '../../../src/render/colormaps.js';
 import {createLegend, showRenderError} from '../../../src/render/legend.js';
+import {createRenderer} from '../../../src/render/renderer.js';
 import {buildGLB} from '../glb-builder.mjs';
 
 let renderer = null;
@@ -40,8 +40,11 @@ window.harness = {
   setup(opts = {}) {
     try {
       if (renderer) renderer.dispose();
-      renderer = createRenderer(canvas, {manifest: opts.manifest || {origin: [0, 0, 0]}, preserveDrawingBuffer: true,
-        textureFormat: opts.textureFormat});
+      renderer = createRenderer(canvas, {
+        manifest: opts.manifest || {origin: [0, 0, 0]},
+        preserveDrawingBuffer: true,
+        textureFormat: opts.textureFormat
+      });
       return {ok: true};
     } catch (e) {
       showRenderError(document.body, e);
@@ -57,7 +60,9 @@ window.harness = {
     const t = {...tile, data: tile.dtype === 'u8' ? Uint8Array.from(tile.data) : Float32Array.from(tile.data)};
     return renderer.uploadTile(key, t);
   },
-  setGeometry(spec) { return renderer.setGeometry(buildGLB(spec)); },
+  setGeometry(spec) {
+    return renderer.setGeometry(buildGLB(spec));
+  },
   render(view, drawList, params) {
     renderer.render(view, drawList, params);
     pixels = renderer.readPixels();
@@ -76,16 +81,20 @@ window.harness = {
     let n = 0;
     for (let i = 0; i < pixels.length; i += 4) {
       if (Math.abs(pixels[i] - bg[0]) > tol || Math.abs(pixels[i + 1] - bg[1]) > tol ||
-          Math.abs(pixels[i + 2] - bg[2]) > tol) ++n;
+          Math.abs(pixels[i + 2] - bg[2]) > tol)
+        ++n;
     }
     return n;
   },
   // Keeps the current pixels under `name`; meanDiff compares two kept images (RGB mean |a-b|).
-  keep(name) { kept.set(name, pixels.slice()); },
+  keep(name) {
+    kept.set(name, pixels.slice());
+  },
   meanDiff(a, b) {
     const x = kept.get(a), y = kept.get(b);
     let sum = 0;
-    for (let i = 0; i < x.length; ++i) if (i % 4 !== 3) sum += Math.abs(x[i] - y[i]);
+    for (let i = 0; i < x.length; ++i)
+      if (i % 4 !== 3) sum += Math.abs(x[i] - y[i]);
     return sum / (x.length * 0.75);
   },
   colormap: (name, t) => sampleColormap(name, t),
@@ -95,9 +104,11 @@ window.harness = {
     const l = createLegend(document.body);
     l.update(opts);
     const el = l.element;
-    const out = {title: el.querySelector('.cfd-legend-title').textContent,
+    const out = {
+      title: el.querySelector('.cfd-legend-title').textContent,
       ticks: [...el.querySelectorAll('.cfd-legend-ticks span')].map((t) => t.textContent),
-      nan: el.querySelector('.cfd-legend-nan').textContent};
+      nan: el.querySelector('.cfd-legend-nan').textContent
+    };
     l.dispose();
     return out;
   },
