@@ -1,0 +1,33 @@
+# cfdtiles_build: the out-of-core LoD preprocessor behind `cfdtiles-preprocess build`.
+# Stages, one file each: bucket (pass 1: bin cells into partition files), accumulator +
+# lod_builder (pass 2: voxel means, parent fallback, flags), halo + part_store (neighbour
+# voxels at the same LoD), tile_encoder, dataset_writer (temp dir, pack, manifest, rename),
+# glb_writer (wall patches), progress, build_pipeline (orchestration). The core only sees a
+# CellSource; foam_source adapts the OpenFOAM reader to it, so the core is testable with
+# cells held in memory.
+set(build_core_sources
+  src/scratch_file.cpp
+  src/bucket.cpp
+  src/bin_pass.cpp
+  src/region_pass.cpp
+  src/lod_builder.cpp
+  src/halo.cpp
+  src/part_store.cpp
+  src/tile_encoder.cpp
+  src/dataset_writer.cpp
+  src/glb_writer.cpp
+  src/progress.cpp
+  src/cancel.cpp
+  src/memory_plan.cpp
+  src/build_pipeline.cpp
+  src/tile_text.cpp)
+if(TARGET cfdtiles_foam)
+  list(APPEND build_core_sources src/foam_source.cpp)
+endif()
+add_library(cfdtiles_build STATIC ${build_core_sources})
+target_include_directories(cfdtiles_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cfdtiles_build PUBLIC cfdtiles_shared Threads::Threads PRIVATE cfdtiles_warnings)
+if(TARGET cfdtiles_foam)
+  target_link_libraries(cfdtiles_build PUBLIC cfdtiles_foam)
+  target_compile_definitions(cfdtiles_build PUBLIC CFDTILES_HAVE_FOAM=1)
+endif()

@@ -1,0 +1,38 @@
+#pragma once
+// Pass 1: stream every piece once, check values, locate each cell's region and voxel at the
+// max LoD, and append it to the bucket files (bucket.hpp). Pieces are read in parallel,
+// each into its own files. Also gathers what the manifest needs from the cells: per-region
+// counts, global min/max per quantity, NaN/Inf counts.
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "cfdtiles/build/bucket.hpp"
+#include "cfdtiles/build/cell_source.hpp"
+#include "cfdtiles/build/lod_builder.hpp"
+#include "cfdtiles/build/memory_plan.hpp"
+#include "cfdtiles/build/progress.hpp"
+#include "cfdtiles/grid.hpp"
+
+namespace cfdtiles::build {
+
+struct BinResult {
+  std::vector<std::vector<uint64_t>> records;  // [piece][partition]
+  std::vector<int64_t> region_cells;           // per region id
+  std::vector<int64_t> invalid;                // per quantity: cells with a NaN/Inf component
+  std::vector<std::vector<double>> min, max;   // per quantity: {v} or {x, y, z, |v|}
+  int64_t cells_read = 0, cells_binned = 0, cells_skipped = 0, cells_outside = 0;
+  uint64_t bucket_bytes = 0;
+  double seconds = 0, read_seconds = 0, bin_seconds = 0;  // wall; read/bin split by thread time
+};
+
+struct BinSettings {
+  int max_lod = 0;
+  bool drop_outside = false;  // --bounds given: cells whose centre is outside are dropped
+};
+
+BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const ValueLayout& layout,
+                    const Partitioning& parts, const MemoryPlan& plan, const BinSettings& settings,
+                    const std::filesystem::path& scratch, Progress& progress);
+
+}  // namespace cfdtiles::build

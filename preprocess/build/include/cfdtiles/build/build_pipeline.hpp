@@ -1,0 +1,40 @@
+#pragma once
+// `cfdtiles-preprocess build` without the command line: CellSource (+ wall geometry) in,
+// dataset directory out. Stages: grid + memory plan → pass 1 bin (bin_pass) → pass 2 halo
+// parts (region_pass, with --halo 1) → pass 3 tiles into the pack (region_pass) →
+// geometry.glb → manifest.json → rename into place (dataset_writer).
+#include <cstdint>
+#include <filesystem>
+
+#include "cfdtiles/build/cell_source.hpp"
+#include "cfdtiles/build/options.hpp"
+#include "cfdtiles/manifest.hpp"
+
+namespace cfdtiles::build {
+
+inline constexpr const char* kToolName = "cfdtiles-preprocess 0.1.0";
+
+struct BuildResult {
+  bool cancelled = false;  // SIGINT/SIGTERM: nothing was written at `out`
+  std::filesystem::path out;
+  int64_t cells = 0, cells_binned = 0, cells_skipped = 0, cells_outside = 0;
+  int64_t regions = 0, regions_nonempty = 0;
+  uint64_t tiles = 0;
+  uint64_t input_bytes = 0, output_bytes = 0, pack_bytes = 0, bucket_bytes = 0, geometry_bytes = 0;
+  int64_t triangles = 0;
+  double seconds_read = 0, seconds_bin = 0, seconds_lod = 0, seconds_write = 0, seconds_geometry = 0, seconds_total = 0;
+  int read_threads = 1, lod_threads = 1;
+  int64_t regions_per_part = 1;
+  uint64_t peak_rss = 0;
+  double reduction_percent() const {
+    return input_bytes > 0 ? 100.0 * (1.0 - static_cast<double>(output_bytes) / static_cast<double>(input_bytes)) : 0;
+  }
+};
+
+// Throws on bad options or data (std::invalid_argument for parameters, std::runtime_error /
+// std::system_error for data and I/O); returns cancelled=true when interrupted. In every
+// failure the temporary dataset directory is removed.
+BuildResult run_build(const CellSource& cells, const GeometrySource* geometry, const SourceInfo& info,
+                      const BuildOptions& options);
+
+}  // namespace cfdtiles::build

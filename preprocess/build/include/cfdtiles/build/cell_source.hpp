@@ -1,0 +1,57 @@
+#pragma once
+// What the LoD builder reads: cells (centre + values of the requested quantities), piece by
+// piece, in chunks. The OpenFOAM adapter (foam_source.hpp) implements it over the streaming
+// reader; tests implement it over cells held in memory. Nothing here holds a whole case.
+#include <cstdint>
+#include <functional>
+#include <glm/vec3.hpp>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace cfdtiles::build {
+
+struct QuantitySpec {
+  std::string name;
+  int components = 1;              // 1 (scalar) or 3 (vector)
+  std::vector<double> dimensions;  // 7 SI exponents (may be empty when unknown)
+  std::string units;
+};
+
+// One chunk of consecutive cells of a piece: centres[i] and, for each quantity q,
+// values[q][i*components .. +components).
+struct CellChunk {
+  std::vector<glm::dvec3> centres;
+  std::vector<std::vector<double>> values;
+  size_t size() const { return centres.size(); }
+};
+
+class PieceReader {
+ public:
+  virtual ~PieceReader() = default;
+  // Fills `chunk` with the next cells (at most max_cells); false at the end of the piece.
+  virtual bool next(CellChunk& chunk, size_t max_cells) = 0;
+};
+
+class CellSource {
+ public:
+  virtual ~CellSource() = default;
+  virtual const std::vector<QuantitySpec>& quantities() const = 0;
+  virtual int64_t cell_count() const = 0;  // all pieces together (for progress)
+  virtual size_t piece_count() const = 0;
+  // Safe to call from several threads for different pieces. reader_memory: what the
+  // reader may spend on its own buffers (from the build's memory plan).
+  virtual std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory) const = 0;
+};
+
+// Wall faces for geometry.glb: polygons (point coordinates in order) tagged by patch.
+class GeometrySource {
+ public:
+  virtual ~GeometrySource() = default;
+  virtual const std::vector<std::string>& patch_names() const = 0;
+  // Calls `face(patch_index, points)` for every face; patch_index indexes patch_names().
+  virtual void for_each_face(const std::function<void(size_t, std::span<const glm::dvec3>)>& face) const = 0;
+};
+
+}  // namespace cfdtiles::build

@@ -1,0 +1,54 @@
+#pragma once
+// The OpenFOAM reader (cfdtiles/foam/case.hpp) as a CellSource and GeometrySource: each
+// piece's centre stream zipped with the field streams of the chosen time.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cfdtiles/build/cell_source.hpp"
+#include "cfdtiles/build/options.hpp"
+#include "cfdtiles/foam/case.hpp"
+
+namespace cfdtiles::build {
+
+// The fields to build: `wanted` by name (an unknown name is an error listing the available
+// fields), or all volScalarField/volVectorField of `time` when `wanted` is empty.
+std::vector<foam::FieldInfo> select_fields(const foam::Case& c, const std::string& time,
+                                           const std::vector<std::string>& wanted);
+
+class FoamCellSource : public CellSource {
+ public:
+  FoamCellSource(const foam::Case& c, std::string time, std::vector<foam::FieldInfo> fields, foam::CentreMethod centres,
+                 std::filesystem::path temp_dir);
+  const std::vector<QuantitySpec>& quantities() const override { return quantities_; }
+  int64_t cell_count() const override { return cells_; }
+  size_t piece_count() const override { return case_.piece_count(); }
+  std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory) const override;
+
+ private:
+  const foam::Case& case_;
+  std::string time_;
+  std::vector<foam::FieldInfo> fields_;
+  std::vector<QuantitySpec> quantities_;
+  foam::CentreMethod centres_;
+  std::filesystem::path temp_dir_;
+  int64_t cells_ = 0;
+};
+
+// Boundary faces of the patches of type `wall` (merged by name over the pieces).
+class FoamWallSource : public GeometrySource {
+ public:
+  explicit FoamWallSource(const foam::Case& c);
+  const std::vector<std::string>& patch_names() const override { return names_; }
+  void for_each_face(const std::function<void(size_t, std::span<const glm::dvec3>)>& face) const override;
+
+ private:
+  const foam::Case& case_;
+  std::vector<std::string> names_;
+};
+
+// Path, time, layout, input bytes (polyMesh files + the chosen fields' files of every piece)
+// and the point bounds (streams the points once).
+SourceInfo describe_source(const foam::Case& c, const std::string& time, const std::vector<foam::FieldInfo>& fields);
+
+}  // namespace cfdtiles::build

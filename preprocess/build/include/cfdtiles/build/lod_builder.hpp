@@ -1,0 +1,79 @@
+#pragma once
+// Pass 2 of the build for one region: voxel sums at the finest LoD, then the LoD pyramid.
+//
+// Sums are kept per value slot (all components of all quantities side by side) with
+// Neumaier compensation, so a voxel's mean does not depend on the order its cells arrive
+// in: a decomposed case and its reconstructed twin give the same tiles. Coarser LoDs sum
+// their 8 children, so a parent's mean is exactly the mean of all cells below it. A voxel
+// without cells takes its parent's value and is flagged inferred (DESIGN.md "Levels of
+// detail"; LoD 0 of a region with cells always has cells).
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace cfdtiles::build {
+
+inline constexpr uint8_t kFlagInferred = 1;
+inline constexpr uint8_t kFlagClamped = 2;
+
+// Where each quantity's components sit among the value slots of a cell.
+struct ValueLayout {
+  std::vector<int> components;  // per quantity: 1 or 3
+  std::vector<int> offset;      // per quantity: first slot
+  int slots = 0;
+  explicit ValueLayout(std::vector<int> comps = {});
+};
+
+class RegionAccumulator;
+struct RegionPyramid;
+RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout);
+
+class RegionAccumulator {
+ public:
+  RegionAccumulator(int max_lod, int slots);
+  // Bytes held for a given LoD and slot count (for the memory plan).
+  static uint64_t bytes_for(int max_lod, int slots);
+  void add(const std::array<uint16_t, 3>& voxel, const double* values);  // voxel at max LoD
+  int max_lod() const { return max_lod_; }
+  int slots() const { return slots_; }
+  int64_t cells() const { return cells_; }
+  // Neumaier sum and compensation per voxel*slots + slot, cell count per voxel.
+  const std::vector<double>& sum() const { return sum_; }
+  const std::vector<double>& comp() const { return comp_; }
+  const std::vector<uint64_t>& count() const { return count_; }
+
+ private:
+  friend RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout);
+  int max_lod_, slots_;
+  int64_t n_;
+  int64_t cells_ = 0;
+  std::vector<double> sum_, comp_;
+  std::vector<uint64_t> count_;
+};
+
+struct LodLevel {
+  int lod = 0;
+  int64_t n = 1;                           // voxels per axis
+  std::vector<std::vector<float>> values;  // per quantity: n^3 * components, x fastest
+  std::vector<uint8_t> flags;              // n^3; bit 0 = inferred
+  int64_t inferred = 0;
+  std::vector<std::vector<double>> min, max;  // per quantity: {v} or {x, y, z, |v|}
+};
+
+struct RegionPyramid {
+  std::vector<LodLevel> levels;  // lod 0 .. max_lod
+  int64_t cells = 0;
+};
+
+// Bytes the pyramid of one region takes (for the memory plan).
+uint64_t pyramid_bytes(int max_lod, int slots);
+
+// Consumes the accumulator (its sums become the finest level's working storage).
+RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout);
+
+// {v} for scalars, {x, y, z, |v|} for vectors: min and max over `values` (n voxels).
+void value_range(const float* values, size_t voxels, int components, std::vector<double>& min,
+                 std::vector<double>& max);
+
+}  // namespace cfdtiles::build

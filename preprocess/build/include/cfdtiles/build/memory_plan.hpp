@@ -1,0 +1,32 @@
+#pragma once
+// How the build spends --memory-budget, decided before any data is read:
+//   pass 1 (read + bin): a quarter for the readers' own buffers, a quarter for the bucket
+//   write buffers, split over the pieces read at the same time;
+//   pass 2 (LoD, halo, encode): half for the workers; each holds the accumulators and the
+//   encoded tiles of one partition (a run of consecutive regions) plus one region's
+//   pyramid and halo buffers. The partition size follows from that; if even one region does
+//   not fit, fewer workers run, and if one worker cannot hold one region the build is
+//   refused with the numbers (raise the budget or lower the max LoD).
+#include <cstddef>
+#include <cstdint>
+
+namespace cfdtiles::build {
+
+struct MemoryPlan {
+  int read_threads = 1;
+  int lod_threads = 1;
+  uint64_t reader_budget = 0;   // ReadOptions::memory_budget per reader
+  uint64_t bucket_buffer = 0;   // write buffer per piece being binned
+  size_t chunk_cells = 0;       // cells per read chunk
+  size_t scan_chunk_bytes = 0;  // read buffer when scanning a partition
+  int64_t regions_per_part = 1;
+  uint64_t region_bytes = 0;        // pass-2 memory per region of a partition
+  uint64_t worker_fixed_bytes = 0;  // pass-2 memory per worker besides the partition
+};
+
+MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo);
+
+// Peak resident set size of this process so far (getrusage), bytes.
+uint64_t peak_rss_bytes();
+
+}  // namespace cfdtiles::build

@@ -1,0 +1,39 @@
+#pragma once
+// Parameters of one build (the typed form of the `build` command line) and facts about the
+// source that end up in the manifest.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "cfdtiles/codec.hpp"
+#include "cfdtiles/grid.hpp"
+
+namespace cfdtiles::build {
+
+struct BuildOptions {
+  std::filesystem::path out;  // dataset directory to create
+  double region_size = 0;     // m (requested)
+  int max_lod = 0;
+  int halo = 1;               // 0 or 1
+  std::optional<Box> bounds;  // study area; default: the source's point bounds
+  Encoding encoding = Encoding::f32;
+  bool shuffle = true;
+  int zstd_level = 3;
+  int threads = 0;  // 0: hardware threads
+  uint64_t memory_budget = 512ull << 20;
+  bool force = false;              // replace an existing dataset at `out`
+  bool skip_invalid = false;       // drop cells with NaN/Inf instead of failing
+  std::filesystem::path temp_dir;  // scratch files; default: inside the temporary dataset dir
+  bool progress = true;            // progress bar / lines on stderr
+};
+
+struct SourceInfo {
+  std::string path;  // absolute case path
+  std::string time;  // time directory read
+  bool decomposed = false;
+  uint64_t input_bytes = 0;  // mesh + field files read
+  Box point_bounds;          // study area when no --bounds
+};
+
+}  // namespace cfdtiles::build

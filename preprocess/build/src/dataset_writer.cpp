@@ -1,0 +1,95 @@
+#include "cfdtiles/build/dataset_writer.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <span>
+#include <stdexcept>
+#include <system_error>
+
+#include "cfdtiles/build/scratch_file.hpp"
+
+namespace cfdtiles::build {
+namespace fs = std::filesystem;
+namespace {
+
+fs::path normalised(const fs::path& p) {
+  fs::path n = fs::absolute(p).lexically_normal();
+  if (n.filename().empty()) n = n.parent_path();  // "out/" -> "out"
+  return n;
+}
+
+bool replaceable(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::is_directory(p, ec)) return false;
+  return fs::exists(p / "manifest.json", ec) || fs::is_empty(p, ec);
+}
+
+void fsync_dir(const fs::path& dir) {
+  int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;  // best effort: the rename itself already happened
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+DatasetWriter::DatasetWriter(const fs::path& out, bool force) : out_(normalised(out)), force_(force) {
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(out_, ec))) {
+    if (!force_) throw std::runtime_error(out_.string() + " already exists (use --force to replace it)");
+    if (!replaceable(out_))
+      throw std::runtime_error("refusing to replace " + out_.string() +
+                               ": it is not a cfdtiles dataset (no manifest.json) and not an empty directory");
+  }
+  temp_ = out_;
+  temp_ += ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(temp_, ec);  // a leftover of a crashed run with a recycled pid
+  if (!fs::create_directory(temp_, ec) || ec)
+    throw std::runtime_error("cannot create the output directory " + temp_.string() + ": " +
+                             (ec ? ec.message() : std::string("it exists")));
+}
+
+DatasetWriter::~DatasetWriter() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(temp_, ec);
+  }
+}
+
+void DatasetWriter::write_file(const std::string& name, const std::string& text) {
+  ScratchFile f(temp_ / name, ScratchFile::Mode::create);
+  f.write(std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+  f.fsync();
+  f.close();
+}
+
+void DatasetWriter::commit() {
+  fsync_dir(temp_);
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(out_, ec))) {
+    if (!force_ || !replaceable(out_))
+      throw std::runtime_error(out_.string() + " appeared while building; not replaced");
+    fs::path old = out_;
+    old += ".old-" + std::to_string(::getpid());
+    fs::remove_all(old, ec);
+    fs::rename(out_, old, ec);
+    if (ec) throw std::runtime_error("cannot move the old dataset " + out_.string() + " aside: " + ec.message());
+    fs::rename(temp_, out_, ec);
+    if (ec) {
+      std::error_code ec2;
+      fs::rename(old, out_, ec2);  // put the old dataset back
+      throw std::runtime_error("cannot rename " + temp_.string() + " to " + out_.string() + ": " + ec.message());
+    }
+    committed_ = true;
+    fs::remove_all(old, ec);
+  } else {
+    fs::rename(temp_, out_, ec);
+    if (ec) throw std::runtime_error("cannot rename " + temp_.string() + " to " + out_.string() + ": " + ec.message());
+    committed_ = true;
+  }
+  fsync_dir(out_.parent_path());
+}
+
+}  // namespace cfdtiles::build

@@ -1,0 +1,158 @@
+#include "cfdtiles/build/foam_source.hpp"
+
+#include <algorithm>
+#include <map>
+
+namespace cfdtiles::build {
+namespace fs = std::filesystem;
+namespace {
+
+bool buildable(const foam::FieldInfo& f) { return f.cls == "volScalarField" || f.cls == "volVectorField"; }
+
+class FoamPieceReader : public PieceReader {
+ public:
+  FoamPieceReader(const foam::Piece& piece, const std::string& time, const std::vector<foam::FieldInfo>& fields,
+                  const foam::ReadOptions& ro)
+      : piece_(piece), centres_(piece.centres(ro)) {
+    for (const auto& f : fields) {
+      streams_.push_back(piece.field(time, f.name));
+      components_.push_back(f.components);
+    }
+  }
+
+  bool next(CellChunk& chunk, size_t max_cells) override {
+    chunk.values.resize(streams_.size());
+    if (!centres_->next(chunk.centres, max_cells)) {
+      chunk.centres.clear();
+      for (size_t q = 0; q < streams_.size(); ++q) {
+        // A field with more values than the mesh has cells is as broken as one with fewer.
+        if (streams_[q]->next(chunk.values[q], max_cells))
+          throw foam::FoamError(streams_[q]->info().file.string() + ": more values than the " +
+                                std::to_string(piece_.mesh().n_cells) + " cells of " + piece_.root().string());
+      }
+      return false;
+    }
+    const size_t n = chunk.centres.size();
+    for (size_t q = 0; q < streams_.size(); ++q) {
+      auto& v = chunk.values[q];
+      const bool ok = streams_[q]->next(v, n);
+      if (!ok || v.size() != n * static_cast<size_t>(components_[q]))
+        throw foam::FoamError(streams_[q]->info().file.string() + ": field ends before cell " +
+                              std::to_string(centres_->first_cell() + static_cast<int64_t>(n)) + " of the " +
+                              std::to_string(piece_.mesh().n_cells) + " cells of " + piece_.root().string());
+    }
+    return true;
+  }
+
+ private:
+  const foam::Piece& piece_;
+  std::unique_ptr<foam::CentreStream> centres_;
+  std::vector<std::unique_ptr<foam::FieldStream>> streams_;
+  std::vector<int> components_;
+};
+
+uint64_t regular_files_bytes(const fs::path& dir) {
+  uint64_t total = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_regular_file(ec)) total += e.file_size(ec);
+  return total;
+}
+
+}  // namespace
+
+std::vector<foam::FieldInfo> select_fields(const foam::Case& c, const std::string& time,
+                                           const std::vector<std::string>& wanted) {
+  const auto all = c.fields(time);
+  std::vector<foam::FieldInfo> out;
+  if (wanted.empty()) {
+    for (const auto& f : all)
+      if (buildable(f)) out.push_back(f);
+    if (out.empty())
+      throw std::runtime_error(c.dir().string() + ": time " + time + " has no volScalarField or volVectorField");
+    return out;
+  }
+  for (const auto& name : wanted) {
+    auto it = std::find_if(all.begin(), all.end(), [&](const foam::FieldInfo& f) { return f.name == name; });
+    if (it == all.end() || !buildable(*it)) {
+      std::string list;
+      for (const auto& f : all)
+        if (buildable(f)) list += (list.empty() ? "" : ", ") + f.name;
+      throw std::runtime_error(it == all.end() ? "unknown field '" + name + "' at time " + time + " of " +
+                                                     c.dir().string() + "; available: " + list
+                                               : "field '" + name + "' is a " + it->cls +
+                                                     "; only volScalarField and volVectorField can be built; "
+                                                     "available: " +
+                                                     list);
+    }
+    if (std::any_of(out.begin(), out.end(), [&](const foam::FieldInfo& f) { return f.name == name; }))
+      throw std::invalid_argument("field '" + name + "' is listed twice in --fields");
+    out.push_back(*it);
+  }
+  return out;
+}
+
+FoamCellSource::FoamCellSource(const foam::Case& c, std::string time, std::vector<foam::FieldInfo> fields,
+                               foam::CentreMethod centres, fs::path temp_dir)
+    : case_(c), time_(std::move(time)), fields_(std::move(fields)), centres_(centres), temp_dir_(std::move(temp_dir)) {
+  for (const auto& f : fields_)
+    quantities_.push_back(QuantitySpec{f.name, f.components, f.dimensions, foam::units_from_dimensions(f.dimensions)});
+  cells_ = case_.mesh_totals().n_cells;
+}
+
+std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t reader_memory) const {
+  foam::ReadOptions ro;
+  ro.memory_budget = reader_memory;
+  ro.temp_dir = temp_dir_;
+  ro.centres = centres_;
+  return std::make_unique<FoamPieceReader>(case_.piece(piece), time_, fields_, ro);
+}
+
+FoamWallSource::FoamWallSource(const foam::Case& c) : case_(c) {
+  for (size_t i = 0; i < c.piece_count(); ++i)
+    for (const auto& p : c.piece(i).mesh().patches)
+      if (p.type == "wall" && std::find(names_.begin(), names_.end(), p.name) == names_.end()) names_.push_back(p.name);
+}
+
+void FoamWallSource::for_each_face(const std::function<void(size_t, std::span<const glm::dvec3>)>& face) const {
+  std::vector<glm::dvec3> points;
+  for (size_t i = 0; i < case_.piece_count(); ++i) {
+    const foam::Piece& piece = case_.piece(i);
+    const auto& patches = piece.mesh().patches;
+    std::vector<size_t> selected;
+    std::map<size_t, size_t> to_name;  // piece patch index -> index in names_
+    for (size_t p = 0; p < patches.size(); ++p) {
+      if (patches[p].type != "wall") continue;
+      selected.push_back(p);
+      to_name[p] = static_cast<size_t>(std::find(names_.begin(), names_.end(), patches[p].name) - names_.begin());
+    }
+    if (selected.empty()) continue;
+    auto stream = piece.patch_faces(selected);
+    size_t patch = 0;
+    while (stream->next(points, patch)) face(to_name.at(patch), points);
+  }
+}
+
+SourceInfo describe_source(const foam::Case& c, const std::string& time, const std::vector<foam::FieldInfo>& fields) {
+  SourceInfo info;
+  info.path = fs::absolute(c.dir()).lexically_normal().string();
+  info.time = time;
+  info.decomposed = c.decomposed();
+  for (size_t i = 0; i < c.piece_count(); ++i) {
+    const foam::Piece& piece = c.piece(i);
+    info.input_bytes += regular_files_bytes(piece.root() / "constant" / "polyMesh");
+    for (const auto& f : piece.fields(time)) {
+      if (std::none_of(fields.begin(), fields.end(), [&](const foam::FieldInfo& w) { return w.name == f.name; }))
+        continue;
+      std::error_code ec;
+      const uint64_t size = fs::file_size(f.file, ec);
+      if (!ec) info.input_bytes += size;
+    }
+  }
+  const foam::Bounds b = c.point_bounds();
+  if (b.empty()) throw std::runtime_error(c.dir().string() + ": the mesh has no points");
+  info.point_bounds = Box{b.min, b.max};
+  return info;
+}
+
+}  // namespace cfdtiles::build
