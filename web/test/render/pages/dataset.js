@@ -1,7 +1,7 @@
 // Renders a whole dataset served by cfdtiles-serve (same origin, /api/...) at
 // one LoD with the real renderer, for screenshots (../screenshots.mjs). It
 // reads everything from the query string:
-//   ds, quantity, mode (iso|volume|barbs), lod, iso, range=a,b, opacity,
+//   ds, quantity, mode (iso|volume|barbs), lod, iso, range=a,b, opacity, transfer,
 //   colormap, barbScale, barbColor, mag=a,b (barb magnitude filter),
 //   cam=x,y,z,tx,ty,tz (world), w, h, label
 // and sets window.viewDone = {stats, regions} (or viewError) when finished.
@@ -62,6 +62,7 @@ async function main() {
     iso: q.has('iso') ? Number(q.get('iso')) : 0.5 * (range[0] + range[1]),
     colormap: q.get('colormap') || 'viridis',
     opacity: Number(q.get('opacity') || 0.05),
+    transfer: q.get('transfer') || 'flat',
     barbScale: Number(q.get('barbScale') || 1),
     barbColor: q.get('barbColor') || 'xyz',
     barbFilter: q.has('mag') ? {mag: nums(q.get('mag'))} : {},

@@ -1,0 +1,175 @@
+#!/usr/bin/env node
+// README screenshots of windAroundBuildings (iso-surface, volume rendering,
+// barbs), made end to end: the real testdata case is unpacked, preprocessed by
+// cfdtiles-preprocess, served by cfdtiles-serve, and rendered in headless
+// Chromium (SwiftShader) by the real renderer through pages/dataset.html.
+//
+//   node web/test/render/screenshots.mjs [--out docs/screenshots] [--width 1280 --height 720]
+//
+// Needs the binaries (CFDTILES_BIN_DIR, else the first build*/bin holding both)
+// and the testdata (CFDTILES_TESTDATA, else /work/shared/testdata). Exits 0
+// with a "skipped:" line when either is missing, non-zero on any failure.
+
+import {spawn, spawnSync} from 'node:child_process';
+import {existsSync, mkdirSync, mkdtempSync, readdirSync, rmSync, statSync} from 'node:fs';
+import {tmpdir} from 'node:os';
+import path from 'node:path';
+import {fileURLToPath} from 'node:url';
+
+import {browserUnavailable, launch, startStaticServer, WEB_ROOT} from './browser/harness.mjs';
+
+const REPO = path.resolve(WEB_ROOT, '..');
+
+/** Shots: query parameters of pages/dataset.html (camera in the case's coordinates, metres). */
+export const SHOTS = [
+  {
+    name: 'windAroundBuildings-iso',
+    quantity: 'p',
+    mode: 'iso',
+    lod: 5,
+    colormap: 'coolwarm',
+    label: 'iso-surface of p (kinematic pressure), LoD 5'
+  },
+  {
+    name: 'windAroundBuildings-volume',
+    quantity: 'U',
+    mode: 'volume',
+    lod: 5,
+    colormap: 'fast',
+    opacity: 0.04,
+    transfer: 'ramp',
+    label: 'volume rendering of |U|, LoD 5'
+  },
+  {
+    name: 'windAroundBuildings-barbs',
+    quantity: 'U',
+    mode: 'barbs',
+    lod: 3,
+    barbScale: 1.2,
+    label: 'barbs of U at LoD 3, colour = normalised (x, y, z)'
+  },
+];
+const CAMERA = [-110, -260, 230, 165, 95, 0];
+
+export function findBinDir() {
+  const need = ['cfdtiles-preprocess', 'cfdtiles-serve'];
+  const dirs = process.env.CFDTILES_BIN_DIR ?
+      [process.env.CFDTILES_BIN_DIR] :
+      readdirSync(REPO).filter((d) => d.startsWith('build')).map((d) => path.join(REPO, d, 'bin'));
+  return dirs.find((d) => need.every((b) => existsSync(path.join(d, b)))) || null;
+}
+
+function run(cmd, args, what) {
+  const r = spawnSync(cmd, args, {encoding: 'utf8', maxBuffer: 64 << 20});
+  if (r.status !== 0) throw new Error(`${what} failed (exit ${r.status}): ${r.stderr || r.stdout}`);
+  return r.stdout;
+}
+
+/** Unpacks and preprocesses the case into `work`; returns the dataset directory. */
+export function buildDataset(bin, tarball, work, {maxLod = 5, regionSize = 70} = {}) {
+  run('tar', ['--zstd', '-xf', tarball, '-C', work], `unpacking ${tarball}`);
+  const find = (dir, depth) => {
+    if (existsSync(path.join(dir, 'constant', 'polyMesh'))) return dir;
+    if (depth === 0) return null;
+    for (const e of readdirSync(dir)) {
+      const p = path.join(dir, e);
+      if (statSync(p).isDirectory()) {
+        const f = find(p, depth - 1);
+        if (f) return f;
+      }
+    }
+    return null;
+  };
+  const caseDir = find(work, 3);
+  if (!caseDir) throw new Error(`${tarball}: no constant/polyMesh inside`);
+  const out = path.join(work, 'tiles');
+  run(path.join(bin, 'cfdtiles-preprocess'),
+      ['build', caseDir, out, '--region-size', String(regionSize), '--max-lod', String(maxLod), '--force'],
+      'cfdtiles-preprocess build');
+  return out;
+}
+
+/** Starts cfdtiles-serve on a free port; resolves {url, stop}. */
+export function startServe(bin, name, dataset) {
+  return new Promise((resolve, reject) => {
+    const p = spawn(
+        path.join(bin, 'cfdtiles-serve'), ['--data', `${name}=${dataset}`, '--port', '0'],
+        {stdio: ['ignore', 'pipe', 'pipe']});
+    let log = '';
+    const onData = (d) => {
+      log += d;
+      const m = log.match(/listening on (http:\/\/\S+)/);
+      if (m) resolve({url: m[1], stop: () => p.kill('SIGTERM')});
+    };
+    p.stdout.on('data', onData);
+    p.stderr.on('data', onData);
+    p.on('exit', (code) => reject(new Error(`cfdtiles-serve exited (${code}): ${log}`)));
+    setTimeout(() => reject(new Error(`cfdtiles-serve did not report listening: ${log}`)), 20000);
+  });
+}
+
+/** Renders every shot to `outDir`; returns [{name, file, stats}]. */
+export async function renderShots(baseUrl, ds, outDir, {width = 1280, height = 720, shots = SHOTS} = {}) {
+  mkdirSync(outDir, {recursive: true});
+  const chrome = await launch();
+  const results = [];
+  try {
+    for (const s of shots) {
+      const page = await chrome.browser.newPage({viewport: {width, height}});
+      const {name, ...params} = s;
+      const qs = new URLSearchParams({ds, w: width, h: height, cam: CAMERA.join(','), ...params});
+      await page.goto(`${baseUrl}/test/render/pages/dataset.html?${qs}`);
+      await page.waitForFunction(() => window.viewDone || window.viewError, null, {timeout: 240000});
+      const err = await page.evaluate(() => window.viewError || null);
+      if (err) throw new Error(`${name}: ${err}`);
+      const file = path.join(outDir, `${name}.png`);
+      await page.screenshot({path: file});
+      results.push({name, file, stats: await page.evaluate(() => window.viewDone)});
+      await page.close();
+    }
+  } finally {
+    await chrome.close();
+  }
+  return results;
+}
+
+async function main() {
+  const arg = (k, d) => {
+    const i = process.argv.indexOf(k);
+    return i > 0 ? process.argv[i + 1] : d;
+  };
+  const outDir = path.resolve(arg('--out', path.join(REPO, 'docs', 'screenshots')));
+  const bin = findBinDir();
+  const tarball = path.join(process.env.CFDTILES_TESTDATA || '/work/shared/testdata', 'windAroundBuildings.tar.zst');
+  const missing = !bin     ? 'cfdtiles-preprocess/cfdtiles-serve not built' :
+      !existsSync(tarball) ? `${tarball} not found` :
+                             await browserUnavailable();
+  if (missing) {
+    console.log(`skipped: ${missing}`);
+    return;
+  }
+  const work = mkdtempSync(path.join(tmpdir(), 'cfdtiles-shots-'));
+  let serve = null, stat = null;
+  try {
+    const t0 = Date.now();
+    const dataset = buildDataset(bin, tarball, work);
+    console.log(`preprocessed in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+    serve = await startServe(bin, 'windAroundBuildings', dataset);
+    stat = await startStaticServer(WEB_ROOT, {apiUpstream: serve.url});
+    const shots = await renderShots(
+        stat.url, 'windAroundBuildings', outDir,
+        {width: Number(arg('--width', 1280)), height: Number(arg('--height', 720))});
+    for (const s of shots) console.log(`${path.relative(REPO, s.file)}: ${JSON.stringify(s.stats)}`);
+  } finally {
+    if (stat) await stat.close();
+    if (serve) serve.stop();
+    rmSync(work, {recursive: true, force: true});
+  }
+}
+
+if (process.argv[1] && path.resolve(process.argv[1]) === fileURLToPath(import.meta.url)) {
+  main().catch((e) => {
+    console.error(`screenshots: ${e.message}`);
+    process.exit(1);
+  });
+}
