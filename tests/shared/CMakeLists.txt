@@ -13,3 +13,10 @@ target_link_libraries(shared_pack_test PRIVATE cfdtiles_shared)
 
 cfdtiles_add_gtest(shared_manifest_test manifest_test.cpp)
 target_link_libraries(shared_manifest_test PRIVATE cfdtiles_shared)
+
+# Runs the built cfdtiles-preprocess (skips itself when the binary is absent).
+cfdtiles_add_gtest(shared_plan_cli_test plan_cli_test.cpp)
+target_link_libraries(shared_plan_cli_test PRIVATE nlohmann_json::nlohmann_json)
+if(TARGET cfdtiles-preprocess)
+  add_dependencies(shared_plan_cli_test cfdtiles-preprocess)
+endif()
