@@ -47,8 +47,14 @@ export function compileProgram(gl, vsSource, fsSource, name) {
   };
 }
 
-/** Colour (RGBA8) + depth (24-bit, sampleable) textures and their framebuffer. */
-export function createRenderTarget(gl, width, height) {
+/**
+ * Colour (RGBA8) + depth (24-bit, sampleable) textures and their framebuffer.
+ * With samples > 1 the opaque pass draws into multisampled renderbuffers
+ * (`drawFbo`) and resolve() blits colour and depth into the textures, so
+ * buildings and barbs are antialiased while the ray pass still reads a plain
+ * depth texture.
+ */
+export function createRenderTarget(gl, width, height, samples = 1) {
   const colour = gl.createTexture();
   gl.bindTexture(gl.TEXTURE_2D, colour);
   gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA8, width, height);
@@ -61,21 +67,58 @@ export function createRenderTarget(gl, width, height) {
   gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
   gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, colour, 0);
   gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.TEXTURE_2D, depth, 0);
-  const status = gl.checkFramebufferStatus(gl.FRAMEBUFFER);
+  check(gl, 'opaque render target');
+  let drawFbo = fbo;
+  const renderbuffers = [];
+  const maxSamples = gl.getParameter(gl.MAX_SAMPLES) || 1;
+  samples = Math.min(samples, maxSamples);
+  if (samples > 1) {
+    drawFbo = gl.createFramebuffer();
+    gl.bindFramebuffer(gl.FRAMEBUFFER, drawFbo);
+    for (const [format, attachment] of [
+             [gl.RGBA8, gl.COLOR_ATTACHMENT0], [gl.DEPTH_COMPONENT24, gl.DEPTH_ATTACHMENT]]) {
+      const rb = gl.createRenderbuffer();
+      gl.bindRenderbuffer(gl.RENDERBUFFER, rb);
+      gl.renderbufferStorageMultisample(gl.RENDERBUFFER, samples, format, width, height);
+      gl.framebufferRenderbuffer(gl.FRAMEBUFFER, attachment, gl.RENDERBUFFER, rb);
+      renderbuffers.push(rb);
+    }
+    check(gl, 'multisampled opaque render target');
+  }
   gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-  if (status !== gl.FRAMEBUFFER_COMPLETE) throw new Error(`opaque render target incomplete (0x${status.toString(16)})`);
   return {
     width,
     height,
     colour,
     depth,
     fbo,
+    drawFbo,
+    samples,
+    resolve() {
+      if (drawFbo === fbo) return;
+      gl.bindFramebuffer(gl.READ_FRAMEBUFFER, drawFbo);
+      gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, fbo);
+      gl.blitFramebuffer(
+          0, 0, width, height, 0, 0, width, height, gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT, gl.NEAREST);
+      gl.bindFramebuffer(gl.READ_FRAMEBUFFER, null);
+      gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
+    },
     dispose() {
+      if (drawFbo !== fbo) gl.deleteFramebuffer(drawFbo);
+      for (const rb of renderbuffers) gl.deleteRenderbuffer(rb);
       gl.deleteFramebuffer(fbo);
       gl.deleteTexture(colour);
       gl.deleteTexture(depth);
     },
   };
+}
+
+function check(gl, what) {
+  const status = gl.checkFramebufferStatus(gl.FRAMEBUFFER);
+  if (status !== gl.FRAMEBUFFER_COMPLETE) {
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    throw new Error(`${what} incomplete (0x${status.toString(16)})`);
+  }
 }
 
 export function setNearest(gl, target) {

@@ -167,11 +167,11 @@ export function createRenderer(canvas, opts = {}) {
   function ensureTarget(w, h) {
     if (target && target.width === w && target.height === h) return;
     if (target) target.dispose();
-    target = createRenderTarget(gl, w, h);
+    target = createRenderTarget(gl, w, h, opts.antialias === false ? 1 : 4);
   }
 
   function drawOpaque(cam, items, params, slice) {
-    gl.bindFramebuffer(gl.FRAMEBUFFER, target.fbo);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, target.drawFbo);
     gl.viewport(0, 0, target.width, target.height);
     const bg = parseColour(params.background, DEFAULTS.background);
     gl.clearColor(bg[0], bg[1], bg[2], 1);
@@ -217,6 +217,7 @@ export function createRenderer(canvas, opts = {}) {
     }
     gl.bindVertexArray(null);
     gl.disable(gl.CULL_FACE);
+    target.resolve();
   }
 
   function copyToCanvas() {
