@@ -74,7 +74,11 @@ export function createLegend(parent, doc = parent.ownerDocument) {
   el.append(title, bar, ticks, nan);
   parent.appendChild(el);
 
+  let last = null;
   function update({name = '', units = '', min = 0, max = 1, colormap = 'viridis', nanColor = [1, 0, 1], n = 5}) {
+    const sig = JSON.stringify([name, units, min, max, colormap, nanColor, n]);
+    if (sig === last) return;  // callers may update every frame; redraw only on change
+    last = sig;
     title.textContent = units ? `${name} [${units}]` : name;
     const ctx = bar.getContext('2d');
     if (ctx) {
