@@ -1,0 +1,34 @@
+#pragma once
+// Command line of cfdtiles-serve (parsed without exceptions; errors name the option).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cfdtiles/server/catalog.hpp"
+
+namespace cfdtiles::server {
+
+struct Config {
+  std::vector<DatasetSpec> datasets;
+  std::string bind = "127.0.0.1";
+  uint16_t port = 8080;
+  int threads = 0;                      // 0: one per hardware thread
+  uint64_t cache_bytes = 256ull << 20;  // tile cache budget
+  std::string web;                      // static web root; empty: none
+  std::string access_log;               // "" none, "-" stdout, else a file
+  size_t max_connections = 1024;
+  double timeout_s = 10;           // header read (incl. keep-alive idle) and write progress
+  size_t max_header_bytes = 8192;  // request line + headers; over it: 431 (414 for the line)
+  double shutdown_grace_s = 10;    // SIGTERM: in-flight responses get this long
+  bool help = false;
+};
+
+// "256M", "1G", "64k", "4096" → bytes (K/M/G/T, powers of 1024, optional trailing "B"/"iB").
+std::optional<uint64_t> parse_size(std::string_view s);
+
+std::optional<Config> parse_args(const std::vector<std::string>& args, std::string& error);
+std::string usage();
+
+}  // namespace cfdtiles::server

@@ -1,0 +1,182 @@
+// The dataset endpoints under /api/datasets (DESIGN.md "HTTP API", dataset-format.md "HTTP").
+#include <bit>
+#include <cstdio>
+#include <cstring>
+
+#include "cfdtiles/grid.hpp"
+#include "cfdtiles/hash.hpp"
+#include "cfdtiles/server/http_util.hpp"
+#include "handler_detail.hpp"
+
+namespace cfdtiles::server::detail {
+
+static_assert(std::endian::native == std::endian::little, "raw tiles are sent as the host's float32");
+
+namespace {
+
+Reply entity(const Request& req, Route route, std::string_view type, std::string_view cache_control,
+             ServeBody::value_type body, const std::string& etag, bool rangeable) {
+  Reply r;
+  r.route = route;
+  r.res.version(req.version());
+  r.res.result(http::status::ok);
+  r.res.set(http::field::content_type, type);
+  r.res.set(http::field::cache_control, cache_control);
+  finish_entity(req, r.res, std::move(body), etag, rangeable);
+  return r;
+}
+
+Reply not_found(const Request& req, std::string detail) {
+  return error_reply(http::status::not_found, detail, req.version(), false);
+}
+Reply bad_request(const Request& req, std::string detail) {
+  return error_reply(http::status::bad_request, detail, req.version(), false);
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// Stored frame → what ?format=raw sends: float32 values, or the bytes themselves for u8.
+std::errc decode_raw(const IndexEntry& e, const std::vector<uint8_t>& frame, std::vector<uint8_t>& out) {
+  const auto enc = static_cast<Encoding>(e.encoding);
+  const bool shuffled = (e.flags & kEntryShuffled) != 0;
+  if (enc == Encoding::u8) {
+    if (std::errc ec = zstd_decompress(frame, e.raw_size, out); ec != std::errc{}) return ec;
+    return shuffled ? unshuffle(out, 1) : std::errc{};
+  }
+  std::vector<float> values;
+  if (std::errc ec = decode_tile(frame, e.raw_size, enc, shuffled, e.min, e.max, values); ec != std::errc{}) return ec;
+  out.resize(values.size() * sizeof(float));
+  std::memcpy(out.data(), values.data(), out.size());
+  return std::errc{};
+}
+
+// The tile's bytes (stored or decoded) from the cache, or read, verified and cached.
+// nullptr + detail on damage.
+SharedBytes tile_bytes(const Context& ctx, uint32_t ds, const Dataset& d, const IndexEntry& e, bool raw,
+                       std::string& detail) {
+  const CacheKey key{ds, e.key(), raw};
+  if (SharedBytes hit = ctx.cache.get(key)) {
+    ctx.metrics.cache_hit();
+    return hit;
+  }
+  ctx.metrics.cache_miss();
+  SharedBytes stored = raw ? ctx.cache.get(CacheKey{ds, e.key(), false}) : nullptr;
+  if (!stored) {
+    auto frame = std::make_shared<std::vector<uint8_t>>();
+    if (d.pack->read(e, *frame) != std::errc{}) {
+      detail = "tiles.pack: short read at offset " + std::to_string(e.offset) + " (file truncated?)";
+      return nullptr;
+    }
+    if (xxh64(*frame) != e.hash) {
+      detail = "tiles.pack: tile bytes at offset " + std::to_string(e.offset) + " do not match their index hash";
+      return nullptr;
+    }
+    stored = std::move(frame);
+    ctx.cache.put(CacheKey{ds, e.key(), false}, stored);
+    if (!raw) return stored;
+  }
+  auto decoded = std::make_shared<std::vector<uint8_t>>();
+  if (decode_raw(e, *stored, *decoded) != std::errc{}) {
+    detail = "tiles.pack: tile at offset " + std::to_string(e.offset) + " does not decode";
+    return nullptr;
+  }
+  SharedBytes out = std::move(decoded);
+  ctx.cache.put(key, out);
+  return out;
+}
+
+Reply tile(const Request& req, const std::vector<std::string>& seg, std::string_view query, const Context& ctx,
+           uint32_t ds, const Dataset& d) {
+  const Manifest& m = d.manifest;
+  const auto region = parse_uint(seg[4]);
+  if (!region || *region > UINT32_MAX) return bad_request(req, "region must be an integer id, got '" + seg[4] + "'");
+  const int q = m.quantity_index(seg[5]);
+  if (q < 0) return not_found(req, "dataset " + d.name + " has no quantity '" + seg[5] + "'");
+  const auto lod = parse_uint(seg[6]);
+  if (!lod) return bad_request(req, "lod must be an integer, got '" + seg[6] + "'");
+  if (*lod > static_cast<uint64_t>(m.max_lod))
+    return not_found(req, "lod " + seg[6] + " > max_lod " + std::to_string(m.max_lod));
+  uint64_t time = 0;
+  if (auto t = query_param(query, "time")) {
+    const auto parsed = parse_uint(*t);
+    if (!parsed) return bad_request(req, "time must be an integer index into the manifest's times");
+    time = *parsed;
+    if (time >= std::max<size_t>(1, m.times.size())) return not_found(req, "no time index " + std::string(*t));
+  }
+  bool raw = false;
+  if (auto f = query_param(query, "format")) {
+    if (*f == "raw")
+      raw = true;
+    else if (*f != "stored" && *f != "zstd")
+      return bad_request(req, "format must be raw, stored or zstd");
+  }
+  if (!m.region(static_cast<int64_t>(*region)))
+    return not_found(req, "region " + seg[4] + " has no tiles (empty or outside the grid)");
+  const IndexEntry* e = d.pack->find(TileKey{static_cast<uint32_t>(time), static_cast<uint32_t>(*region),
+                                             static_cast<uint16_t>(q), static_cast<uint8_t>(*lod)});
+  if (!e) return not_found(req, "no tile " + seg[4] + "/" + seg[5] + "/" + seg[6] + " in tiles.idx");
+
+  Reply r;
+  r.route = Route::tile;
+  r.res.version(req.version());
+  r.res.result(http::status::ok);
+  const auto enc = static_cast<Encoding>(e->encoding);
+  const int64_t n = tile_edge(static_cast<int>(e->lod), m.halo);
+  const std::string shape = std::to_string(n) + "," + std::to_string(n) + "," + std::to_string(n) + "," +
+                            std::to_string(m.quantities[static_cast<size_t>(q)].components);
+  r.res.set(http::field::content_type, "application/octet-stream");
+  r.res.set(http::field::cache_control, kImmutable);
+  r.res.set("X-Tile-Shape", shape);
+  r.res.set("X-Tile-Dtype", raw ? (enc == Encoding::u8 ? "uint8" : "float32") : dtype_name(enc));
+  r.res.set("X-Tile-Encoding", encoding_name(enc));
+  r.res.set("X-Tile-Shuffle", raw || !(e->flags & kEntryShuffled) ? "0" : "1");
+  r.res.set("X-Tile-Min", number(e->min));
+  r.res.set("X-Tile-Max", number(e->max));
+  r.res.set("X-Tile-Format", raw ? "raw" : "stored");
+  const std::string etag = quoted_etag(e->hash, raw ? "-raw" : "");
+  if (not_modified(req, r.res, etag)) return r;  // no read needed
+  std::string detail;
+  SharedBytes bytes = tile_bytes(ctx, ds, d, *e, raw, detail);
+  if (!bytes) return error_reply(http::status::internal_server_error, detail, req.version(), false);
+  finish_entity(req, r.res, ServeBody::value_type::bytes(std::move(bytes)), etag, true);
+  return r;
+}
+
+}  // namespace
+
+Reply handle_api(const Request& req, const std::vector<std::string>& seg, std::string_view query, const Context& ctx) {
+  // seg[0] == "api"
+  if (seg.size() < 2 || seg[1] != "datasets") return not_found(req, "no such API path; try /api/datasets");
+  if (seg.size() == 2)
+    return entity(req, Route::datasets, "application/json", kRevalidate,
+                  ServeBody::value_type::bytes(ctx.catalog.list_json()), ctx.catalog.list_etag(), false);
+  const int ds = ctx.catalog.find(seg[2]);
+  if (ds < 0) return not_found(req, "no dataset '" + seg[2] + "'");
+  const Dataset& d = *ctx.catalog.datasets()[static_cast<size_t>(ds)];
+  if (seg.size() == 3)
+    return entity(req, Route::manifest, "application/json", kRevalidate, ServeBody::value_type::bytes(d.manifest_bytes),
+                  d.manifest_etag, false);
+  const std::string& what = seg[3];
+  if (what == "tiles" && seg.size() == 7) return tile(req, seg, query, ctx, static_cast<uint32_t>(ds), d);
+  if (seg.size() == 4) {
+    if (what == "geometry") {
+      if (!d.geometry) return not_found(req, "dataset " + d.name + " has no geometry");
+      return entity(req, Route::geometry, "model/gltf-binary", kRevalidate,
+                    ServeBody::value_type::file_slice(d.geometry->file, 0, d.geometry->size), d.geometry->etag, true);
+    }
+    if (what == "index")
+      return entity(req, Route::index, "application/octet-stream", kRevalidate,
+                    ServeBody::value_type::bytes(d.index_bytes), d.index_etag, true);
+    if (what == "pack")
+      return entity(req, Route::pack, "application/octet-stream", kRevalidate,
+                    ServeBody::value_type::file_slice(d.pack_file.file, 0, d.pack_file.size), d.pack_file.etag, true);
+  }
+  if (what == "tiles") return not_found(req, "tile URLs are /api/datasets/{ds}/tiles/{region}/{quantity}/{lod}");
+  return not_found(req, "no such dataset resource '" + what + "'");
+}
+
+}  // namespace cfdtiles::server::detail

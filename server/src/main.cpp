@@ -1,0 +1,119 @@
+// cfdtiles-serve: load and check the datasets, listen, serve until SIGINT/SIGTERM.
+#include <signal.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/address.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <cstdio>
+#include <functional>
+#include <iostream>
+#include <thread>
+#include <vector>
+
+#include "listener.hpp"
+
+namespace srv = cfdtiles::server;
+namespace net = boost::asio;
+
+namespace {
+
+int serve(const srv::Config& cfg) {
+  std::string error;
+  auto catalog = srv::Catalog::load(cfg.datasets, error);
+  if (!catalog) {
+    std::cerr << "cfdtiles-serve: refusing to start: " << error << "\n";
+    return 1;
+  }
+  std::optional<srv::StaticFiles> web;
+  if (!cfg.web.empty()) {
+    web = srv::StaticFiles::open(cfg.web, error);
+    if (!web) {
+      std::cerr << "cfdtiles-serve: " << error << "\n";
+      return 1;
+    }
+  }
+  std::unique_ptr<srv::AccessLog> log;
+  if (!cfg.access_log.empty()) {
+    log = srv::AccessLog::open(cfg.access_log, error);
+    if (!log) {
+      std::cerr << "cfdtiles-serve: " << error << "\n";
+      return 1;
+    }
+  }
+  boost::system::error_code ec;
+  const auto address = net::ip::make_address(cfg.bind, ec);
+  if (ec) {
+    std::cerr << "cfdtiles-serve: --bind " << cfg.bind << ": not an IP address\n";
+    return 1;
+  }
+
+  srv::TileCache cache(cfg.cache_bytes);
+  srv::Metrics metrics;
+  srv::Shared shared(cfg, srv::Context{*catalog, cache, metrics, web ? &*web : nullptr}, log.get());
+
+  const int threads = cfg.threads > 0 ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
+  net::io_context ioc(threads);
+  auto listener = std::make_shared<srv::Listener>(ioc, shared);
+  if (!listener->open(srv::tcp::endpoint(address, cfg.port), error)) {
+    std::cerr << "cfdtiles-serve: " << error << "\n";
+    return 1;
+  }
+  listener->run();
+
+  // Shutdown: stop accepting, close idle connections, let in-flight responses finish (up
+  // to --shutdown-grace), then stop.
+  net::signal_set signals(ioc, SIGINT, SIGTERM);
+  net::steady_timer drain(ioc);
+  std::chrono::steady_clock::time_point deadline;
+  std::function<void()> poll = [&] {
+    if (metrics.open_connections() <= 0 || std::chrono::steady_clock::now() >= deadline) {
+      ioc.stop();
+      return;
+    }
+    drain.expires_after(std::chrono::milliseconds(20));
+    drain.async_wait([&](boost::system::error_code) { poll(); });
+  };
+  signals.async_wait([&](boost::system::error_code wait_ec, int) {
+    if (wait_ec) return;
+    shared.stopping = true;
+    listener->stop();
+    shared.registry.stop_all();
+    deadline = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                      std::chrono::duration<double>(cfg.shutdown_grace_s));
+    poll();
+  });
+
+  const auto ep = listener->local_endpoint();
+  const std::string host = ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
+  std::printf("listening on http://%s:%u/\n", host.c_str(), static_cast<unsigned>(ep.port()));
+  std::fflush(stdout);
+
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back([&ioc] { ioc.run(); });
+  ioc.run();
+  for (auto& t : pool) t.join();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ::signal(SIGPIPE, SIG_IGN);
+  std::string error;
+  auto cfg = srv::parse_args(std::vector<std::string>(argv + 1, argv + argc), error);
+  if (!cfg) {
+    std::cerr << "cfdtiles-serve: " << error << "\n";
+    return 2;
+  }
+  if (cfg->help) {
+    std::cout << srv::usage();
+    return 0;
+  }
+  try {
+    return serve(*cfg);
+  } catch (const std::exception& e) {
+    std::cerr << "cfdtiles-serve: " << e.what() << "\n";
+    return 1;
+  }
+}

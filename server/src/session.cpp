@@ -1,0 +1,189 @@
+#include "session.hpp"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/beast/core/bind_handler.hpp>
+#include <boost/beast/http/error.hpp>
+#include <boost/beast/http/read.hpp>
+#include <boost/beast/http/write.hpp>
+#include <cstring>
+
+namespace cfdtiles::server {
+
+namespace http = beast::http;
+
+namespace {
+// Pipelined requests beyond this many bytes wait in the socket (TCP back-pressure).
+constexpr size_t kReadBufferLimit = 64 * 1024;
+constexpr size_t kMaxDrain = 1 << 20;
+constexpr auto kDrainTimeout = std::chrono::seconds(2);
+}  // namespace
+
+Session::Session(tcp::socket&& socket, Shared& shared, bool counted)
+    : stream_(std::move(socket)), buffer_(kReadBufferLimit), shared_(shared), counted_(counted) {
+  if (counted_) shared_.ctx.metrics.connection_opened();
+}
+
+Session::~Session() {
+  if (counted_) {
+    shared_.registry.remove(this);
+    shared_.ctx.metrics.connection_closed();
+  }
+}
+
+void Session::start() {
+  shared_.registry.add(this, weak_from_this());
+  beast::error_code ec;
+  stream_.socket().set_option(tcp::no_delay(true), ec);  // a response is one write: no Nagle wait
+  net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::do_read, shared_from_this()));
+}
+
+void Session::reject() {
+  auto self = shared_from_this();
+  net::dispatch(stream_.get_executor(), [self] {
+    self->send(error_reply(http::status::service_unavailable, "too many connections; retry later", 11, true));
+  });
+}
+
+void Session::stop() {
+  net::post(stream_.get_executor(), [self = shared_from_this()] {
+    if (self->reading_) {
+      // Idle or mid-header: nothing is owed to this client yet.
+      beast::error_code ec;
+      self->stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+      self->stream_.close();
+    }
+  });
+}
+
+void Session::do_read() {
+  if (shared_.stopping.load()) return linger_close();
+  parser_.emplace();
+  parser_->header_limit(static_cast<uint32_t>(shared_.config.max_header_bytes));
+  reading_ = true;
+  // One deadline for the whole header, so a client that trickles bytes (slowloris) or
+  // keeps an idle connection is dropped after --timeout however it paces itself.
+  stream_.expires_after(shared_.timeout());
+  http::async_read_header(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
+}
+
+bool Session::request_line_too_long() const {
+  const auto data = buffer_.data();
+  const std::string_view seen(static_cast<const char*>(data.data()), data.size());
+  return seen.find("\r\n") == std::string_view::npos && seen.find('\n') == std::string_view::npos;
+}
+
+void Session::on_read(beast::error_code ec, size_t) {
+  reading_ = false;
+  started_ = std::chrono::steady_clock::now();
+  if (ec) {
+    if (ec == http::error::header_limit || ec == http::error::buffer_overflow) {
+      if (request_line_too_long())
+        return send(error_reply(http::status::uri_too_long, "request line too long", 11, true));
+      return send(error_reply(
+          http::status::request_header_fields_too_large,
+          "request header larger than " + std::to_string(shared_.config.max_header_bytes) + " bytes", 11, true));
+    }
+    if (ec == http::error::body_limit)
+      return send(error_reply(http::status::payload_too_large, "request bodies are not accepted", 11, true));
+    if (ec.category() == http::make_error_code(http::error::end_of_stream).category() &&
+        ec != http::error::end_of_stream && ec != http::error::partial_message)
+      return send(error_reply(http::status::bad_request, "malformed request: " + ec.message(), 11, true));
+    fail(ec, "read");
+    stream_.close();
+    return;
+  }
+  const Request& req = parser_->get();
+  method_ = std::string(req.method_string());
+  target_ = std::string(req.target());
+  Reply reply = handle(req, shared_.ctx);
+  if (!parser_->is_done()) reply.close = true;  // a body follows that we will not read
+  send(std::move(reply));
+}
+
+void Session::send(Reply reply) {
+  route_ = reply.route;
+  close_after_ = reply.close || shared_.stopping.load();
+  if (close_after_) reply.res.keep_alive(false);
+  res_.emplace(std::move(reply.res));
+  body_bytes_ = res_->body().size;
+  serializer_.emplace(*res_);
+  write_some();
+}
+
+void Session::write_some() {
+  // A deadline per write: a client must keep reading, but a big pack range may take long.
+  stream_.expires_after(shared_.timeout());
+  http::async_write_some(stream_, *serializer_, beast::bind_front_handler(&Session::on_write, shared_from_this()));
+}
+
+void Session::on_write(beast::error_code ec, size_t) {
+  if (ec) {
+    fail(ec, "write");
+    stream_.close();
+    return;
+  }
+  if (!serializer_->is_done()) return write_some();
+  finish_response();
+}
+
+void Session::finish_response() {
+  const int status = static_cast<int>(res_->result_int());
+  const auto micros =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - started_).count();
+  shared_.ctx.metrics.record(route_, status, body_bytes_, static_cast<double>(micros) * 1e-6);
+  if (shared_.log)
+    shared_.log->write(method_.empty() ? "-" : method_, target_.empty() ? "-" : target_, status, body_bytes_, micros);
+  serializer_.reset();
+  res_.reset();
+  method_.clear();
+  target_.clear();
+  if (close_after_ || shared_.stopping.load()) return linger_close();
+  do_read();
+}
+
+void Session::linger_close() {
+  // Closing with unread input makes the kernel send RST, which can destroy the response
+  // still in the client's receive path; so shut down our side and drain theirs briefly.
+  beast::error_code ec;
+  stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  if (ec) {
+    stream_.close();
+    return;
+  }
+  stream_.expires_after(kDrainTimeout);
+  stream_.async_read_some(net::buffer(drain_), beast::bind_front_handler(&Session::on_drain, shared_from_this()));
+}
+
+void Session::on_drain(beast::error_code ec, size_t bytes) {
+  drained_ += bytes;
+  if (ec || drained_ > kMaxDrain) {
+    stream_.close();
+    return;
+  }
+  stream_.async_read_some(net::buffer(drain_), beast::bind_front_handler(&Session::on_drain, shared_from_this()));
+}
+
+// SessionRegistry ------------------------------------------------------------------------
+
+void SessionRegistry::add(Session* s, std::weak_ptr<Session> w) {
+  std::lock_guard lock(mu_);
+  sessions_.emplace(s, std::move(w));
+}
+
+void SessionRegistry::remove(Session* s) {
+  std::lock_guard lock(mu_);
+  sessions_.erase(s);
+}
+
+void SessionRegistry::stop_all() {
+  std::vector<std::shared_ptr<Session>> live;
+  {
+    std::lock_guard lock(mu_);
+    for (auto& [ptr, weak] : sessions_)
+      if (auto s = weak.lock()) live.push_back(std::move(s));
+  }
+  for (auto& s : live) s->stop();
+}
+
+}  // namespace cfdtiles::server
