@@ -1,0 +1,166 @@
+// `cfdtiles-preprocess inspect CASE [--time T] [--json]`: a user's first look at a case —
+// mesh sizes, patches, bounds, times, and per field its class, dimensions, range and the
+// number of NaN/Inf values. Everything is streamed through cfdtiles_foam.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "args.hpp"
+#include "cfdtiles/foam/case.hpp"
+#include "command.hpp"
+
+namespace cfdtiles::cli {
+namespace {
+
+// Range of one field over all pieces; vectors by magnitude (and per component).
+struct FieldStats {
+  foam::FieldInfo info;
+  double min = std::numeric_limits<double>::infinity();
+  double max = -std::numeric_limits<double>::infinity();
+  double cmin[3] = {INFINITY, INFINITY, INFINITY};
+  double cmax[3] = {-INFINITY, -INFINITY, -INFINITY};
+  int64_t nan = 0;
+  int64_t inf = 0;
+  int64_t cells = 0;
+};
+
+FieldStats field_stats(const foam::Case& c, const std::string& time, const foam::FieldInfo& info) {
+  FieldStats s;
+  s.info = info;
+  const size_t comps = static_cast<size_t>(info.components);
+  std::vector<double> v;
+  for (size_t p = 0; p < c.piece_count(); ++p) {
+    auto stream = c.piece(p).field(time, info.name);
+    while (stream->next(v, 1 << 16)) {
+      for (size_t i = 0; i + comps <= v.size(); i += comps) {
+        ++s.cells;
+        double sq = 0;
+        bool finite = true;
+        for (size_t k = 0; k < comps; ++k) {
+          double x = v[i + k];
+          if (std::isnan(x)) {
+            ++s.nan;
+            finite = false;
+          } else if (std::isinf(x)) {
+            ++s.inf;
+            finite = false;
+          } else {
+            s.cmin[k] = std::min(s.cmin[k], x);
+            s.cmax[k] = std::max(s.cmax[k], x);
+          }
+          sq += x * x;
+        }
+        if (!finite) continue;
+        double m = comps == 1 ? v[i] : std::sqrt(sq);
+        s.min = std::min(s.min, m);
+        s.max = std::max(s.max, m);
+      }
+    }
+  }
+  return s;
+}
+
+nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+std::string fmt(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
+int run_inspect(std::span<const std::string> argv) {
+  Args args(argv, {"time"}, {"json"});
+  if (args.positionals().size() != 1) throw UsageError("expected one CASE directory");
+  foam::Case c = foam::Case::open(args.positionals()[0]);
+  std::string time = c.resolve_time(args.get("time"));
+  foam::MeshInfo m = c.mesh_totals();
+  foam::Bounds b = c.point_bounds();
+  std::vector<FieldStats> stats;
+  for (const auto& f : c.fields(time)) stats.push_back(field_stats(c, time, f));
+
+  if (args.flag("json")) {
+    nlohmann::json j;
+    j["case"] = c.dir().string();
+    j["decomposed"] = c.decomposed();
+    j["pieces"] = c.piece_count();
+    j["cells"] = m.n_cells;
+    j["points"] = m.n_points;
+    j["faces"] = m.n_faces;
+    j["internal_faces"] = m.n_internal_faces;
+    j["format"] = m.format;
+    j["label_bits"] = m.label_bits;
+    j["scalar_bits"] = m.scalar_bits;
+    j["bounds"] = {{"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}};
+    j["patches"] = nlohmann::json::array();
+    for (const auto& p : m.patches) j["patches"].push_back({{"name", p.name}, {"type", p.type}, {"faces", p.n_faces}});
+    j["times"] = c.times();
+    j["time"] = time;
+    j["fields"] = nlohmann::json::array();
+    for (const auto& s : stats) {
+      nlohmann::json f = {{"name", s.info.name},
+                          {"class", s.info.cls},
+                          {"components", s.info.components},
+                          {"dimensions", s.info.dimensions},
+                          {"units", foam::units_from_dimensions(s.info.dimensions)},
+                          {"uniform", s.info.uniform},
+                          {"min", number_or_null(s.min)},
+                          {"max", number_or_null(s.max)},
+                          {"nan", s.nan},
+                          {"inf", s.inf}};
+      if (s.info.components == 3) {
+        f["component_min"] = {number_or_null(s.cmin[0]), number_or_null(s.cmin[1]), number_or_null(s.cmin[2])};
+        f["component_max"] = {number_or_null(s.cmax[0]), number_or_null(s.cmax[1]), number_or_null(s.cmax[2])};
+      }
+      j["fields"].push_back(f);
+    }
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+
+  std::cout << "case      " << c.dir().string() << " ("
+            << (c.decomposed() ? "decomposed, " + std::to_string(c.piece_count()) + " processors" : "reconstructed")
+            << ")\n";
+  std::cout << "mesh      " << m.n_cells << " cells, " << m.n_points << " points, " << m.n_faces << " faces ("
+            << m.n_internal_faces << " internal); " << m.format << ", label " << m.label_bits << ", scalar "
+            << m.scalar_bits << "\n";
+  if (b.empty()) {
+    std::cout << "bounds    (no points)\n";
+  } else {
+    std::cout << "bounds    (" << fmt(b.min.x) << " " << fmt(b.min.y) << " " << fmt(b.min.z) << ") .. (" << fmt(b.max.x)
+              << " " << fmt(b.max.y) << " " << fmt(b.max.z) << ")\n";
+  }
+  std::cout << "patches   " << m.patches.size() << "\n";
+  for (const auto& p : m.patches) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-24s %-16s %lld faces\n", p.name.c_str(), p.type.c_str(),
+                  static_cast<long long>(p.n_faces));
+    std::cout << line;
+  }
+  std::cout << "times    ";
+  for (const auto& t : c.times()) std::cout << " " << t;
+  std::cout << (c.times().empty() ? " (none)" : "") << "\n";
+  if (time.empty()) return 0;
+  std::cout << "fields at " << time << ": " << stats.size() << "\n";
+  for (const auto& s : stats) {
+    char line[512];
+    std::string units = foam::units_from_dimensions(s.info.dimensions);
+    std::snprintf(line, sizeof line, "  %-12s %-15s [%s]%s  min %s  max %s%s  NaN %lld  Inf %lld\n",
+                  s.info.name.c_str(), s.info.cls.c_str(), units.c_str(), s.info.uniform ? " uniform" : "",
+                  fmt(s.min).c_str(), fmt(s.max).c_str(), s.info.components == 3 ? " (magnitude)" : "",
+                  static_cast<long long>(s.nan), static_cast<long long>(s.inf));
+    std::cout << line;
+  }
+  return 0;
+}
+
+const Registration reg{"inspect", "print a case's mesh sizes, patches, bounds, times and field ranges",
+                       "usage: cfdtiles-preprocess inspect CASE [--time T] [--json]\n"
+                       "  CASE       an OpenFOAM case directory (reconstructed or processorN/ decomposed)\n"
+                       "  --time T   the time directory to report fields of (default: the latest with fields)\n"
+                       "  --json     machine-readable output\n",
+                       run_inspect};
+
+}  // namespace
+}  // namespace cfdtiles::cli
