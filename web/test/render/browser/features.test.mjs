@@ -142,6 +142,29 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
     assert.match(l.nan, /NaN/);
   });
 
+  it('the panel folder turns controls into renderer params', async () => {
+    const manifest = {
+      bounds: {min: [0, 0, 0], max: [100, 50, 20]},
+      quantities: [{name: 'U', kind: 'vector', min: [-1, -2, -3, 0], max: [4, 5, 6, 7]}]
+    };
+    const out = await ev(
+        ({m}) => harness.panel(
+            m,
+            [
+              ['clip by plane', true], ['axis', 'x'], ['keep the other side', true], ['filter |U|', true],
+              ['|U| to', 2.5], ['barb colour', 'magnitude'], ['volume opacity', 'ramp'], ['clip by plane', false]
+            ]),
+        {m: manifest});
+    assert.deepEqual(out[0].slice, {normal: [0, 0, 1], d: -10});
+    assert.deepEqual(out[1].slice, {normal: [1, 0, 0], d: -50});
+    assert.deepEqual(out[2].slice, {normal: [-1, 0, 0], d: 50});
+    assert.deepEqual(out[3].barbFilter, {mag: [0, 7]});
+    assert.deepEqual(out[4].barbFilter, {mag: [0, 2.5]});
+    assert.equal(out[5].barbColor, 'magnitude');
+    assert.equal(out[6].transfer, 'ramp');
+    assert.equal(out[7].slice, null);
+  });
+
   it('no page errors were logged', () => {
     assert.deepEqual(errors, []);
   });

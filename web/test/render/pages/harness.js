@@ -99,6 +99,30 @@ window.harness = {
   },
   colormap: (name, t) => sampleColormap(name, t),
   stats: () => renderer.stats(),
+  // Builds the renderer's panel folder in a real lil-gui against an app-like
+  // state holder, sets controllers by name (as a user would) and returns the
+  // resulting params after each step.
+  async panel(manifest, steps) {
+    const {default: GUI} = await import('/node_modules/lil-gui/dist/lil-gui.esm.js');
+    const {renderControls} = await import('../../../src/render/panel-controls.js');
+    const app = {params: {quantity: 'U'}, manifest};
+    const api = {
+      getState: () => ({params: {...app.params}, manifest: app.manifest}),
+      setParams: (o) => Object.assign(app.params, o)
+    };
+    const gui = new GUI();
+    renderControls(gui, api);
+    const out = [];
+    for (const [name, value] of steps) {
+      const c = gui.controllersRecursive().find((x) => x._name === name);
+      if (!c) throw new Error(`no controller "${name}"`);
+      c.setValue(value);
+      if (c._onFinishChange) c._callOnFinishChange();
+      out.push(JSON.parse(JSON.stringify(app.params)));
+    }
+    gui.destroy();
+    return out;
+  },
   // Draws a legend into the page and returns its text parts.
   legend(opts) {
     const l = createLegend(document.body);
