@@ -15,8 +15,8 @@ namespace fs = std::filesystem;
 
 uint64_t write_points(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt);
 uint64_t write_faces(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt);
-uint64_t write_owner(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt);
-uint64_t write_neighbour(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt);
+// owner and neighbour, written together from one pass.
+uint64_t write_owner_neighbour(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt);
 uint64_t write_boundary(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt);
 
 // Analytic p in a time directory; cells whose base cell index is in nan_base get NaN (first child only).

@@ -22,6 +22,7 @@ namespace {
 struct Job {
   std::string name;
   std::function<uint64_t()> run;
+  int files = 1;  // how many files the job writes
 };
 
 // Runs jobs on `threads` workers; rethrows the first failure after all workers stopped.
@@ -40,7 +41,7 @@ void run_jobs(const std::vector<Job>& jobs, int threads, bool progress, CaseSumm
         const uint64_t bytes = jobs[i].run();
         std::lock_guard lock(mutex);
         summary.bytes += bytes;
-        if (bytes) ++summary.files;
+        summary.files += jobs[i].files;
         if (progress) {
           const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           std::fprintf(stderr, "cfdtiles-synth: [%zu/%zu] %s (%.1f MB, %.1f s)\n", i + 1, jobs.size(),
@@ -194,7 +195,7 @@ CaseSummary write_case(const Options& o) {
 
   const fs::path root(o.out_dir);
   std::vector<Job> jobs;
-  jobs.push_back({"system", [&] { return write_system(root, fmt, o.time, nprocs, axis); }});
+  jobs.push_back({"system", [&] { return write_system(root, fmt, o.time, nprocs, axis); }, nprocs > 1 ? 4 : 3});
   for (int p = 0; p < nprocs; ++p) {
     const SubMesh& m = *meshes[p];
     const fs::path dir = nprocs > 1 ? root / ("processor" + std::to_string(p)) : root;
@@ -206,9 +207,8 @@ CaseSummary write_case(const Options& o) {
     const std::string prefix = nprocs > 1 ? "processor" + std::to_string(p) + "/" : "";
     // The biggest files first, so that the pool stays busy until the end.
     jobs.push_back({prefix + "constant/polyMesh/faces", [&m, mesh_dir, fmt] { return write_faces(m, mesh_dir, fmt); }});
-    jobs.push_back({prefix + "constant/polyMesh/owner", [&m, mesh_dir, fmt] { return write_owner(m, mesh_dir, fmt); }});
-    jobs.push_back(
-        {prefix + "constant/polyMesh/neighbour", [&m, mesh_dir, fmt] { return write_neighbour(m, mesh_dir, fmt); }});
+    jobs.push_back({prefix + "constant/polyMesh/{owner,neighbour}",
+                    [&m, mesh_dir, fmt] { return write_owner_neighbour(m, mesh_dir, fmt); }, 2});
     jobs.push_back(
         {prefix + "constant/polyMesh/points", [&m, mesh_dir, fmt] { return write_points(m, mesh_dir, fmt); }});
     jobs.push_back(
@@ -221,7 +221,7 @@ CaseSummary write_case(const Options& o) {
                       }});
     }
     if (o.zero_dir)
-      jobs.push_back({prefix + "0/{p,U}", [&m, zero_dir, fmt] { return write_uniform_fields(m, zero_dir, fmt); }});
+      jobs.push_back({prefix + "0/{p,U}", [&m, zero_dir, fmt] { return write_uniform_fields(m, zero_dir, fmt); }, 2});
   }
   if (nprocs > 1) fs::create_directories(root / "constant");
   run_jobs(jobs, threads, progress, summary);

@@ -59,26 +59,27 @@ uint64_t write_faces(const SubMesh& m, const fs::path& mesh_dir, const FoamForma
   return out.close();
 }
 
-uint64_t write_owner(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt) {
-  OutFile out(mesh_dir / "owner", fmt);
-  write_header(out, "labelList", kMeshLocation, "owner", mesh_note(m));
-  out.put("\n");
-  out.begin_list(m.faces());
-  m.for_each_face([&](const Face& f) { out.label(f.owner); });
-  out.end_list();
-  write_footer(out);
-  return out.close();
-}
-
-uint64_t write_neighbour(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt) {
-  OutFile out(mesh_dir / "neighbour", fmt);
-  write_header(out, "labelList", kMeshLocation, "neighbour", mesh_note(m));
-  out.put("\n");
-  out.begin_list(m.internal_faces());
-  m.for_each_internal_face([&](const Face& f) { out.label(f.neighbour); });
-  out.end_list();
-  write_footer(out);
-  return out.close();
+uint64_t write_owner_neighbour(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt) {
+  // One pass over the internal faces feeds both files.
+  OutFile owner(mesh_dir / "owner", fmt), neighbour(mesh_dir / "neighbour", fmt);
+  const std::string note = mesh_note(m);
+  write_header(owner, "labelList", kMeshLocation, "owner", note);
+  write_header(neighbour, "labelList", kMeshLocation, "neighbour", note);
+  owner.put("\n");
+  neighbour.put("\n");
+  owner.begin_list(m.faces());
+  neighbour.begin_list(m.internal_faces());
+  m.for_each_internal_face([&](const Face& f) {
+    owner.label(f.owner);
+    neighbour.label(f.neighbour);
+  });
+  for (const Patch& p : m.patches())
+    for (const Face& f : p.faces) owner.label(f.owner);
+  owner.end_list();
+  neighbour.end_list();
+  write_footer(owner);
+  write_footer(neighbour);
+  return owner.close() + neighbour.close();
 }
 
 uint64_t write_boundary(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt) {

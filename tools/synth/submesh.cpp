@@ -119,7 +119,7 @@ void SubMesh::collect_boundary_and_points() {
         const int children = s == CellState::kRefined ? 8 : 1;
         for (int ch = 0; ch < children; ++ch) {
           const int64_t id = first_cell(i, j, k) + ch;
-          cell_faces(
+          cell_faces<true>(
               i, j, k, s == CellState::kRefined ? ch : -1, id,
               [&](Face& f) {
                 ++n_internal_;

@@ -77,8 +77,9 @@ class SubMesh {
   int64_t global_base_index(int i, int j, int k) const { return static_cast<int64_t>(g_->index(i, j, k)); }
 
  private:
-  // Emits the faces of one cell: internal ones it owns (to `internal`, unsorted) and boundary ones.
-  template <class Internal, class Boundary>
+  // Emits the faces of one cell: internal ones it owns (to `internal`, unsorted) and, with kBoundary,
+  // boundary ones (to `boundary`).
+  template <bool kBoundary, class Internal, class Boundary>
   void cell_faces(int i, int j, int k, int child, int64_t id, Internal&& internal, Boundary&& boundary) const;
   Face make_face(int axis, int plane, int u0, int u1, int v0, int v1, bool positive) const;
   bool mine(int i, int j, int k) const { return box_.contains(i, j, k); }
@@ -104,7 +105,7 @@ class SubMesh {
 
 // ---- template implementations ----
 
-template <class Internal, class Boundary>
+template <bool kBoundary, class Internal, class Boundary>
 void SubMesh::cell_faces(int i, int j, int k, int child, int64_t id, Internal&& internal, Boundary&& boundary) const {
   const Grid& g = *g_;
   const std::array<int, 3> b{i, j, k};
@@ -119,6 +120,9 @@ void SubMesh::cell_faces(int i, int j, int k, int child, int64_t id, Internal&& 
     const int ua = (a + 1) % 3, va = (a + 2) % 3;
     for (int side = 0; side < 2; ++side) {
       const bool positive = side == 1;
+      if constexpr (!kBoundary) {
+        if (!positive) continue;  // only boundary faces look backwards
+      }
       const int plane = positive ? hi[a] : lo[a];
       auto own_face = [&] { return make_face(a, plane, lo[ua], hi[ua], lo[va], hi[va], positive); };
       if (fine && c[a] == (positive ? 0 : 1)) {
@@ -146,6 +150,9 @@ void SubMesh::cell_faces(int i, int j, int k, int child, int64_t id, Internal&& 
         } else if (!positive) {
           continue;  // internal, owned by the lower-numbered neighbour
         }
+      }
+      if constexpr (!kBoundary) {
+        if (patch >= 0) continue;
       }
       if (!fine && nb_refined) {
         // Coarse cell against a split one: four sub-faces, in the order of the neighbour's children (the
@@ -190,7 +197,7 @@ void SubMesh::for_each_internal_face(F&& f) const {
         for (int ch = 0; ch < children; ++ch) {
           int count = 0;
           const int64_t id = first + ch;
-          cell_faces(
+          cell_faces<false>(
               i, j, k, s == CellState::kRefined ? ch : -1, id,
               [&](Face& face) {
                 face.owner = id;
