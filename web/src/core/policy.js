@@ -57,10 +57,16 @@ export function defaultLods(kind, maxLod) {
  *  prefetchMargin: the frustum used for fetching is this much wider (fraction of the view's
  *            tangent) than the one used for drawing, so turning the camera a little finds tiles
  *            already loaded and small camera jitter does not cancel requests.
+ *  overview: 'full' only, beyond the thesis: LoD 0 of regions in view within overview * size is
+ *            loaded and drawn even where the thesis rules show nothing (a study area seen from
+ *            afar is not blank). 0 = off, the thesis behaviour; the app turns it on.
  */
 export function defaultPolicy(kind, maxLod, strategy = 'full') {
-  return { strategy, kind, prefetchMargin: 0.2, lods: defaultLods(kind, maxLod) };
+  return { strategy, kind, prefetchMargin: 0.2, overview: 0, lods: defaultLods(kind, maxLod) };
 }
+
+/** The overview distance the app uses (ratio of the region size, like the LoD ratios). */
+export const APP_OVERVIEW = 40;
 
 function finitePositive(v) {
   return typeof v === 'number' && Number.isFinite(v) && v > 0;
@@ -83,6 +89,8 @@ export function validatePolicy(policy, maxLod) {
   if (typeof m !== 'number' || !Number.isFinite(m) || m < 0 || m > 4) {
     return 'policy.prefetchMargin: expected a number in [0, 4]';
   }
+  const ov = policy.overview ?? 0;
+  if (typeof ov !== 'number' || !Number.isFinite(ov) || ov < 0) return 'policy.overview: expected a number >= 0';
   if (!Array.isArray(policy.lods) || policy.lods.length !== maxLod + 1) {
     return `policy.lods: expected ${maxLod + 1} entries (max_lod+1)`;
   }

@@ -108,6 +108,7 @@ function cullRanges(manifest, q, L1) {
  * Whether tile (i, lod) can show anything under the filter.
  *  {kind: 'iso', value}          scalar: lo <= value <= hi
  *  {kind: 'range', min, max}     scalar: [lo, hi] meets [min, max]
+ *                                (both with component: 3 to test a vector's magnitude)
  *  {kind: 'vector', x, y, z, mag} each an optional [a, b]: a barb is drawn only when every
  *                                component passes, so the tile must meet every given interval
  *  null                          everything passes
@@ -117,10 +118,14 @@ export function tilePasses(ranges, L1, i, lod, filter) {
   const { C, lo, hi } = ranges;
   const k = (i * L1 + lod) * C;
   switch (filter.kind) {
-    case 'iso':
-      return lo[k] <= filter.value && filter.value <= hi[k];
-    case 'range':
-      return hi[k] >= filter.min && lo[k] <= filter.max;
+    case 'iso': {
+      const c = k + Math.min(C - 1, filter.component ?? 0);
+      return lo[c] <= filter.value && filter.value <= hi[c];
+    }
+    case 'range': {
+      const c = k + Math.min(C - 1, filter.component ?? 0);
+      return hi[c] >= filter.min && lo[c] <= filter.max;
+    }
     case 'vector': {
       const parts = [filter.x, filter.y, filter.z, filter.mag];
       for (let c = 0; c < 4 && c < C; ++c) {

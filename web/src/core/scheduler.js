@@ -31,6 +31,7 @@ import { decodedBytes } from './tile-key.js';
 const CLASS_VISIBLE = 0;
 const CLASS_PREFETCH = 1;
 const NO_LOD = -1;
+const OVERVIEW_KEEP = 1.2; // overview tiles are unloaded past 1.2 x the overview distance
 
 /** Plane normals of the view pyramid, flattened for the hot loop (see frustum.js for the maths). */
 function pyramid(camera, margin) {
@@ -88,7 +89,9 @@ function scratch(R) {
       td: new Int8Array(R.n),
       tf: new Int8Array(R.n),
       tl: new Int8Array(R.n),
-      vis: new Uint8Array(R.n), // bit 0 visible, bit 1 inside the widened (prefetch) frustum
+      // bit 0 visible, bit 1 inside the widened (prefetch) frustum, bit 2 inside the still wider
+      // frustum that keeps requests alive (cancel hysteresis)
+      vis: new Uint8Array(R.n),
       dist: new Float64Array(R.n),
       drawn: new Int8Array(R.n),
       keep: new Uint16Array(R.n), // bit l set while d <= unload_l * s
@@ -134,8 +137,15 @@ export function schedule(input) {
   const pz = camera.position[2];
   const strict = pyramid(camera, 0);
   const wide = pyramid(camera, policy.prefetchMargin);
+  // A request is cancelled only once its region leaves a frustum wider again than the prefetch
+  // one, so camera jitter at the edge of the view does not cancel and re-request the same tiles.
+  const keepAlive = pyramid(camera, 2 * policy.prefetchMargin + 0.1);
   const tanHalf = Math.tan((camera.fov * Math.PI) / 360);
-  const maxLoad = lods[0].load;
+  // Overview (full strategy, beyond the thesis): LoD 0 of every region in the (prefetch) view
+  // within overview * size is loaded and drawn even where the thesis rules would show nothing, so
+  // a study area seen from afar is not blank. 0 turns it off.
+  const overview = full ? policy.overview || 0 : 0;
+  const maxLoad = Math.max(lods[0].load, overview);
   const ranges = R.ranges[q];
 
   const resident = cache.resident[q];
@@ -184,8 +194,12 @@ export function schedule(input) {
         }
       }
     }
+    if (boxVisible(strict, R, i, px, py, pz)) S.vis[i] = 7;
+    else if (boxVisible(wide, R, i, px, py, pz)) S.vis[i] = 6;
+    else S.vis[i] = boxVisible(keepAlive, R, i, px, py, pz) ? 4 : 0;
     let keep = 0;
     for (let l = 0; l <= L; ++l) if (d <= lods[l].unload * s) keep |= 1 << l;
+    if (overview > 0 && d <= OVERVIEW_KEEP * overview * s) keep |= 1;
     S.keep[i] = keep;
     let tl = NO_LOD;
     for (let l = L; l >= 0; --l) {
@@ -194,11 +208,14 @@ export function schedule(input) {
         break;
       }
     }
+    if (overview > 0 && (S.vis[i] & 2) !== 0 && d < overview * s) {
+      if (td < 0) td = 0;
+      if (tl < 0) tl = 0;
+    }
     S.td[i] = td;
     S.tl[i] = tl;
     S.tf[i] = Math.min(td, tl);
     S.drawn[i] = NO_LOD;
-    S.vis[i] = boxVisible(strict, R, i, px, py, pz) ? 3 : boxVisible(wide, R, i, px, py, pz) ? 2 : 0;
   };
 
   const draw = [];
@@ -235,7 +252,7 @@ export function schedule(input) {
     const tl = S.tl[i];
     const tf = S.tf[i];
     const visible = (S.vis[i] & 1) !== 0;
-    const inWide = S.vis[i] !== 0;
+    const inWide = (S.vis[i] & 2) !== 0;
     if (visible) visibleRegions += 1;
 
     // Draw: finest resident <= td, else coarsest resident above td (tiles past their unload
@@ -326,14 +343,13 @@ export function schedule(input) {
     if (e.state === 'failed') continue;
     const i = e.ri;
     evaluate(i);
-    const d = S.dist[i];
     const ours = e.q === q || e.q === comp;
-    const beyond = d > lods[e.lod].unload * R.size[i];
+    const beyond = ((S.keep[i] >> e.lod) & 1) === 0; // past its unload distance
     const inFlightNow = e.state === 'queued' || e.state === 'fetching';
     if (inFlightNow) {
       let useful = ours && !beyond;
       if (useful && full) {
-        useful = S.vis[i] !== 0 && e.lod <= S.td[i] && (e.q !== q || tilePasses(ranges, L1, i, e.lod, filter));
+        useful = (S.vis[i] & 4) !== 0 && e.lod <= S.td[i] && (e.q !== q || tilePasses(ranges, L1, i, e.lod, filter));
       }
       if (!useful) {
         cancel.push(e.id);
@@ -355,7 +371,7 @@ export function schedule(input) {
     const isDrawn = ours && (e.q === q ? S.drawn[i] === e.lod : drawnFlags.has(e.id));
     if (isDrawn) continue;
     let cls = 2; // visible but not drawn (superseded)
-    if (!ours || S.vis[i] === 0 || S.td[i] < 0 || e.lod > S.td[i]) cls = 0;
+    if (!ours || (S.vis[i] & 2) === 0 || S.td[i] < 0 || e.lod > S.td[i]) cls = 0;
     else if ((S.vis[i] & 1) === 0) cls = 1;
     candidates.push({ id: e.id, cls, lastUsed: e.lastUsed, gpu, cpu });
   }

@@ -4,10 +4,11 @@
 //
 //   (none) --queue--> queued --start--> fetching --decoded--> decoded --uploaded--> gpu
 //                       |                  |                     |                   |
-//                       +-------cancel-----+------evict----------+-------evict-------+--> evicted
-//                       |                  |
-//                       +------fail--------+--> failed --(retryAt passed, tick)--> evicted
-//                                                  (permanent failures stay until clear())
+//                       +--cancel/evict----+-------evict---------+-------evict-------+--> evicted
+//                       |                  |                     |
+//                       +------fail--------+--------fail---------+--> failed
+//   failed --(back-off passed: tick)--> evicted   (a permanent failure stays until the dataset
+//                                                  is closed)
 //
 //  queued    the scheduler admitted it (its bytes are reserved in both budgets) and it was posted
 //            to a decode worker, which has not started the request yet
@@ -137,9 +138,12 @@ export class TileCache {
     return e;
   }
 
-  /** queued|fetching|failed -> failed. permanent failures are never retried. */
+  /**
+   * queued|fetching|decoded -> failed (decoded: the renderer refused the upload). Permanent
+   * failures are never retried.
+   */
   fail(id, error, { permanent = false, now = 0 } = {}) {
-    const e = this.#expect(id, ['queued', 'fetching'], 'fail');
+    const e = this.#expect(id, ['queued', 'fetching', 'decoded'], 'fail');
     this.#release(e);
     const n = (this.failures.get(id) || 0) + 1;
     this.failures.set(id, n);

@@ -1,0 +1,121 @@
+// A deterministic, frame-stepped stand-in for the network + worker + GPU around the real
+// scheduler and the real TileCache: each admitted fetch completes after a (seeded) random number
+// of frames, then is uploaded at once with its estimated texture size times a factor. Used by the
+// scheduler tests (random camera paths, budgets, cancellation) and by bench/web.
+import { KeySpace } from '../../src/core/tile-key.js';
+import { prepareRegions } from '../../src/core/regions.js';
+import { TileCache } from '../../src/core/tile-cache.js';
+import { schedule } from '../../src/core/scheduler.js';
+import { defaultPolicy } from '../../src/core/policy.js';
+
+/** Small seeded PRNG (mulberry32) so random paths are reproducible. */
+export function rng(seed) {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+export function lookAt(position, target, { fov = 60, aspect = 1.5, up = [0, 0, 1] } = {}) {
+  return {
+    position,
+    direction: [target[0] - position[0], target[1] - position[1], target[2] - position[2]],
+    up,
+    fov,
+    aspect,
+  };
+}
+
+export function createSim({
+  manifest,
+  quantity = 0,
+  companion = -1,
+  strategy = 'full',
+  policy = null,
+  budgets = { gpuBytes: Infinity, cpuBytes: Infinity },
+  maxConcurrent = 8,
+  seed = 1,
+  minLatency = 1,
+  maxLatency = 4,
+  failRate = 0,
+  gpuFactor = 1,
+}) {
+  const regions = prepareRegions(manifest);
+  const keys = new KeySpace(regions);
+  const cache = new TileCache(keys, { retryBaseMs: 3, retryMaxMs: 20 });
+  const kind = manifest.quantities[quantity].kind;
+  const pol = policy ?? defaultPolicy(kind, manifest.max_lod, strategy);
+  const random = rng(seed);
+  const flight = new Map(); // id -> frame at which it completes
+  const sim = {
+    regions, keys, cache, policy: pol, budgets, quantity, frame: 0,
+    bytesFetched: 0, requests: 0, cancelled: 0, peakGpu: 0, peakCpu: 0, last: null,
+    fetchedIds: [],
+  };
+
+  const tileBytes = (id) => {
+    const k = keys.toKey(id);
+    return manifest.regions[keys.regionIndex(id)].tiles[k.quantity].bytes[k.lod];
+  };
+
+  sim.step = (camera, filter = null) => {
+    sim.frame += 1;
+    const now = sim.frame;
+    cache.tick(now);
+    const out = schedule({
+      regions, keys, cache, camera, quantity: sim.quantity, companion, policy: sim.policy, filter,
+      budgets: sim.budgets, maxConcurrent, gpuFactor: manifest.quantities.map(() => gpuFactor),
+    });
+    for (const id of out.cancel) {
+      cache.evict(id);
+      flight.delete(id);
+      sim.cancelled += 1;
+    }
+    for (const id of out.evict) cache.evict(id);
+    for (const f of out.fetch) {
+      cache.queue(f.id, f.est, now);
+      cache.start(f.id);
+      flight.set(f.id, now + minLatency + Math.floor(random() * (maxLatency - minLatency + 1)));
+      sim.requests += 1;
+      sim.fetchedIds.push(f.id);
+    }
+    for (const d of out.draw) cache.touch(keys.id(d.regionIndex, sim.quantity, d.lod), now);
+    sim.peakGpu = Math.max(sim.peakGpu, cache.gpuCommitted());
+    sim.peakCpu = Math.max(sim.peakCpu, cache.cpuCommitted());
+    // Network: completions for this frame, then immediate upload.
+    for (const [id, at] of [...flight]) {
+      if (at > now) continue;
+      flight.delete(id);
+      if (random() < failRate) {
+        cache.fail(id, 'simulated 503', { now });
+        continue;
+      }
+      const e = cache.get(id);
+      const bytes = e.estCpu;
+      const data = keys.quantity(id) === regions.quantities.length - 1 ? new Uint8Array(bytes) : new Float32Array(bytes / 4);
+      cache.decoded(id, { data }, tileBytes(id));
+      sim.bytesFetched += tileBytes(id);
+      cache.uploaded(id, e.estGpu, now);
+      sim.peakGpu = Math.max(sim.peakGpu, cache.gpuCommitted());
+    }
+    sim.last = out;
+    return out;
+  };
+
+  /** Steps with a fixed camera until the scheduler reports completion (or maxFrames). */
+  sim.settle = (camera, filter = null, maxFrames = 500) => {
+    let out;
+    for (let k = 0; k < maxFrames; ++k) {
+      out = sim.step(camera, filter);
+      if (out.complete && flight.size === 0 && out.fetch.length === 0) return out;
+    }
+    return out;
+  };
+
+  sim.inFlight = () => flight.size;
+  return sim;
+}
