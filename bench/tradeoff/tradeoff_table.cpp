@@ -1,0 +1,165 @@
+// cfdtiles-tradeoff: the speed/accuracy trade table. Reads the JSON of one
+// `cfdtiles-preprocess accuracy CASE DS...` run (one dataset per encoding), times decode_tile
+// (zstd + unshuffle + dequantise, the C++ decode path) over every tile of every dataset, and
+// prints per (LoD, encoding): stored tile bytes, decode time, GPU bytes and error.
+//
+// usage: cfdtiles-tradeoff ACCURACY.json [--repeat N]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cfdtiles/codec.hpp"
+#include "cfdtiles/manifest.hpp"
+#include "cfdtiles/pack.hpp"
+
+using namespace cfdtiles;
+using nlohmann::json;
+
+namespace {
+
+struct LodTiming {
+  double seconds = 0;  // best of the repeats, all tiles of the LoD (value quantities)
+  uint64_t decoded_bytes = 0;
+  int64_t tiles = 0;
+};
+
+// Best-of-N decode time per LoD over all value tiles (flags left out: same for every encoding).
+std::map<int, LodTiming> time_decode(const std::string& dir, int repeat) {
+  std::string err;
+  auto manifest = read_manifest_file(dir + "/manifest.json", err);
+  if (!manifest) throw std::runtime_error(dir + "/manifest.json: " + err);
+  auto pack = PackReader::open(dir, err);
+  if (!pack) throw std::runtime_error(dir + ": " + err);
+  const int flags = manifest->quantity_index(kFlagsQuantity);
+  // Read every frame once so the timing is decode only, not disk.
+  std::map<int, std::vector<std::pair<const IndexEntry*, std::vector<uint8_t>>>> frames;
+  for (const IndexEntry& e : pack->entries()) {
+    if (static_cast<int>(e.quantity) == flags) continue;
+    std::vector<uint8_t> f;
+    if (pack->read(e, f) != std::errc()) throw std::runtime_error(dir + ": short read");
+    frames[e.lod].emplace_back(&e, std::move(f));
+  }
+  std::map<int, LodTiming> out;
+  std::vector<float> values;
+  for (auto& [lod, list] : frames) {
+    LodTiming t;
+    t.seconds = 1e300;
+    for (int r = 0; r < repeat; ++r) {
+      uint64_t bytes = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (const auto& [e, f] : list) {
+        if (decode_tile(f, e->raw_size, static_cast<Encoding>(e->encoding), (e->flags & kEntryShuffled) != 0, e->min,
+                        e->max, values) != std::errc())
+          throw std::runtime_error(dir + ": a tile does not decode");
+        bytes += values.size() * sizeof(float);
+      }
+      t.seconds = std::min(t.seconds, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      t.decoded_bytes = bytes;
+    }
+    t.tiles = static_cast<int64_t>(list.size());
+    out[lod] = t;
+  }
+  return out;
+}
+
+double nrmse(const json& dataset, const std::string& metric, int lod, const char* cls = "all") {
+  for (const auto& m : dataset["metrics"])
+    if (m["name"] == metric) {
+      const json& v = m["lods"][lod]["trilinear"][cls]["nrmse"];
+      return v.is_number() ? v.get<double>() : -1;
+    }
+  return -1;
+}
+
+std::string pct(double v) {
+  if (v < 0) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g %%", 100 * v);
+  return b;
+}
+
+std::string si(double v) {
+  char b[32];
+  const char* unit[] = {"", "k", "M", "G", "T"};
+  int u = 0;
+  while (v >= 1000 && u < 4) v /= 1000, ++u;
+  std::snprintf(b, sizeof b, "%.3g %s", v, unit[u]);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << "usage: cfdtiles-tradeoff ACCURACY.json [--repeat N]\n";
+    return 2;
+  }
+  int repeat = 5;
+  for (int i = 2; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--repeat") repeat = std::max(1, std::atoi(argv[i + 1]));
+  try {
+    std::ifstream in(argv[1]);
+    if (!in) throw std::runtime_error(std::string(argv[1]) + ": cannot open");
+    const json report = json::parse(in);
+    // Metrics shown: every scalar and magnitude of the first dataset.
+    std::vector<std::string> metrics;
+    for (const auto& m : report["datasets"][0]["metrics"])
+      if (m["kind"] != "vector") metrics.push_back(m["name"]);
+    // The f32 dataset, if present, is the baseline for "added" error.
+    const json* base = nullptr;
+    for (const auto& d : report["datasets"])
+      if (d["encoding"] == "f32") base = &d;
+
+    std::cout << "Case " << report["case"].get<std::string>() << ", " << report["cells"] << " cells; error = NRMSE, "
+              << "trilinear, all cells (dense regions in brackets); decode = best of " << repeat
+              << " runs of decode_tile over every value tile of the LoD, one thread.\n\n";
+    std::cout
+        << "| LoD | encoding | tiles | stored bytes | decode ms | decode MB/s (float out) | GPU R16F | GPU R32F |";
+    for (const auto& m : metrics)
+      std::cout << " " << m << " NRMSE (dense) |" << (base ? " " + m + " added vs f32 |" : "");
+    std::cout << "\n|---:|---|---:|---:|---:|---:|---:|---:|";
+    for (size_t i = 0; i < metrics.size(); ++i) std::cout << "---:|" << (base ? "---:|" : "");
+    std::cout << "\n";
+
+    std::vector<std::map<int, LodTiming>> timings;
+    for (const auto& d : report["datasets"]) timings.push_back(time_decode(d["dir"], repeat));
+    const int max_lod = report["datasets"][0]["max_lod"];
+    for (int lod = 0; lod <= max_lod; ++lod) {
+      for (size_t di = 0; di < report["datasets"].size(); ++di) {
+        const json& d = report["datasets"][di];
+        uint64_t stored = 0, r16 = 0, r32 = 0;
+        for (const auto& q : d["quantities"]) {
+          if (q["name"] == kFlagsQuantity || lod >= static_cast<int>(q["lods"].size())) continue;
+          stored += q["lods"][lod]["stored_bytes"].get<uint64_t>();
+          r16 += q["lods"][lod]["gpu_bytes_r16f"].get<uint64_t>();
+          r32 += q["lods"][lod]["gpu_bytes_r32f"].get<uint64_t>();
+        }
+        const LodTiming& t = timings[di][lod];
+        char ms[32], mbs[32];
+        std::snprintf(ms, sizeof ms, "%.2f", t.seconds * 1e3);
+        std::snprintf(mbs, sizeof mbs, "%.0f", t.seconds > 0 ? t.decoded_bytes / t.seconds / 1e6 : 0.0);
+        std::cout << "| " << lod << " | " << d["encoding"].get<std::string>() << " | " << t.tiles << " | " << si(stored)
+                  << "B | " << ms << " | " << mbs << " | " << si(r16) << "B | " << si(r32) << "B |";
+        for (const auto& m : metrics) {
+          std::cout << " " << pct(nrmse(d, m, lod)) << " (" << pct(nrmse(d, m, lod, "dense")) << ") |";
+          if (base) {
+            char added[32];
+            std::snprintf(added, sizeof added, "%+.2e", nrmse(d, m, lod) - nrmse(*base, m, lod));
+            std::cout << " " << added << " |";
+          }
+        }
+        std::cout << "\n";
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "cfdtiles-tradeoff: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
