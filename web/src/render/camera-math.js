@@ -109,7 +109,8 @@ export function cameraMatrices(view, origin, sceneRadius) {
   const v = lookAt(eye, target, view.up || [0, 0, 1]);
   const dist = length(eye);
   const far = Math.max(10, dist + 2 * sceneRadius);
-  const near = Math.max(far * 1e-5, 1e-3);
+  // 1e-4 of far keeps a 24-bit depth buffer to ~5 cm at 300 m when far is ~1 km.
+  const near = Math.max(far * 1e-4, 1e-3);
   const aspect = Math.max(1, view.width) / Math.max(1, view.height);
   const p = perspective(view.fov || 45, aspect, near, far);
   const vp = multiply(p, v);

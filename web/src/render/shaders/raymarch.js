@@ -64,7 +64,9 @@ bool isNaN(float v) { return !(v <= 0.0 || v >= 0.0); }
 
 void main() {
   vec3 dir = normalize(v_pos - u_eye);
-  vec3 inv = 1.0 / dir;
+  // Axis-aligned views give exact zeros: nudge them so the slab test never computes 0 * inf.
+  vec3 safe = mix(dir, vec3(1e-9), lessThan(abs(dir), vec3(1e-9)));
+  vec3 inv = 1.0 / safe;
   vec3 t0 = (u_bmin - u_eye) * inv, t1 = (u_bmax - u_eye) * inv;
   vec3 tmin = min(t0, t1), tmax = max(t0, t1);
   float tNear = max(max(max(tmin.x, tmin.y), tmin.z), 0.0);
