@@ -155,7 +155,8 @@ uint64_t write_system(const fs::path& case_dir, const FoamFormat& fmt, const std
            "purgeWrite      0;\n\nwriteFormat     " +
            std::string(fmt.binary ? "binary" : "ascii") + ";\n\nwritePrecision  " +
            std::to_string(fmt.precision > 0 ? fmt.precision : 17) + ";\n\nwriteCompression " +
-           std::string(fmt.gzip ? "on" : "off") +
+           // OpenFOAM ignores (and warns about) compression of binary output.
+           std::string(fmt.gzip && !fmt.binary ? "on" : "off") +
            ";\n\ntimeFormat      general;\n\ntimePrecision   6;\n\nrunTimeModifiable false;\n");
   dict("fvSchemes",
        "ddtSchemes\n{\n    default         steadyState;\n}\n\ngradSchemes\n{\n    default         Gauss linear;\n}\n\n"

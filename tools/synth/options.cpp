@@ -173,7 +173,8 @@ Fields
   --time T                time directory of p and U (default 1)
   --zero-dir              also write 0/ with uniform p 0 and U (0 0 0)
   --no-fields             mesh only
-  --nan-cells K           put NaN into p of K cells chosen from --seed
+  --nan-cells K           put NaN into p of K cells chosen from --seed (written 'nan' in ASCII, as OpenFOAM
+                          writes a diverged field; OpenFOAM itself refuses to read such files back)
   Analytic fields at each cell centroid, xi=(x-ox)/LX, eta=(y-oy)/LY, zeta=(z-oz)/LZ with o = origin+offset:
     p  = sin(2 pi xi) cos(2 pi eta) + zeta
     U  = (10 max(zeta,0)^0.25,  cos(2 pi xi) sin(2 pi eta),  0.5 sin(pi xi) sin(pi zeta))
