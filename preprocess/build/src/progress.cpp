@@ -81,7 +81,7 @@ void Progress::draw(bool final) {
   const double eta = rate > 0 && total_ > done_ ? static_cast<double>(total_ - done_) / rate : 0;
   std::string line = phase_;
   line.push_back(' ');
-  if (tty_) {
+  if (tty_ && total_ > 0) {
     constexpr size_t width = 28;
     const auto full = static_cast<size_t>(frac * width);
     line.push_back('[');
@@ -91,9 +91,14 @@ void Progress::draw(bool final) {
   }
   const std::string when = final ? "in " + human_seconds(t) : "ETA " + human_seconds(eta);
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%3.0f%%  %s/%s %s  %s%s/s  %s", frac * 100,
-                human_count(static_cast<double>(done_)).c_str(), human_count(static_cast<double>(total_)).c_str(),
-                unit_.c_str(), human_count(rate).c_str(), unit_.c_str(), when.c_str());
+  if (total_ > 0)
+    std::snprintf(buf, sizeof buf, "%3.0f%%  %s/%s %s  %s%s/s  %s", frac * 100,
+                  human_count(static_cast<double>(done_)).c_str(), human_count(static_cast<double>(total_)).c_str(),
+                  unit_.c_str(), human_count(rate).c_str(), unit_.c_str(), when.c_str());
+  else  // total unknown: count and rate only
+    std::snprintf(buf, sizeof buf, "%s%s  %s%s/s%s%s", human_count(static_cast<double>(done_)).c_str(), unit_.c_str(),
+                  human_count(rate).c_str(), unit_.c_str(), final ? "  in " : "",
+                  final ? human_seconds(t).c_str() : "");
   line.append(buf);
   if (tty_)
     std::fprintf(out_, "\r\033[K%s%s", line.c_str(), final ? "\n" : "");
