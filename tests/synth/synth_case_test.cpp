@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <map>
 
+#include "analytic.hpp"
 #include "foam_case_reader.hpp"
 
 using namespace synth_test;
@@ -93,6 +94,27 @@ TEST(SynthCase, DecompositionPartitionsTheCellsWithMatchingProcessorPatches) {
         ASSERT_EQ(xa, xb) << "pair " << i << " point " << q;
       }
     }
+  }
+}
+
+TEST(SynthCase, ProcessorPatchValuesAreTheAnalyticFieldAtFaceCentres) {
+  TempDir dir("procvalues");
+  ASSERT_EQ(run_synth(dir.str("c") + " --format binary --decompose 2 " + kShape), 0);
+  const fs::path pdir = dir.path / "c" / "processor1";
+  const Mesh m = read_mesh(pdir);
+  const PatchInfo patch = m.patches.back();
+  ASSERT_EQ(patch.name, "procBoundary1to0");
+  const std::string s = slurp(pdir / "1" / "p");
+  Header h;
+  parse_header(s, h);
+  size_t pos = s.find("List<scalar>", s.find(patch.name, s.find("boundaryField"))) + 12;
+  const std::vector<double> values = ListReader(s, h).scalars(pos, 1);
+  ASSERT_EQ(static_cast<int64_t>(values.size()), patch.n_faces);
+  const cfdtiles::synth::analytic::Domain d{{0, 0, 0}, {200, 160, 100}};
+  for (int64_t i = 0; i < patch.n_faces; ++i) {
+    Vec c, a;
+    face_geometry(m, patch.start + i, c, a);
+    ASSERT_NEAR(values[i], cfdtiles::synth::analytic::pressure(d, c[0], c[1], c[2]), 1e-12) << "face " << i;
   }
 }
 

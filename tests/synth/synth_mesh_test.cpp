@@ -171,3 +171,17 @@ TEST(SynthMesh, TargetCellsChoosesProportionalResolution) {
   EXPECT_EQ(m.n_cells, 8000);
   EXPECT_EQ(m.points.size(), 41u * 21u * 11u);
 }
+
+TEST(SynthMesh, GradingIsGeometricWithTheRequestedLastToFirstRatio) {
+  TempDir dir("grading");
+  ASSERT_EQ(run_synth(dir.str("c") + " --format ascii --cells 5,1,1 --size 10,1,1 --grading 4,1,1 -q"), 0);
+  const Mesh m = read_mesh(dir.path / "c");
+  std::set<double> xs;
+  for (const Vec& p : m.points) xs.insert(p[0]);
+  ASSERT_EQ(xs.size(), 6u);
+  const std::vector<double> x(xs.begin(), xs.end());
+  EXPECT_DOUBLE_EQ(x.front(), 0.0);
+  EXPECT_DOUBLE_EQ(x.back(), 10.0);
+  const double r = std::pow(4.0, 0.25);
+  for (int i = 1; i < 5; ++i) EXPECT_NEAR((x[i + 1] - x[i]) / (x[i] - x[i - 1]), r, 1e-12);
+}
