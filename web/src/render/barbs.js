@@ -58,7 +58,7 @@ export function generateBarbs(tile, opts) {
  * Arrow mesh along +x from 0 to 1: an octagonal shaft and a cone head, with
  * normals. Interleaved [px,py,pz,nx,ny,nz] per vertex, non-indexed triangles.
  */
-export function arrowMesh(sides = 8, shaftRadius = 0.035, headRadius = 0.1, headStart = 0.7) {
+export function arrowMesh(sides = 6, shaftRadius = 0.035, headRadius = 0.1, headStart = 0.7) {
   const v = [];
   const ring = (a) => [Math.cos(a), Math.sin(a)];
   const push = (p, nrm) => v.push(p[0], p[1], p[2], nrm[0], nrm[1], nrm[2]);
