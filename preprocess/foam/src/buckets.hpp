@@ -11,7 +11,7 @@
 
 namespace cfdtiles::foam {
 
-template <class Rec>  // Rec has a uint32_t `cell`: the cell index local to its range
+template <class Rec>  // Rec refers to cells by their index local to the range (see local())
 class Buckets {
  public:
   Buckets(int64_t n_cells, int64_t cells_per_range, uint64_t buffer_bytes, const std::filesystem::path& temp_dir)
@@ -31,9 +31,11 @@ class Buckets {
   int64_t begin(size_t r) const { return static_cast<int64_t>(r) * per_range_; }
   int64_t end(size_t r) const { return std::min(n_cells_, begin(r) + per_range_); }
 
-  void add(int64_t cell, Rec rec) {
-    size_t r = static_cast<size_t>(cell / per_range_);
-    rec.cell = static_cast<uint32_t>(cell - static_cast<int64_t>(r) * per_range_);
+  size_t range_of(int64_t cell) const { return static_cast<size_t>(cell / per_range_); }
+  uint32_t local(int64_t cell, size_t r) const {
+    return static_cast<uint32_t>(cell - static_cast<int64_t>(r) * per_range_);
+  }
+  void add(size_t r, const Rec& rec) {
     std::vector<Rec>& v = recs_[r];
     v.push_back(rec);
     if (!files_.empty() && v.size() >= buffer_recs_) flush(r);

@@ -13,11 +13,15 @@ namespace {
 
 constexpr size_t kFaceChunk = 1 << 15;
 
-struct FaceRec {  // one side of one face, as seen from `cell`
+constexpr uint32_t kNoCell = UINT32_MAX;
+
+// One face as seen from one cell range: both of its cells when both lie in the range (the
+// common case), otherwise one record per range with the other side kNoCell.
+struct FaceRec {
   glm::dvec3 centre;
-  glm::dvec3 area;  // pointing out of `cell`
-  uint32_t cell;
-  uint32_t pad;
+  glm::dvec3 area;  // OpenFOAM's Sf: pointing out of the owner
+  uint32_t own;     // local to the range, or kNoCell
+  uint32_t nei;     // local to the range, or kNoCell
 };
 
 struct PointRec {  // one point of one of the cell's faces
@@ -53,13 +57,17 @@ void face_pass(const std::filesystem::path& mesh_dir, const MeshInfo& mesh, Emit
   neighbour.list().finish();
 }
 
-// Cells per range so that one range's records fit half the budget (1.5x margin).
-int64_t cells_per_range(const MeshInfo& mesh, uint64_t budget, double rec_bytes_per_side, double sides_per_face) {
+// Cells per range. `records` is the expected number of records in all with one range. When
+// they fit 90% of the budget there is one range (no write buffers needed); otherwise ranges
+// take half the budget each (1.5x margin for uneven cells), the write buffers the other half.
+int64_t cells_per_range(const MeshInfo& mesh, uint64_t budget, double rec_bytes, double records) {
   if (mesh.n_cells == 0) return 1;
-  double sides = sides_per_face * static_cast<double>(mesh.n_faces + mesh.n_internal_faces);
-  double per_cell = 1.5 * rec_bytes_per_side * sides / static_cast<double>(mesh.n_cells) + 64.0;
-  double cells = static_cast<double>(budget / 2) / per_cell;
-  return std::clamp<int64_t>(static_cast<int64_t>(cells), 1024, int64_t{1} << 31);
+  constexpr double kPerCell = 60.0;  // the finalize arrays: cEst, count, pyramid sums
+  double cells = static_cast<double>(mesh.n_cells);
+  if (rec_bytes * records + kPerCell * cells <= 0.9 * static_cast<double>(budget)) return mesh.n_cells;
+  double per_cell = 1.5 * rec_bytes * records / cells + kPerCell;
+  double per_range = static_cast<double>(budget / 2) / per_cell;
+  return std::clamp<int64_t>(static_cast<int64_t>(per_range), 16, int64_t{1} << 31);
 }
 
 class CentreStreamImpl : public CentreStream {
@@ -96,27 +104,40 @@ class CentreStreamImpl : public CentreStream {
     const glm::dvec3* pts = points_->data();
     uint64_t buffers = opt_.memory_budget / 2;
     if (opt_.centres == CentreMethod::openfoam) {
+      auto faces = static_cast<double>(mesh_.n_faces);
       faces_ = std::make_unique<Buckets<FaceRec>>(
-          mesh_.n_cells, cells_per_range(mesh_, opt_.memory_budget, sizeof(FaceRec), 1.0), buffers, opt_.temp_dir);
-      faces_->reserve(static_cast<uint64_t>(mesh_.n_faces + mesh_.n_internal_faces));
+          mesh_.n_cells, cells_per_range(mesh_, opt_.memory_budget, sizeof(FaceRec), faces), buffers, opt_.temp_dir);
+      if (faces_->ranges() == 1) faces_->reserve(static_cast<uint64_t>(mesh_.n_faces));
       face_pass(mesh_dir_, mesh_, [&](int64_t, int64_t own, int64_t nei, const int64_t* f, size_t n) {
-        FaceRec r{};
+        FaceRec r;
         face_centre_area(pts, f, n, r.centre, r.area);
-        faces_->add(own, r);
+        size_t ro = faces_->range_of(own);
+        r.own = faces_->local(own, ro);
+        r.nei = kNoCell;
         if (nei >= 0) {
-          r.area = -r.area;
-          faces_->add(nei, r);
+          size_t rn = faces_->range_of(nei);
+          if (rn == ro) {
+            r.nei = faces_->local(nei, rn);
+          } else {
+            FaceRec other = r;
+            other.own = kNoCell;
+            other.nei = faces_->local(nei, rn);
+            faces_->add(rn, other);
+          }
         }
+        faces_->add(ro, r);
       });
     } else {
-      double pts_per_face = mesh_.n_faces ? 4.0 : 1.0;
+      auto records = 2.0 * 4.0 * static_cast<double>(mesh_.n_faces);  // ~4 points a face, 2 sides
       point_recs_ = std::make_unique<Buckets<PointRec>>(
-          mesh_.n_cells, cells_per_range(mesh_, opt_.memory_budget, sizeof(PointRec), pts_per_face), buffers,
+          mesh_.n_cells, cells_per_range(mesh_, opt_.memory_budget, sizeof(PointRec), records), buffers,
           opt_.temp_dir);
       face_pass(mesh_dir_, mesh_, [&](int64_t, int64_t own, int64_t nei, const int64_t* f, size_t n) {
+        size_t ro = point_recs_->range_of(own);
+        size_t rn = nei >= 0 ? point_recs_->range_of(nei) : 0;
         for (size_t i = 0; i < n; ++i) {
-          point_recs_->add(own, PointRec{0, 0, f[i]});
-          if (nei >= 0) point_recs_->add(nei, PointRec{0, 0, f[i]});
+          point_recs_->add(ro, PointRec{point_recs_->local(own, ro), 0, f[i]});
+          if (nei >= 0) point_recs_->add(rn, PointRec{point_recs_->local(nei, rn), 0, f[i]});
         }
       });
     }
@@ -143,17 +164,27 @@ class CentreStreamImpl : public CentreStream {
     std::vector<glm::dvec3> cest(n, glm::dvec3(0.0));
     std::vector<int32_t> count(n, 0);
     for (const FaceRec& f : recs) {
-      cest[f.cell] += f.centre;
-      ++count[f.cell];
+      if (f.own != kNoCell) {
+        cest[f.own] += f.centre;
+        ++count[f.own];
+      }
+      if (f.nei != kNoCell) {
+        cest[f.nei] += f.centre;
+        ++count[f.nei];
+      }
     }
     for (size_t c = 0; c < n; ++c) {
       if (count[c] == 0) fail_empty_cell(range_first_ + static_cast<int64_t>(c));
       cest[c] /= static_cast<double>(count[c]);
     }
     std::vector<PyramidSum> sums(n);
-    for (const FaceRec& f : recs) sums[f.cell].add(f.centre, f.area, cest[f.cell]);
-    range_.resize(n);
-    for (size_t c = 0; c < n; ++c) range_[c] = sums[c].centre(cest[c]);
+    for (const FaceRec& f : recs) {
+      if (f.own != kNoCell) sums[f.own].add(f.centre, f.area, cest[f.own]);
+      if (f.nei != kNoCell) sums[f.nei].add(f.centre, -f.area, cest[f.nei]);
+    }
+    recs = {};  // release before the output exists: keeps the peak at records + 60 B per cell
+    for (size_t c = 0; c < n; ++c) cest[c] = sums[c].centre(cest[c]);
+    range_.swap(cest);
   }
 
   void finalize_vertex_average(size_t r) {

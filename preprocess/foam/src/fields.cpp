@@ -41,11 +41,8 @@ FieldHead open_head(const std::filesystem::path& file) {
   h.header = read_header(sc);
   h.info.file = file;
   h.info.cls = h.header.cls;
-  h.info.name = h.header.object;
-  if (h.info.name.empty()) {
-    h.info.name = file.filename().string();
-    if (file.extension() == ".gz") h.info.name = file.stem().string();
-  }
+  // The file name is the field's name (OpenFOAM keeps `object` equal to it).
+  h.info.name = file.extension() == ".gz" ? file.stem().string() : file.filename().string();
   if (h.info.cls == "volScalarField") {
     h.info.components = 1;
   } else if (h.info.cls == "volVectorField") {
