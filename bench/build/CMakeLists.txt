@@ -1,0 +1,8 @@
+# bench_build: cfdtiles-synth cases (1 M and 8 M cells, binary and ASCII twins, and the real
+# windAroundBuildings when present) through `cfdtiles-preprocess build --max-lod 5`; prints
+# cells/s per phase, output/input bytes and peak RSS. Not a test: it only prints figures.
+add_executable(bench_build bench_build.cpp)
+target_link_libraries(bench_build PRIVATE nlohmann_json::nlohmann_json cfdtiles_warnings)
+target_compile_definitions(bench_build PRIVATE CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                                               CFDTILES_TESTDATA="${CFDTILES_TESTDATA}")
+add_dependencies(bench_build cfdtiles-preprocess cfdtiles-synth)

@@ -1,0 +1,174 @@
+// Benchmark of `cfdtiles-preprocess build` (issue 3). For each generated case (cells x format)
+// it runs the build as a child process, measures wall time and peak RSS (wait4), and reads
+// the per-phase seconds from the manifest's "build" section.
+//
+//   bench_build [--work DIR] [--cells 1000000,8000000] [--formats binary,ascii]
+//               [--region-size M] [--max-lod L] [--memory-budget 512M] [--threads N] [--keep]
+//
+// Goals (issue 3, 2-core machine): >= 2 M cells/s end to end on binary input with LoDs 0-5,
+// peak RSS <= 512 MiB, RSS flat (+-20 %) from 1 M to 8 M cells.
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Child {
+  int status = -1;
+  double seconds = 0;
+  long peak_rss = 0;
+};
+
+Child run(std::vector<std::string> argv, const fs::path& log) {
+  if (argv[0].front() != '/') argv[0] = std::string(CFDTILES_BIN_DIR) + "/" + argv[0];
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  struct rusage ru {};
+  ::wait4(pid, &status, 0, &ru);
+  Child c;
+  c.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  c.peak_rss = ru.ru_maxrss * 1024L;
+  return c;
+}
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
+  return out;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+double mcps(double cells, double s) { return s > 0 ? cells / s / 1e6 : 0; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fs::path work = fs::temp_directory_path() / "cfdtiles-bench-build";
+  std::string cells_list = "1000000,8000000", formats = "binary,ascii", region = "50", lod = "5", budget = "512M",
+              threads;
+  bool keep = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << "bench_build: " << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--work")
+      work = value();
+    else if (a == "--cells")
+      cells_list = value();
+    else if (a == "--formats")
+      formats = value();
+    else if (a == "--region-size")
+      region = value();
+    else if (a == "--max-lod")
+      lod = value();
+    else if (a == "--memory-budget")
+      budget = value();
+    else if (a == "--threads")
+      threads = value();
+    else if (a == "--keep")
+      keep = true;
+    else {
+      std::cerr << "usage: bench_build [--work DIR] [--cells N,N] [--formats binary,ascii] [--region-size M]\n"
+                   "                   [--max-lod L] [--memory-budget SIZE] [--threads N] [--keep]\n";
+      return 2;
+    }
+  }
+  fs::create_directories(work);
+  std::printf("%-28s %9s %8s | %7s %7s %7s %7s | %8s %8s %7s | %9s %9s\n", "case", "cells", "total s", "read", "bin",
+              "lod", "write", "end-to-end", "in MB", "out MB", "out/in", "peak RSS");
+  std::printf("%-28s %9s %8s | %7s %7s %7s %7s | %8s %8s %7s | %9s\n", "", "", "", "Mc/s", "Mc/s", "Mc/s", "Mc/s",
+              "Mc/s", "", "", "", "MiB");
+  struct Case {
+    std::string name;
+    fs::path dir;
+    std::vector<std::string> fields;
+  };
+  std::vector<Case> cases;
+  for (const auto& n : split(cells_list))
+    for (const auto& f : split(formats)) {
+      Case c{f + "-" + n, work / (f + "-" + n), {}};
+      if (!fs::exists(c.dir / "system")) {
+        const Child s = run({"cfdtiles-synth", c.dir.string(), "--target-cells", n, "--format", f, "--buildings", "4",
+                             "--quiet", "--force"},
+                            work / "synth.log");
+        if (s.status != 0) {
+          std::cerr << "synth failed for " << c.name << ":\n" << slurp(work / "synth.log");
+          return 1;
+        }
+        std::fprintf(stderr, "synth %s: %.1f s\n", c.name.c_str(), s.seconds);
+      }
+      cases.push_back(c);
+    }
+  const fs::path tar = fs::path(CFDTILES_TESTDATA) / "windAroundBuildings.tar.zst";
+  if (fs::exists(tar)) {
+    if (!fs::exists(work / "windAroundBuildings"))
+      run({"/usr/bin/tar", "--zstd", "-xf", tar.string(), "-C", work.string()}, work / "tar.log");
+    cases.push_back(Case{"windAroundBuildings (ascii.gz)", work / "windAroundBuildings", {"--fields", "p,U"}});
+  }
+  int failures = 0;
+  for (const auto& c : cases) {
+    const fs::path out = work / (c.name + ".ds");
+    std::vector<std::string> args{"cfdtiles-preprocess", "build", c.dir.string(), out.string(),
+                                  "--region-size",       region,  "--max-lod",    lod,
+                                  "--memory-budget",     budget,  "--force",      "--quiet"};
+    if (!threads.empty()) args.insert(args.end(), {"--threads", threads});
+    args.insert(args.end(), c.fields.begin(), c.fields.end());
+    const Child b = run(args, work / "build.log");
+    if (b.status != 0) {
+      std::cerr << "build failed for " << c.name << ":\n" << slurp(work / "build.log");
+      ++failures;
+      continue;
+    }
+    const auto m = nlohmann::json::parse(slurp(out / "manifest.json"));
+    const double cells = m["source"]["cells"].get<double>();
+    const auto& s = m["build"]["seconds"];
+    const double in = m["source"]["input_bytes"].get<double>(), outb = m["build"]["output_bytes"].get<double>();
+    std::printf("%-28s %9.0f %8.2f | %7.2f %7.2f %7.2f %7.2f | %8.2f %8.1f %8.1f %7.3f | %9.1f\n", c.name.c_str(),
+                cells, b.seconds, mcps(cells, s["read"]), mcps(cells, s["bin"]), mcps(cells, s["lod"]),
+                mcps(cells, s["write"]), mcps(cells, b.seconds), in / 1e6, outb / 1e6, in > 0 ? outb / in : 0,
+                b.peak_rss / 1048576.0);
+    std::fflush(stdout);
+    if (!keep) fs::remove_all(out);
+  }
+  std::printf(
+      "\nphase rates are cells / phase seconds (manifest build.seconds); end-to-end includes process start,\n"
+      "point bounds, geometry and manifest. Goals: >= 2 Mc/s end to end (binary), peak RSS <= 512 MiB.\n");
+  return failures == 0 ? 0 : 1;
+}

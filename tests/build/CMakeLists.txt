@@ -1,0 +1,13 @@
+# Tests of the LoD builder (issue 3). The core tests run on cells held in memory; the CLI
+# tests drive cfdtiles-preprocess on cases written by cfdtiles-synth.
+cfdtiles_add_gtest(build_core_test lod_builder_test.cpp halo_test.cpp bucket_test.cpp glb_writer_test.cpp)
+target_link_libraries(build_core_test PRIVATE cfdtiles_build)
+
+cfdtiles_add_gtest(build_pipeline_test pipeline_test.cpp pipeline_errors_test.cpp golden_test.cpp)
+target_link_libraries(build_pipeline_test PRIVATE cfdtiles_build)
+
+if(TARGET cfdtiles_foam AND TARGET cfdtiles-synth)
+  cfdtiles_add_gtest(build_cli_test cli_test.cpp)
+  target_link_libraries(build_cli_test PRIVATE cfdtiles_build)
+  add_dependencies(build_cli_test cfdtiles-preprocess cfdtiles-synth)
+endif()

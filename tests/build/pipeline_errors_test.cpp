@@ -1,0 +1,226 @@
+// Bad parameters and bad data: a clear error and no dataset, no temporary directory left.
+// Also cancellation, --force replacement, a full disk (RLIMIT_FSIZE in a child) and the
+// memory budget (peak RSS of a child building from generated cells, measured by wait4).
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <limits>
+
+#include "cfdtiles/build/build_pipeline.hpp"
+#include "cfdtiles/build/cancel.hpp"
+#include "cfdtiles/manifest.hpp"
+#include "test_cells.hpp"
+
+namespace cfdtiles::build {
+namespace {
+using testing::Cell;
+namespace fs = std::filesystem;
+
+const Box kBox{{0, 0, 0}, {20, 20, 10}};
+
+SourceInfo info() {
+  // Designated initialisers: gcc 12 warns falsely (-Wrestrict) on assigning short literals.
+  return SourceInfo{.path = std::string("/memory"), .time = std::string("1"), .point_bounds = kBox};
+}
+
+BuildOptions opts(const fs::path& out) {
+  BuildOptions o;
+  o.out = out;
+  o.region_size = 10;
+  o.max_lod = 2;
+  o.threads = 2;
+  o.progress = false;
+  o.memory_budget = 64ull << 20;
+  return o;
+}
+
+// Runs a build that must fail with E whose message contains `needle`; checks that nothing
+// was left behind in the parent directory.
+template <class E>
+void expect_failure(const CellSource& src, const BuildOptions& o, const std::string& needle) {
+  try {
+    run_build(src, nullptr, info(), o);
+    ADD_FAILURE() << "no error; expected one containing '" << needle << "'";
+  } catch (const E& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+  if (fs::is_directory(o.out.parent_path()))
+    EXPECT_EQ(testing::count_prefixed(o.out.parent_path(), o.out.filename().string() + ".tmp"), 0);
+}
+
+class Errors : public ::testing::Test {
+ protected:
+  testing::TempDir tmp;
+  testing::MemorySource src{testing::p_and_u(), {testing::random_cells(500, kBox.min, kBox.max, 1)}};
+  fs::path out = tmp.path() / "ds";
+};
+
+TEST_F(Errors, BadRegionSizeAndLod) {
+  auto o = opts(out);
+  o.region_size = 0;
+  expect_failure<std::invalid_argument>(src, o, "region size");
+  o.region_size = -3;
+  expect_failure<std::invalid_argument>(src, o, "region size");
+  o.region_size = std::numeric_limits<double>::quiet_NaN();
+  expect_failure<std::invalid_argument>(src, o, "region size");
+  o.region_size = 1e-5;  // 2e6 x 2e6 x 1e6 regions
+  expect_failure<std::invalid_argument>(src, o, "cap");
+  o = opts(out);
+  o.max_lod = 10;
+  expect_failure<std::invalid_argument>(src, o, "cap");
+  o.max_lod = 8;  // 256^3 voxels x 4 components does not fit 64 MiB
+  expect_failure<std::invalid_argument>(src, o, "--memory-budget");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Errors, NanIsAnErrorUnlessSkipped) {
+  auto cells = testing::random_cells(500, kBox.min, kBox.max, 2);
+  cells[10].v[0] = std::numeric_limits<double>::quiet_NaN();
+  cells[20].v[0] = std::numeric_limits<double>::infinity();
+  cells[30].v[2] = -std::numeric_limits<double>::infinity();
+  const testing::MemorySource bad(testing::p_and_u(), {cells});
+  expect_failure<std::runtime_error>(bad, opts(out), "field p: 2 cells, field U: 1 cells");
+  EXPECT_FALSE(fs::exists(out));
+  auto o = opts(out);
+  o.skip_invalid = true;
+  const BuildResult r = run_build(bad, nullptr, info(), o);
+  EXPECT_EQ(r.cells_skipped, 3);
+  EXPECT_EQ(r.cells_binned, 497);
+  std::string error;
+  auto m = read_manifest_file((out / "manifest.json").string(), error);
+  ASSERT_TRUE(m) << error;
+  EXPECT_EQ(m->quantities[0].invalid_cells, 2);
+  EXPECT_EQ(m->quantities[1].invalid_cells, 1);
+  EXPECT_TRUE(std::isfinite(m->quantities[0].max[0]));
+}
+
+TEST_F(Errors, ExistingOutNeedsForceAndOnlyDatasetsAreReplaced) {
+  run_build(src, nullptr, info(), opts(out));
+  const std::string first = testing::read_file(out / "manifest.json");
+  expect_failure<std::runtime_error>(src, opts(out), "--force");
+  EXPECT_EQ(testing::read_file(out / "manifest.json"), first);
+  auto o = opts(out);
+  o.force = true;
+  o.max_lod = 1;
+  run_build(src, nullptr, info(), o);
+  EXPECT_NE(testing::read_file(out / "manifest.json"), first);
+  EXPECT_EQ(testing::count_prefixed(tmp.path(), "ds.old"), 0);
+  // A directory that is not a dataset is never removed, even with --force.
+  const fs::path other = tmp.path() / "photos";
+  fs::create_directory(other);
+  std::ofstream(other / "holiday.jpg") << "x";
+  o.out = other;
+  expect_failure<std::runtime_error>(src, o, "not a cfdtiles dataset");
+  EXPECT_TRUE(fs::exists(other / "holiday.jpg"));
+}
+
+TEST_F(Errors, UnwritableOut) {
+  std::ofstream(tmp.path() / "file") << "x";
+  auto o = opts(tmp.path() / "file" / "ds");  // parent is a regular file
+  expect_failure<std::runtime_error>(src, o, "cannot create the output directory");
+  EXPECT_EQ(testing::count_prefixed(tmp.path(), "file"), 1);  // nothing next to it either
+}
+
+TEST_F(Errors, CancelLeavesNothing) {
+  request_cancel();
+  const BuildResult r = run_build(src, nullptr, info(), opts(out));
+  reset_cancel();
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(testing::count_prefixed(tmp.path(), "ds.tmp"), 0);
+}
+
+// Cells computed on the fly: nothing is held in memory by the source.
+class GeneratedSource : public CellSource {
+ public:
+  explicit GeneratedSource(int64_t cells) : cells_(cells) {}
+  const std::vector<QuantitySpec>& quantities() const override { return q_; }
+  int64_t cell_count() const override { return cells_; }
+  size_t piece_count() const override { return 1; }
+  std::unique_ptr<PieceReader> open_piece(size_t, uint64_t) const override { return std::make_unique<Reader>(cells_); }
+
+ private:
+  struct Reader : PieceReader {
+    explicit Reader(int64_t n) : n_(n) {}
+    bool next(CellChunk& chunk, size_t max_cells) override {
+      chunk.centres.clear();
+      chunk.values.assign(2, {});
+      for (; i_ < n_ && chunk.centres.size() < max_cells; ++i_) {
+        const double t = static_cast<double>(i_);
+        const glm::dvec3 c(std::fmod(t * 0.618034, 1.0) * 100, std::fmod(t * 0.414214, 1.0) * 100,
+                           std::fmod(t * 0.302776, 1.0) * 50);
+        chunk.centres.push_back(c);
+        chunk.values[0].push_back(std::sin(c.x) + c.z);
+        for (double v : {c.x, c.y, -c.z}) chunk.values[1].push_back(v);
+      }
+      return !chunk.centres.empty();
+    }
+    int64_t n_, i_ = 0;
+  };
+  int64_t cells_;
+  std::vector<QuantitySpec> q_ = testing::p_and_u();
+};
+
+SourceInfo generated_info() {
+  SourceInfo s = info();
+  s.point_bounds = Box{{0, 0, 0}, {100, 100, 50}};
+  return s;
+}
+
+// Forks, runs `body` in the child, returns the child's exit status and peak RSS (bytes).
+template <class F>
+std::pair<int, long> in_child(F body) {
+  const pid_t pid = ::fork();
+  if (pid == 0) ::_exit(body());
+  int status = 0;
+  struct rusage ru {};
+  ::wait4(pid, &status, 0, &ru);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 100 + WTERMSIG(status), ru.ru_maxrss * 1024L};
+}
+
+TEST_F(Errors, FullDiskIsAClearErrorAndLeavesNothing) {
+  const auto [status, rss] = in_child([&] {
+    ::signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails with EFBIG instead of a signal
+    struct rlimit lim {
+      256 << 10, 256 << 10
+    };
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    GeneratedSource gen(200000);  // 8.4 MB of buckets
+    try {
+      run_build(gen, nullptr, generated_info(), opts(out));
+      return 1;
+    } catch (const std::system_error& e) {
+      const bool named = std::string(e.what()).find(out.string() + ".tmp-") != std::string::npos;
+      return e.code().value() == EFBIG && named ? 0 : 2;
+    } catch (...) {
+      return 3;
+    }
+  });
+  (void)rss;
+  EXPECT_EQ(status, 0);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(testing::count_prefixed(tmp.path(), "ds.tmp"), 0);
+}
+
+TEST_F(Errors, PeakMemoryStaysInsideTheBudgetWhenBucketsAreLarger) {
+  // 1.8 M cells x 42-byte records = 76 MB of buckets through a 64 MiB budget.
+  const auto [status, rss] = in_child([&] {
+    GeneratedSource gen(1800000);
+    auto o = opts(out);
+    o.region_size = 25;  // 4 x 4 x 2 regions
+    o.max_lod = 5;
+    const BuildResult r = run_build(gen, nullptr, generated_info(), o);
+    return r.bucket_bytes > (64ull << 20) ? 0 : 1;
+  });
+  EXPECT_EQ(status, 0);
+  EXPECT_LE(rss, 64L << 20) << "peak RSS " << rss / (1 << 20) << " MiB";
+  RecordProperty("peak_rss_mib", std::to_string(rss >> 20));
+  EXPECT_TRUE(fs::exists(out / "manifest.json"));
+}
+
+}  // namespace
+}  // namespace cfdtiles::build

@@ -1,0 +1,110 @@
+#pragma once
+// Test helpers: a CellSource over cells held in memory, a temporary directory, and a
+// deterministic generator of cells with scalar p and vector U.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cfdtiles/build/cell_source.hpp"
+
+namespace cfdtiles::build::testing {
+
+struct Cell {
+  glm::dvec3 c;
+  std::vector<double> v;  // all value slots (p, Ux, Uy, Uz)
+};
+
+class MemorySource : public CellSource {
+ public:
+  MemorySource(std::vector<QuantitySpec> q, std::vector<std::vector<Cell>> pieces)
+      : q_(std::move(q)), pieces_(std::move(pieces)) {}
+  const std::vector<QuantitySpec>& quantities() const override { return q_; }
+  int64_t cell_count() const override {
+    int64_t n = 0;
+    for (const auto& p : pieces_) n += static_cast<int64_t>(p.size());
+    return n;
+  }
+  size_t piece_count() const override { return pieces_.size(); }
+  std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t) const override {
+    return std::make_unique<Reader>(q_, pieces_.at(piece));
+  }
+
+ private:
+  class Reader : public PieceReader {
+   public:
+    Reader(const std::vector<QuantitySpec>& q, const std::vector<Cell>& cells) : q_(q), cells_(cells) {}
+    bool next(CellChunk& chunk, size_t max_cells) override {
+      chunk.centres.clear();
+      chunk.values.assign(q_.size(), {});
+      if (at_ >= cells_.size()) return false;
+      const size_t end = std::min(cells_.size(), at_ + std::min<size_t>(max_cells, 7));  // odd chunks on purpose
+      for (; at_ < end; ++at_) {
+        chunk.centres.push_back(cells_[at_].c);
+        size_t slot = 0;
+        for (size_t qi = 0; qi < q_.size(); ++qi)
+          for (int k = 0; k < q_[qi].components; ++k) chunk.values[qi].push_back(cells_[at_].v[slot++]);
+      }
+      return true;
+    }
+
+   private:
+    const std::vector<QuantitySpec>& q_;
+    const std::vector<Cell>& cells_;
+    size_t at_ = 0;
+  };
+  std::vector<QuantitySpec> q_;
+  std::vector<std::vector<Cell>> pieces_;
+};
+
+inline std::vector<QuantitySpec> p_and_u() {
+  return {QuantitySpec{"p", 1, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2"},
+          QuantitySpec{"U", 3, {0, 1, -1, 0, 0, 0, 0}, "m s^-1"}};
+}
+
+// n cells uniformly in [lo, hi) with smooth-ish values plus noise.
+inline std::vector<Cell> random_cells(size_t n, glm::dvec3 lo, glm::dvec3 hi, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Cell> out;
+  for (size_t i = 0; i < n; ++i) {
+    glm::dvec3 c(lo.x + (hi.x - lo.x) * u(rng), lo.y + (hi.y - lo.y) * u(rng), lo.z + (hi.z - lo.z) * u(rng));
+    out.push_back(Cell{c, {std::sin(c.x) + c.z + 0.1 * u(rng), 3 + c.x * 0.5, -c.y, u(rng) - 0.5}});
+  }
+  return out;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "cfdtiles-build-test-XXXXXX").string();
+    path_ = ::mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Entries of `dir` whose name starts with `prefix` (leftover temporary datasets).
+inline int count_prefixed(const std::filesystem::path& dir, const std::string& prefix) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) ++n;
+  return n;
+}
+
+}  // namespace cfdtiles::build::testing
