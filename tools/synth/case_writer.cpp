@@ -173,11 +173,7 @@ CaseSummary write_case(const Options& o) {
     summary.faces += m->faces();
     summary.internal_faces += m->internal_faces();
     if (o.label_bits == 32) {
-      int64_t flat = 0;
-      for (const Patch& p : m->patches())
-        for (const Face& f : p.faces) flat += f.size;
-      flat += 4 * m->internal_faces();  // lower bound, exact check below in the writer would be too late
-      const int64_t biggest = std::max({m->points(), m->cells(), m->faces() + 1, flat});
+      const int64_t biggest = std::max({m->points(), m->cells(), m->faces() + 1, m->face_labels()});
       if (biggest > std::numeric_limits<int32_t>::max())
         throw std::invalid_argument("mesh too large for --label-bits 32 (" + std::to_string(biggest) +
                                     " labels); use --label-bits 64");

@@ -109,9 +109,9 @@ Grid build_grid(const Options& o) {
         throw std::invalid_argument("--grading/--size/--offset: cells along axis " + std::to_string(a) +
                                     " collapse at this precision (coordinates not increasing)");
   }
-  if (o.refine_box) {
-    std::array<double, 6> box = *o.refine_box;
-    if (std::isnan(box[0])) {
+  if (o.refine_box || o.refine_auto) {
+    std::array<double, 6> box = o.refine_box.value_or(std::array<double, 6>{});
+    if (o.refine_auto) {
       box = {o.origin[0] + o.size[0] / 3,     o.origin[1] + o.size[1] / 3,     o.origin[2],
              o.origin[0] + 2 * o.size[0] / 3, o.origin[1] + 2 * o.size[1] / 3, o.origin[2] + o.size[2] / 2};
     }

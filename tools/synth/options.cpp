@@ -71,10 +71,11 @@ Options parse_options(const std::vector<std::string>& args) {
     } else if (a == "--refine-box") {
       const std::string& v = value();
       if (v == "auto") {
-        // Sentinel resolved against the domain in build_grid: the middle third in x and y, lower half in z.
-        o.refine_box = std::array<double, 6>{NAN, 0, 0, 0, 0, 0};
+        // Resolved against the domain in build_grid.
+        o.refine_auto = true;
       } else {
         o.refine_box = parse_tuple<double, 6>(a, v);
+        o.refine_auto = false;
       }
     } else if (a == "--format") {
       const std::string& v = value();

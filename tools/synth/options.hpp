@@ -21,6 +21,7 @@ struct Options {
   uint64_t seed = 1;
   // Refinement box in the --origin frame (without --offset): x0,y0,z0,x1,y1,z1.
   std::optional<std::array<double, 6>> refine_box;
+  bool refine_auto = false;  // --refine-box auto: middle third in x and y, lower half in z
   bool binary = true;
   int label_bits = 32;
   int scalar_bits = 64;

@@ -4,8 +4,7 @@
 
 namespace cfdtiles::synth {
 
-SubMesh::SubMesh(const Grid& grid, int proc, int nprocs, int axis, int slab_lo, int slab_hi)
-    : g_(&grid), proc_(proc), nprocs_(nprocs), axis_(axis) {
+SubMesh::SubMesh(const Grid& grid, int proc, int nprocs, int axis, int slab_lo, int slab_hi) : g_(&grid), proc_(proc) {
   box_.hi = grid.n;
   if (proc >= 0) {
     box_.lo[axis] = slab_lo;
@@ -99,6 +98,7 @@ void SubMesh::collect_boundary_and_points() {
   }
   // Marks (id 0) every point a face uses, so that points only buildings touch are not written.
   auto mark = [&](const Face& f) {
+    n_face_labels_ += f.size;
     for (int q = 0; q < f.size; ++q) {
       const auto [i, j, k] = unpack(f.points[q]);
       if ((i | j | k) & 1) {

@@ -50,6 +50,7 @@ class SubMesh {
   int64_t cells() const { return n_cells_; }
   int64_t points() const { return n_points_; }
   int64_t internal_faces() const { return n_internal_; }
+  int64_t face_labels() const { return n_face_labels_; }  // total points over all faces
   int64_t faces() const;
   const std::vector<Patch>& patches() const { return patches_; }
   const CellBox& box() const { return box_; }
@@ -90,11 +91,11 @@ class SubMesh {
   void collect_boundary_and_points();
 
   const Grid* g_;
-  int proc_, nprocs_, axis_;
+  int proc_;
   CellBox box_;
   size_t sx_ = 0, sy_ = 0, sz_ = 0;
   std::vector<int64_t> first_cell_;  // per base cell of the slab; -1 for removed
-  int64_t n_cells_ = 0, n_points_ = 0, n_internal_ = 0;
+  int64_t n_cells_ = 0, n_points_ = 0, n_internal_ = 0, n_face_labels_ = 0;
   // Point ids: base lattice of the slab, then the fine points of the refinement box inside the slab.
   std::array<int, 3> rlo_{}, rhi_{};  // fine lattice box of refine-box points in this slab (closed)
   bool has_rpts_ = false;
