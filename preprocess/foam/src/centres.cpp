@@ -130,8 +130,7 @@ class CentreStreamImpl : public CentreStream {
     } else {
       auto records = 2.0 * 4.0 * static_cast<double>(mesh_.n_faces);  // ~4 points a face, 2 sides
       point_recs_ = std::make_unique<Buckets<PointRec>>(
-          mesh_.n_cells, cells_per_range(mesh_, opt_.memory_budget, sizeof(PointRec), records), buffers,
-          opt_.temp_dir);
+          mesh_.n_cells, cells_per_range(mesh_, opt_.memory_budget, sizeof(PointRec), records), buffers, opt_.temp_dir);
       face_pass(mesh_dir_, mesh_, [&](int64_t, int64_t own, int64_t nei, const int64_t* f, size_t n) {
         size_t ro = point_recs_->range_of(own);
         size_t rn = nei >= 0 ? point_recs_->range_of(nei) : 0;
