@@ -12,8 +12,9 @@ namespace cfdtiles::test {
 namespace {
 
 // A minimal valid GLB: header + an empty-scene JSON chunk (padded to 4 bytes with spaces).
-std::vector<uint8_t> tiny_glb() {
+std::vector<uint8_t> tiny_glb(size_t min_bytes) {
   std::string json = R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[]}],"scene":0})";
+  if (json.size() + 20 < min_bytes) json.resize(min_bytes - 20, ' ');
   while (json.size() % 4) json.push_back(' ');
   std::vector<uint8_t> out(12 + 8 + json.size());
   auto put32 = [&](size_t at, uint32_t v) { std::memcpy(out.data() + at, &v, 4); };
@@ -28,7 +29,7 @@ std::vector<uint8_t> tiny_glb() {
 
 }  // namespace
 
-FixtureDataset write_fixture_dataset(const std::filesystem::path& dir, uint32_t seed) {
+FixtureDataset write_fixture_dataset(const std::filesystem::path& dir, uint32_t seed, size_t glb_bytes) {
   std::filesystem::create_directories(dir);
   FixtureDataset out;
   Manifest& m = out.manifest;
@@ -96,7 +97,7 @@ FixtureDataset write_fixture_dataset(const std::filesystem::path& dir, uint32_t 
     m.quantities[q].min.assign(m.quantities[q].components == 1 ? 1 : 4, qmin[q]);
     m.quantities[q].max.assign(m.quantities[q].min.size(), qmax[q]);
   }
-  out.glb = tiny_glb();
+  out.glb = tiny_glb(glb_bytes);
   {
     std::ofstream g(dir / "geometry.glb", std::ios::binary);
     g.write(reinterpret_cast<const char*>(out.glb.data()), static_cast<std::streamsize>(out.glb.size()));

@@ -21,7 +21,9 @@ struct HttpResponse {
 
 class Connection {
  public:
-  explicit Connection(uint16_t port);  // connects to 127.0.0.1:port (throws on failure)
+  // Connects to 127.0.0.1:port (throws on failure); rcvbuf > 0 sets SO_RCVBUF before
+  // connecting, which bounds the TCP window.
+  explicit Connection(uint16_t port, int rcvbuf = 0);
   ~Connection();
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
