@@ -36,6 +36,7 @@ import { createOverlay } from './ui/overlay.js';
 import { createPanel } from './ui/panel.js';
 
 const MB = 1 << 20;
+const PROGRESS_MS = 250;
 const panelHooks = [];
 let panelInstance = null;
 
@@ -57,6 +58,10 @@ function paramsFor(q, previous) {
 
 export async function startApp({ canvas, overlayRoot, panelContainer = null, source = createServerSource(''), query = location.search }) {
   const args = new URLSearchParams(query);
+  const num = (name, fallback) => {
+    const v = Number(args.get(name));
+    return args.has(name) && Number.isFinite(v) && v >= 0 ? v : fallback;
+  };
   const overlay = createOverlay(overlayRoot);
   const camera = new Camera();
   let renderMod = null;
@@ -69,6 +74,8 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
   let version = 0; // bumps on every change that can alter what should be drawn
   let renderedVersion = -1;
   let lastSig = '';
+  let stale = false; // tiles changed since the last render
+  let lastRenderT = 0;
   let frameMs = 0;
   let frames = 0;
   let lastOverlay = 0;
@@ -118,7 +125,12 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
     session = null;
     if (renderer) renderer.dispose();
     renderer = renderMod.createRenderer(canvas, { manifest });
-    session = new Session({ name, manifest, source, renderer, budgets, maxConcurrent, onChange: () => {} });
+    session = new Session({
+      name, manifest, source, renderer, budgets, maxConcurrent,
+      // Retry timing: worker retries (count, first back-off) and the cache's back-off after the
+      // worker gives up. Query parameters let tests shorten them.
+      retries: num('retries', 3), backoffMs: num('backoff', 300), retryBaseMs: num('retryAfter', 3000),
+    });
     session.strategy = strategy;
     const qs = viewableQuantities(manifest);
     const want = args.get('quantity');
@@ -155,7 +167,10 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
     const out = session.step(camera.toScheduler(width, height), params, t);
     const sig = out.draw.map((d) => `${d.region}:${d.lod}`).join(',');
     const versionNow = version;
-    if (versionNow !== renderedVersion || out.changed || sig !== lastSig) {
+    if (out.changed || sig !== lastSig) stale = true;
+    // A camera or setting change renders at once; tiles arriving render at most every
+    // PROGRESS_MS (and once loading is complete), so a burst of arrivals does not cost a frame each.
+    if (versionNow !== renderedVersion || (stale && (out.complete || t - lastRenderT >= PROGRESS_MS))) {
       const t0 = performance.now();
       try {
         renderer.render(camera.toView(width, height), out.draw, params);
@@ -168,9 +183,11 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
       frameMs = performance.now() - t0;
       frames += 1;
       lastSig = sig;
+      lastRenderT = t;
+      stale = false;
       renderedVersion = versionNow;
     }
-    if (out.complete && waiters.length) {
+    if (out.complete && !stale && waiters.length) {
       const ready = waiters.filter((w) => w.version <= renderedVersion);
       waiters = waiters.filter((w) => w.version > renderedVersion);
       for (const w of ready) w.resolve(api.stats());

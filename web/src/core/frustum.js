@@ -57,3 +57,61 @@ export function pointInFrustum(planes, p) {
   const d = sub(p, planes.origin);
   return planes.normals.every((n) => dot(n, d) >= 0);
 }
+
+/**
+ * Exact test of a box against the (infinite) view pyramid by separating axes: the pyramid's four
+ * side normals, the box's three axes and the cross products of the box's edges with the
+ * pyramid's four edge rays. The plane test above is conservative and lets through boxes near the
+ * apex that only straddle the planes; near the camera those are the largest tiles, so the
+ * scheduler runs this one there.
+ * @param rays  the four edge directions of the pyramid (pyramidRays)
+ */
+export function boxInPyramidExact(apex, rays, normals, min, max) {
+  const c = [(min[0] + max[0]) / 2 - apex[0], (min[1] + max[1]) / 2 - apex[1], (min[2] + max[2]) / 2 - apex[2]];
+  const h = [(max[0] - min[0]) / 2, (max[1] - min[1]) / 2, (max[2] - min[2]) / 2];
+  // Separated along n when the box lies entirely on the side of n where the pyramid is not.
+  const separated = (n0, n1, n2) => {
+    let anyPos = false;
+    let anyNeg = false;
+    for (const r of rays) {
+      const p = r[0] * n0 + r[1] * n1 + r[2] * n2;
+      if (p > 1e-12) anyPos = true;
+      else if (p < -1e-12) anyNeg = true;
+    }
+    const cp = c[0] * n0 + c[1] * n1 + c[2] * n2;
+    const rad = Math.abs(n0) * h[0] + Math.abs(n1) * h[1] + Math.abs(n2) * h[2];
+    // pyramid projection: [anyNeg ? -inf : 0, anyPos ? +inf : 0] (apex at 0)
+    if (!anyPos && cp - rad > 0) return true;
+    if (!anyNeg && cp + rad < 0) return true;
+    return false;
+  };
+  for (const n of normals) if (separated(n[0], n[1], n[2])) return false;
+  for (let a = 0; a < 3; ++a) if (separated(a === 0 ? 1 : 0, a === 1 ? 1 : 0, a === 2 ? 1 : 0)) return false;
+  for (let a = 0; a < 3; ++a) {
+    for (const r of rays) {
+      // e_a x r
+      const n0 = a === 0 ? 0 : a === 1 ? r[2] : -r[1];
+      const n1 = a === 0 ? -r[2] : a === 1 ? 0 : r[0];
+      const n2 = a === 0 ? r[1] : a === 1 ? -r[0] : 0;
+      if (Math.abs(n0) + Math.abs(n1) + Math.abs(n2) < 1e-12) continue;
+      if (separated(n0, n1, n2)) return false;
+    }
+  }
+  return true;
+}
+
+/** The four edge rays of the view pyramid (unit vectors), for boxInPyramidExact. */
+export function pyramidRays(camera, margin = 0) {
+  const basis = cameraBasis(camera.direction, camera.up);
+  if (!basis) return null;
+  const { forward: f, right: r, up: u } = basis;
+  const tv = Math.tan((camera.fov * Math.PI) / 360) * (1 + margin);
+  const th = tv * camera.aspect;
+  const rays = [];
+  for (const sx of [-1, 1]) {
+    for (const sy of [-1, 1]) {
+      rays.push(normalize([f[0] + r[0] * th * sx + u[0] * tv * sy, f[1] + r[1] * th * sx + u[1] * tv * sy, f[2] + r[2] * th * sx + u[2] * tv * sy]));
+    }
+  }
+  return rays;
+}

@@ -25,6 +25,7 @@
 // fit; to make room, cached tiles not drawn this frame are evicted, least useful first (other
 // quantity or out of view, then prefetch-only, then visible but superseded; LRU inside a class).
 // Drawn tiles are only evicted when the budget itself was lowered below what is drawn.
+import { boxInPyramidExact, pyramidRays } from './frustum.js';
 import { tilePasses } from './regions.js';
 import { decodedBytes } from './tile-key.js';
 
@@ -32,6 +33,17 @@ const CLASS_VISIBLE = 0;
 const CLASS_PREFETCH = 1;
 const NO_LOD = -1;
 const OVERVIEW_KEEP = 1.2; // overview tiles are unloaded past 1.2 x the overview distance
+// Boxes closer than this many region extents get the exact pyramid test on top of the plane test
+// (the plane test passes some boxes near the apex that are out of view; those are the finest,
+// largest tiles).
+const EXACT_RANGE = 3;
+
+/** Planes (as [nx,ny,nz] lists) and edge rays of a view pyramid, for the exact test. */
+function exactPyramid(camera, margin) {
+  const P = pyramid(camera, margin);
+  const normals = [0, 1, 2, 3].map((k) => [P[k * 3], P[k * 3 + 1], P[k * 3 + 2]]);
+  return { normals, rays: pyramidRays(camera, margin) };
+}
 
 /** Plane normals of the view pyramid, flattened for the hot loop (see frustum.js for the maths). */
 function pyramid(camera, margin) {
@@ -139,7 +151,16 @@ export function schedule(input) {
   const wide = pyramid(camera, policy.prefetchMargin);
   // A request is cancelled only once its region leaves a frustum wider again than the prefetch
   // one, so camera jitter at the edge of the view does not cancel and re-request the same tiles.
-  const keepAlive = pyramid(camera, 2 * policy.prefetchMargin + 0.1);
+  const keepMargin = 2 * policy.prefetchMargin + 0.1;
+  const keepAlive = pyramid(camera, keepMargin);
+  let exact = null; // built on first use
+  const exactIn = (i, which) => {
+    if (!exact) {
+      exact = [exactPyramid(camera, 0), exactPyramid(camera, policy.prefetchMargin), exactPyramid(camera, keepMargin)];
+    }
+    const x = exact[which];
+    return boxInPyramidExact(camera.position, x.rays, x.normals, [R.minx[i], R.miny[i], R.minz[i]], [R.maxx[i], R.maxy[i], R.maxz[i]]);
+  };
   const tanHalf = Math.tan((camera.fov * Math.PI) / 360);
   // Overview (full strategy, beyond the thesis): LoD 0 of every region in the (prefetch) view
   // within overview * size is loaded and drawn even where the thesis rules would show nothing, so
@@ -194,9 +215,17 @@ export function schedule(input) {
         }
       }
     }
-    if (boxVisible(strict, R, i, px, py, pz)) S.vis[i] = 7;
-    else if (boxVisible(wide, R, i, px, py, pz)) S.vis[i] = 6;
-    else S.vis[i] = boxVisible(keepAlive, R, i, px, py, pz) ? 4 : 0;
+    let vis = 0;
+    if (boxVisible(strict, R, i, px, py, pz)) vis = 7;
+    else if (boxVisible(wide, R, i, px, py, pz)) vis = 6;
+    else if (boxVisible(keepAlive, R, i, px, py, pz)) vis = 4;
+    if (vis !== 0 && d < EXACT_RANGE * R.ext[i]) {
+      if (!exactIn(i, 2)) vis = 0;
+      else if (!exactIn(i, 1)) vis = 4;
+      else if (!exactIn(i, 0)) vis = 6;
+      else vis = 7;
+    }
+    S.vis[i] = vis;
     let keep = 0;
     for (let l = 0; l <= L; ++l) if (d <= lods[l].unload * s) keep |= 1 << l;
     if (overview > 0 && d <= OVERVIEW_KEEP * overview * s) keep |= 1;

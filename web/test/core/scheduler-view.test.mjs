@@ -166,3 +166,29 @@ test('companion flags tiles are fetched at the drawn LoD and reported on the dra
     assert.equal(sim.cache.state(sim.keys.id(d.regionIndex, flagsQ, d.lod)), 'gpu');
   }
 });
+
+test('exact pyramid test: agrees with sampling, and rejects boxes the plane test lets through', async () => {
+  const { boxInPyramidExact, pyramidRays } = await import('../../src/core/frustum.js');
+  const { rng } = await import('./sim-harness.mjs');
+  const r = rng(7);
+  let planeOnly = 0;
+  for (let k = 0; k < 3000; ++k) {
+    const cam = lookAt([0, 0, 0], [r() - 0.5, r() - 0.5, r() - 0.5], { fov: 20 + r() * 80, aspect: 0.5 + r() * 1.5 });
+    const planes = frustumPlanes(cam);
+    const rays = pyramidRays(cam);
+    const lo = [(r() - 0.5) * 6, (r() - 0.5) * 6, (r() - 0.5) * 6];
+    const hi = [lo[0] + r() * 2, lo[1] + r() * 2, lo[2] + r() * 2];
+    const exact = boxInPyramidExact(cam.position, rays, planes.normals.slice(0, 4), lo, hi);
+    const loose = boxInFrustum(planes, lo, hi);
+    if (exact) assert.ok(loose, 'the plane test is conservative');
+    if (loose && !exact) planeOnly += 1;
+    // Sampled points of the box inside the pyramid prove an intersection.
+    let hit = false;
+    for (let s = 0; s < 343 && !hit; ++s) {
+      const p = [0, 1, 2].map((a) => lo[a] + (hi[a] - lo[a]) * ((Math.floor(s / 7 ** a) % 7) / 6));
+      if (pointInFrustum(planes, p)) hit = true;
+    }
+    if (hit) assert.ok(exact, `box ${lo} ${hi} has a point in view`);
+  }
+  assert.ok(planeOnly > 0, 'some boxes only pass the plane test');
+});

@@ -55,6 +55,7 @@ export function createSim({
     regions, keys, cache, policy: pol, budgets, quantity, frame: 0,
     bytesFetched: 0, requests: 0, cancelled: 0, peakGpu: 0, peakCpu: 0, last: null,
     fetchedIds: [],
+    scheduleMs: [], // time of each schedule() call (the benchmark reads it)
   };
 
   const tileBytes = (id) => {
@@ -66,10 +67,12 @@ export function createSim({
     sim.frame += 1;
     const now = sim.frame;
     cache.tick(now);
+    const t0 = performance.now();
     const out = schedule({
       regions, keys, cache, camera, quantity: sim.quantity, companion, policy: sim.policy, filter,
       budgets: sim.budgets, maxConcurrent, gpuFactor: manifest.quantities.map(() => gpuFactor),
     });
+    sim.scheduleMs.push(performance.now() - t0);
     for (const id of out.cancel) {
       cache.evict(id);
       flight.delete(id);
@@ -95,9 +98,9 @@ export function createSim({
         continue;
       }
       const e = cache.get(id);
-      const bytes = e.estCpu;
-      const data = keys.quantity(id) === regions.quantities.length - 1 ? new Uint8Array(bytes) : new Float32Array(bytes / 4);
-      cache.decoded(id, { data }, tileBytes(id));
+      // The cache only reads the array's size; no real array, so the simulation does not make
+      // garbage that would show up as GC pauses in the scheduler timings.
+      cache.decoded(id, { data: { byteLength: e.estCpu } }, tileBytes(id));
       sim.bytesFetched += tileBytes(id);
       cache.uploaded(id, e.estGpu, now);
       sim.peakGpu = Math.max(sim.peakGpu, cache.gpuCommitted());
