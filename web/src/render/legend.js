@@ -7,7 +7,7 @@ import {cssColour, sampleColormap} from './colormaps.js';
 /**
  * About n "nice" tick values (1, 2 or 5 times a power of ten apart) inside
  * [min, max], ascending: of the nice steps near (max - min) / n, the one whose
- * tick count inside the range is closest to n (ties: the larger step).
+ * tick count inside the range is closest to n (ties: the smaller step).
  * Degenerate ranges give the single value; non-finite ones none.
  */
 export function legendTicks(min, max, n = 5) {
@@ -21,7 +21,7 @@ export function legendTicks(min, max, n = 5) {
   for (const m of [1, 2, 5, 10, 20, 50]) {
     const step = m * base;
     const score = Math.abs(inside(step) - n);
-    if (!best || score <= best.score) best = {step, score};
+    if (!best || score < best.score) best = {step, score};
   }
   const {step} = best;
   const ticks = [];

@@ -4,9 +4,9 @@
 // cfdtiles-preprocess, served by cfdtiles-serve, and rendered in headless
 // Chromium (SwiftShader) by the real renderer through pages/dataset.html.
 //
-//   node web/test/render/screenshots.mjs [--out docs/screenshots] [--width 1280 --height 720]
+//   node web/test/render/screenshots.mjs [--out docs/screenshots] [--width 960 --height 540]
 //
-// Needs the binaries (CFDTILES_BIN_DIR, else the first build*/bin holding both)
+// Needs the binaries (CFDTILES_BIN_DIR, else the newest in build*/bin)
 // and the testdata (CFDTILES_TESTDATA, else /work/shared/testdata). Exits 0
 // with a "skipped:" line when either is missing, non-zero on any failure.
 
@@ -26,47 +26,60 @@ export const SHOTS = [
     name: 'windAroundBuildings-iso',
     quantity: 'p',
     mode: 'iso',
-    lod: 5,
+    lod: 4,
+    iso: -25,
+    range: '-60,60',
     colormap: 'coolwarm',
-    label: 'iso-surface of p (kinematic pressure), LoD 5'
+    label: 'iso-surface p = -25 m²/s²'
   },
   {
     name: 'windAroundBuildings-volume',
     quantity: 'U',
     mode: 'volume',
-    lod: 5,
+    lod: 4,
+    range: '0,5',
     colormap: 'fast',
-    opacity: 0.04,
-    transfer: 'ramp',
-    label: 'volume rendering of |U|, LoD 5'
+    opacity: 0.03,
+    label: 'volume rendering, |U| in [0, 5] m/s'
   },
   {
     name: 'windAroundBuildings-barbs',
     quantity: 'U',
     mode: 'barbs',
     lod: 3,
-    barbScale: 1.2,
-    label: 'barbs of U at LoD 3, colour = normalised (x, y, z)'
+    barbScale: 3,
+    mag: '0,4',
+    label: 'barbs of U, |U| <= 4 m/s, colour = normalised (x, y, z)'
   },
 ];
-const CAMERA = [-110, -260, 230, 165, 95, 0];
+const CAMERA = [-70, -170, 170, 150, 90, 0];
 
-export function findBinDir() {
-  const need = ['cfdtiles-preprocess', 'cfdtiles-serve'];
-  const dirs = process.env.CFDTILES_BIN_DIR ?
-      [process.env.CFDTILES_BIN_DIR] :
-      readdirSync(REPO).filter((d) => d.startsWith('build')).map((d) => path.join(REPO, d, 'bin'));
-  return dirs.find((d) => need.every((b) => existsSync(path.join(d, b)))) || null;
+/**
+ * Path of a cfdtiles binary: in CFDTILES_BIN_DIR if set, else the most
+ * recently built one in the bin folders of the repository's build directories; null if none.
+ */
+export function findBinary(name) {
+  if (process.env.CFDTILES_BIN_DIR) {
+    const p = path.join(process.env.CFDTILES_BIN_DIR, name);
+    return existsSync(p) ? p : null;
+  }
+  const found = readdirSync(REPO)
+                    .filter((d) => d.startsWith('build'))
+                    .map((d) => path.join(REPO, d, 'bin', name))
+                    .filter((p) => existsSync(p))
+                    .sort((a, b) => statSync(b).mtimeMs - statSync(a).mtimeMs);
+  return found[0] || null;
 }
 
-function run(cmd, args, what) {
+/** Runs a command synchronously; throws with its output when it fails. */
+export function run(cmd, args, what) {
   const r = spawnSync(cmd, args, {encoding: 'utf8', maxBuffer: 64 << 20});
   if (r.status !== 0) throw new Error(`${what} failed (exit ${r.status}): ${r.stderr || r.stdout}`);
   return r.stdout;
 }
 
-/** Unpacks and preprocesses the case into `work`; returns the dataset directory. */
-export function buildDataset(bin, tarball, work, {maxLod = 5, regionSize = 70} = {}) {
+/** Unpacks the case into `work` and preprocesses it; returns the dataset directory. */
+export function buildDataset(bin, tarball, work, opts = {}) {
   run('tar', ['--zstd', '-xf', tarball, '-C', work], `unpacking ${tarball}`);
   const find = (dir, depth) => {
     if (existsSync(path.join(dir, 'constant', 'polyMesh'))) return dir;
@@ -82,8 +95,12 @@ export function buildDataset(bin, tarball, work, {maxLod = 5, regionSize = 70} =
   };
   const caseDir = find(work, 3);
   if (!caseDir) throw new Error(`${tarball}: no constant/polyMesh inside`);
-  const out = path.join(work, 'tiles');
-  run(path.join(bin, 'cfdtiles-preprocess'),
+  return preprocess(bin, caseDir, path.join(work, 'tiles'), opts);
+}
+
+/** cfdtiles-preprocess build CASE OUT; returns OUT. */
+export function preprocess(bin, caseDir, out, {maxLod = 5, regionSize = 70} = {}) {
+  run(bin.preprocess,
       ['build', caseDir, out, '--region-size', String(regionSize), '--max-lod', String(maxLod), '--force'],
       'cfdtiles-preprocess build');
   return out;
@@ -92,9 +109,7 @@ export function buildDataset(bin, tarball, work, {maxLod = 5, regionSize = 70} =
 /** Starts cfdtiles-serve on a free port; resolves {url, stop}. */
 export function startServe(bin, name, dataset) {
   return new Promise((resolve, reject) => {
-    const p = spawn(
-        path.join(bin, 'cfdtiles-serve'), ['--data', `${name}=${dataset}`, '--port', '0'],
-        {stdio: ['ignore', 'pipe', 'pipe']});
+    const p = spawn(bin.serve, ['--data', `${name}=${dataset}`, '--port', '0'], {stdio: ['ignore', 'pipe', 'pipe']});
     let log = '';
     const onData = (d) => {
       log += d;
@@ -109,7 +124,7 @@ export function startServe(bin, name, dataset) {
 }
 
 /** Renders every shot to `outDir`; returns [{name, file, stats}]. */
-export async function renderShots(baseUrl, ds, outDir, {width = 1280, height = 720, shots = SHOTS} = {}) {
+export async function renderShots(baseUrl, ds, outDir, {width = 960, height = 540, shots = SHOTS} = {}) {
   mkdirSync(outDir, {recursive: true});
   const chrome = await launch();
   const results = [];
@@ -123,7 +138,7 @@ export async function renderShots(baseUrl, ds, outDir, {width = 1280, height = 7
       const err = await page.evaluate(() => window.viewError || null);
       if (err) throw new Error(`${name}: ${err}`);
       const file = path.join(outDir, `${name}.png`);
-      await page.screenshot({path: file});
+      await page.screenshot({path: file, timeout: 600000});
       results.push({name, file, stats: await page.evaluate(() => window.viewDone)});
       await page.close();
     }
@@ -139,11 +154,11 @@ async function main() {
     return i > 0 ? process.argv[i + 1] : d;
   };
   const outDir = path.resolve(arg('--out', path.join(REPO, 'docs', 'screenshots')));
-  const bin = findBinDir();
+  const bin = {preprocess: findBinary('cfdtiles-preprocess'), serve: findBinary('cfdtiles-serve')};
   const tarball = path.join(process.env.CFDTILES_TESTDATA || '/work/shared/testdata', 'windAroundBuildings.tar.zst');
-  const missing = !bin     ? 'cfdtiles-preprocess/cfdtiles-serve not built' :
-      !existsSync(tarball) ? `${tarball} not found` :
-                             await browserUnavailable();
+  const missing = !bin.preprocess || !bin.serve ? 'cfdtiles-preprocess/cfdtiles-serve not built' :
+      !existsSync(tarball)                      ? `${tarball} not found` :
+                                                  await browserUnavailable();
   if (missing) {
     console.log(`skipped: ${missing}`);
     return;
@@ -158,7 +173,7 @@ async function main() {
     stat = await startStaticServer(WEB_ROOT, {apiUpstream: serve.url});
     const shots = await renderShots(
         stat.url, 'windAroundBuildings', outDir,
-        {width: Number(arg('--width', 1280)), height: Number(arg('--height', 720))});
+        {width: Number(arg('--width', 960)), height: Number(arg('--height', 540))});
     for (const s of shots) console.log(`${path.relative(REPO, s.file)}: ${JSON.stringify(s.stats)}`);
   } finally {
     if (stat) await stat.close();

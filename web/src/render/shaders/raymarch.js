@@ -139,7 +139,11 @@ void main() {
       a = u_opacity * u_nanColour.a;
     } else if (v >= u_range.x && v <= u_range.y) {
       c = colormap(v);
-      a = u_ramp ? u_opacity * (v - u_range.x) / max(u_range.y - u_range.x, 1e-30) : u_opacity;
+      float w = max(u_range.y - u_range.x, 1e-30);
+      // Soft edges over the outer 3% of [a, b]: a hard in/out cut aliases into jitter noise.
+      float e = 0.03 * w;
+      float edge = smoothstep(u_range.x, u_range.x + e, v) * (1.0 - smoothstep(u_range.y - e, u_range.y, v));
+      a = (u_ramp ? u_opacity * (v - u_range.x) / w : u_opacity) * edge;
     }
     if (a > 0.0) {
       a = 1.0 - pow(max(1.0 - a, 0.0), (tb - ta) / u_ds0);

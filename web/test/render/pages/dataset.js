@@ -3,8 +3,10 @@
 // reads everything from the query string:
 //   ds, quantity, mode (iso|volume|barbs), lod, iso, range=a,b, opacity, transfer,
 //   colormap, barbScale, barbColor, mag=a,b (barb magnitude filter),
-//   cam=x,y,z,tx,ty,tz (world), w, h, label
+//   cam=x,y,z,tx,ty,tz (world), fov, w, h, label, jitter=0, nogeometry, readback
 // and sets window.viewDone = {stats, regions} (or viewError) when finished.
+// With readback the drawing buffer is kept and window.cfdRenderer exposed, so
+// tests can read pixels.
 
 import {createLegend, showRenderError} from '../../../src/render/legend.js';
 import {createRenderer} from '../../../src/render/renderer.js';
@@ -37,8 +39,9 @@ async function main() {
   const lod = Math.min(Number(q.get('lod') ?? manifest.max_lod), manifest.max_lod);
   const w = Number(q.get('w') || 1280), h = Number(q.get('h') || 720);
   const canvas = document.getElementById('c');
-  const r = createRenderer(canvas, {manifest});
-  if (manifest.geometry?.length) {
+  const r = createRenderer(canvas, {manifest, preserveDrawingBuffer: q.has('readback')});
+  if (q.has('readback')) window.cfdRenderer = r;
+  if (manifest.geometry?.length && !q.has('nogeometry')) {
     const res = r.setGeometry(await (await fetchOk(`/api/datasets/${ds}/geometry`)).arrayBuffer());
     if (!res.ok) throw new Error(res.error);
   }
@@ -63,6 +66,7 @@ async function main() {
     colormap: q.get('colormap') || 'viridis',
     opacity: Number(q.get('opacity') || 0.05),
     transfer: q.get('transfer') || 'flat',
+    jitter: q.get('jitter') !== '0',
     barbScale: Number(q.get('barbScale') || 1),
     barbColor: q.get('barbColor') || 'xyz',
     barbFilter: q.has('mag') ? {mag: nums(q.get('mag'))} : {},
@@ -79,7 +83,15 @@ async function main() {
   canvas.style.width = `${w}px`;
   canvas.style.height = `${h}px`;
   r.render(
-      {position: c.slice(0, 3), target: c.slice(3, 6), up: [0, 0, 1], fov: 45, width: w, height: h}, drawList, params);
+      {
+        position: c.slice(0, 3),
+        target: c.slice(3, 6),
+        up: [0, 0, 1],
+        fov: Number(q.get('fov') || 45),
+        width: w,
+        height: h
+      },
+      drawList, params);
   const legend = createLegend(document.getElementById('legend'));
   legend.update({
     name: isVector ? `|${quantity}|` : quantity,
@@ -89,7 +101,9 @@ async function main() {
     colormap: params.colormap
   });
   if (mode === 'barbs' && params.barbColor === 'xyz') legend.element.style.display = 'none';
-  document.getElementById('label').textContent = q.get('label') || '';
+  const label = q.get('label');
+  document.getElementById('label').textContent = label ? `${label} · LoD ${lod} · ${drawList.length} regions` : '';
+  r.readPixels(0, 0, 1, 1);  // waits for the GPU, so a screenshot taken now shows the finished frame
   window.viewDone = {stats: r.stats(), regions: drawList.length};
 }
 
