@@ -27,7 +27,7 @@ const char* kUsage =
     "  --time T           time directory (default: the one the first dataset was built from)\n"
     "  --rel-eps X        relative error leaves out cells with |value| < X * range (default 1e-6)\n"
     "  --cache SIZE       byte cap of the decoded-tile LRU (default 512M)\n"
-    "  --centres M        openfoam | vertex-average: must match the build (default openfoam)\n";
+    "  --centres M        openfoam | vertex: must match the build's --centres (default openfoam)\n";
 
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
@@ -50,10 +50,10 @@ int run(std::span<const std::string> argv) {
   const std::string centres = args.get_or("centres", "openfoam");
   if (centres == "openfoam")
     opt.centres = foam::CentreMethod::openfoam;
-  else if (centres == "vertex-average")
+  else if (centres == "vertex" || centres == "vertex-average")
     opt.centres = foam::CentreMethod::vertex_average;
   else
-    throw UsageError("option --centres: expected openfoam or vertex-average, got '" + centres + "'");
+    throw UsageError("option --centres: expected openfoam or vertex, got '" + centres + "'");
 
   std::vector<std::filesystem::path> datasets(pos.begin() + 1, pos.end());
   const accuracy::Report report = accuracy::evaluate(pos[0], datasets, opt);

@@ -42,15 +42,13 @@ nlohmann::json read_json(const std::filesystem::path& file) {
   return nlohmann::json::parse(in);
 }
 
-namespace {
-// Shell-quoted path. Built by appending: GCC 12 -O3 warns falsely (-Wrestrict) on "'" + s.
+// Built by appending: GCC 12 -O3 warns falsely (-Wrestrict) on "'" + s.
 std::string shell_quote(const std::filesystem::path& p) {
   std::string q(1, '\'');
   q += p.string();
   q += '\'';
   return q;
 }
-}  // namespace
 
 void synth_case(const std::filesystem::path& dir, const std::string& args) {
   const ToolResult r = run_tool("cfdtiles-synth", shell_quote(dir) + " -q --force " + args);
@@ -60,7 +58,7 @@ void synth_case(const std::filesystem::path& dir, const std::string& args) {
 ToolResult build_dataset(const std::filesystem::path& case_dir, const std::filesystem::path& out,
                          const std::string& args) {
   return run_tool("cfdtiles-preprocess",
-                  "build " + shell_quote(case_dir) + " " + shell_quote(out) + " --force " + args);
+                  "build " + shell_quote(case_dir) + " " + shell_quote(out) + " --force --quiet " + args);
 }
 
 nlohmann::json run_accuracy(const std::filesystem::path& case_dir, const std::string& datasets,

@@ -31,6 +31,9 @@ class TempDir {
 
 nlohmann::json read_json(const std::filesystem::path& file);
 
+// 'path' for the shell (paths here never contain a quote).
+std::string shell_quote(const std::filesystem::path& p);
+
 // `cfdtiles-synth DIR -q --force ARGS`; throws std::runtime_error with the output on failure.
 void synth_case(const std::filesystem::path& dir, const std::string& args);
 // `cfdtiles-preprocess build CASE OUT --force ARGS` (progress off); returns the result, not checked.

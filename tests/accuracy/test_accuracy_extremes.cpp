@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -23,10 +24,12 @@ json analytic_accuracy(const TempDir& tmp, const std::string& name, const std::s
   const auto c = tmp / (name + "-case");
   const auto out = tmp / (name + "-ds");
   synth_case(c, "--cells 20,16,10 " + synth_args);
+  char region[32];
+  std::snprintf(region, sizeof region, "%.17g", m);  // std::to_string(1e-8) would give "0.000000"
   const ToolResult b =
-      build_dataset(c, out, "--region-size " + std::to_string(m) + " --max-lod " + std::to_string(kMaxLod));
+      build_dataset(c, out, std::string("--region-size ") + region + " --max-lod " + std::to_string(kMaxLod));
   if (b.exit_code != 0) throw std::runtime_error(name + ": build failed:\n" + b.output);
-  return run_accuracy(c, "'" + out.string() + "'", tmp / (name + ".json"));
+  return run_accuracy(c, shell_quote(out), tmp / (name + ".json"));
 }
 
 void expect_complete(const json& r, int64_t cells) {
@@ -77,7 +80,10 @@ TEST_F(Extremes, AnalyticReferenceConvergesWithLod) {
   for (const char* metric : {"p", "|U|"}) {
     expect_non_increasing(*ref_, metric, "nearest");
     expect_non_increasing(*ref_, metric, "trilinear");
-    for (int lod = 0; lod <= kMaxLod; ++lod)  // trilinear no worse than nearest (1 % slack)
+    // Trilinear no worse than nearest (1 % slack) while voxels are coarser than the 10 m
+    // cells (LoD <= 2: 25 m); at LoD 3 (12.5 m) a voxel holds about one cell, the nearest
+    // voxel is that cell's own value and interpolation can only blur it (docs/accuracy.md).
+    for (int lod = 0; lod <= 2; ++lod)
       EXPECT_LE(accuracy_entry(*ref_, metric, lod, "trilinear")["nrmse"].get<double>(),
                 1.01 * accuracy_entry(*ref_, metric, lod, "nearest")["nrmse"].get<double>())
           << metric << " LoD " << lod;
@@ -114,7 +120,7 @@ TEST_F(Extremes, RegionLargerThanTheDomainGivesOneRegion) {
   const json manifest = read_json(out / "manifest.json");
   EXPECT_EQ(manifest["grid"]["dims"], json::array({1, 1, 1}));
   EXPECT_EQ(manifest["regions"].size(), 1u);
-  const json r = run_accuracy(c, "'" + out.string() + "'", *tmp_ / "big-m.json");
+  const json r = run_accuracy(c, shell_quote(out), *tmp_ / "big-m.json");
   expect_complete(r, 512);
   EXPECT_LT(accuracy_entry(r, "p", 2, "nearest")["nrmse"].get<double>(),
             accuracy_entry(r, "p", 0, "nearest")["nrmse"].get<double>());
@@ -132,8 +138,9 @@ TEST_F(Extremes, MaxLodPastTheCapIsAClearError) {
   const auto c = *tmp_ / "ref-case";
   const ToolResult b = build_dataset(c, *tmp_ / "deep-ds", "--region-size 100 --max-lod 12");
   EXPECT_NE(b.exit_code, 0);
-  EXPECT_LT(b.exit_code, 128) << b.output;
-  EXPECT_NE(b.output.find("cap"), std::string::npos) << b.output;
+  EXPECT_LT(b.exit_code, 128) << b.output;  // refused, not a crash
+  EXPECT_NE(b.output.find("--max-lod"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("9"), std::string::npos) << b.output;  // states the cap
   EXPECT_FALSE(std::filesystem::exists(*tmp_ / "deep-ds" / "manifest.json"));
 }
 
@@ -145,7 +152,7 @@ TEST(ExtremeCases, SingleCellIsReproducedExactlyAtEveryLod) {
   write_block_case(tmp / "case", bc, {{"p", [](int, int, int) { return 7.5; }}});
   const ToolResult b = build_dataset(tmp / "case", tmp / "ds", "--region-size 1 --max-lod 2");
   ASSERT_EQ(b.exit_code, 0) << b.output;
-  const json r = run_accuracy(tmp / "case", "'" + (tmp / "ds").string() + "'", tmp / "a.json");
+  const json r = run_accuracy(tmp / "case", shell_quote(tmp / "ds"), tmp / "a.json");
   expect_complete(r, 1);
   for (int lod = 0; lod <= 2; ++lod)
     for (const char* method : {"nearest", "trilinear"}) {
@@ -162,6 +169,7 @@ TEST(ExtremeCases, RegionsWithNoCells) {
   TempDir tmp("holes");
   BlockCase bc;
   bc.cells = {8, 8, 2};
+  bc.size = {1, 1, 0.25};  // cubic 0.125 cells; z: round(0.25 / 0.5) = 1 region (half away from zero)
   bc.keep = [](int i, int j, int) { return i < 4 || j < 4; };
   const int64_t cells = write_block_case(tmp / "case", bc, {{"p", [&](int i, int j, int k) {
                                                                const auto c = block_cell_centre(bc, i, j, k);
@@ -174,7 +182,7 @@ TEST(ExtremeCases, RegionsWithNoCells) {
   EXPECT_EQ(manifest["grid"]["dims"], json::array({2, 2, 1}));
   EXPECT_EQ(manifest["regions"].size(), 3u);
   EXPECT_EQ(manifest["empty_regions"], json::array({3}));
-  const json r = run_accuracy(tmp / "case", "'" + (tmp / "ds").string() + "'", tmp / "a.json");
+  const json r = run_accuracy(tmp / "case", shell_quote(tmp / "ds"), tmp / "a.json");
   expect_complete(r, cells);
   // LoD 2 of a 0.5 region has 0.125 voxels, the cells are 0.125 wide: one cell per voxel,
   // so the nearest voxel is the cell's own value.
@@ -189,7 +197,7 @@ TEST(ExtremeCases, TwoDimensionalCaseOneCellThick) {
   synth_case(tmp / "case", "--cells 40,32,1 --size 200,160,5");
   const ToolResult b = build_dataset(tmp / "case", tmp / "ds", "--region-size 100 --max-lod 3");
   ASSERT_EQ(b.exit_code, 0) << b.output;
-  const json r = run_accuracy(tmp / "case", "'" + (tmp / "ds").string() + "'", tmp / "a.json");
+  const json r = run_accuracy(tmp / "case", shell_quote(tmp / "ds"), tmp / "a.json");
   expect_complete(r, 40 * 32);
   expect_non_increasing(r, "p", "nearest");
   EXPECT_LT(accuracy_entry(r, "p", kMaxLod, "nearest")["nrmse"].get<double>(), 0.05);
@@ -199,14 +207,15 @@ TEST(ExtremeCases, PitzDailyFromTestdata) {
   const std::filesystem::path archive = std::filesystem::path(CFDTILES_TESTDATA) / "pitzDaily.tar.zst";
   if (!std::filesystem::exists(archive)) GTEST_SKIP() << "no " << archive;
   TempDir tmp("pitz");
-  ASSERT_EQ(std::system(("tar --zstd -xf '" + archive.string() + "' -C '" + tmp.path().string() + "'").c_str()), 0);
+  const std::string untar = "tar --zstd -xf " + shell_quote(archive) + " -C " + shell_quote(tmp.path());
+  ASSERT_EQ(std::system(untar.c_str()), 0);
   std::filesystem::path c;
   for (const auto& e : std::filesystem::recursive_directory_iterator(tmp.path()))
     if (e.path().filename() == "polyMesh") c = e.path().parent_path().parent_path();
   ASSERT_FALSE(c.empty());
   const ToolResult b = build_dataset(c, tmp / "ds", "--region-size 0.05 --max-lod 4");
   ASSERT_EQ(b.exit_code, 0) << b.output;
-  const json r = run_accuracy(c, "'" + (tmp / "ds").string() + "'", tmp / "a.json");
+  const json r = run_accuracy(c, shell_quote(tmp / "ds"), tmp / "a.json");
   EXPECT_EQ(r["datasets"][0]["cells_without_tiles"].get<int64_t>(), 0);
   for (int lod = 1; lod <= 4; ++lod)
     EXPECT_LE(accuracy_entry(r, "p", lod, "nearest")["nrmse"].get<double>(),

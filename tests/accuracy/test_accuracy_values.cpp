@@ -32,7 +32,7 @@ json build_and_measure(const TempDir& tmp, const std::string& name, const std::s
   const auto out = tmp / (name + "-ds");
   const ToolResult b = build_dataset(tmp / "case", out, build_args);
   if (b.exit_code != 0) throw std::runtime_error(name + ": build failed:\n" + b.output);
-  return run_accuracy(tmp / "case", "'" + out.string() + "'", tmp / (name + ".json"));
+  return run_accuracy(tmp / "case", shell_quote(out), tmp / (name + ".json"));
 }
 
 }  // namespace

@@ -203,6 +203,12 @@ void compare_cell(DatasetState& ds, const glm::dvec3& p, const std::vector<std::
                   CellSamples& tmp) {
   const Manifest& m = ds.manifest;
   const RegionGrid& grid = m.grid;
+  const Box& area = grid.bounds;
+  if (p.x < area.min.x || p.y < area.min.y || p.z < area.min.z || p.x > area.max.x || p.y > area.max.y ||
+      p.z > area.max.z) {
+    ++ds.rep.cells_outside_bounds;  // dropped by a `build --bounds` smaller than the mesh
+    return;
+  }
   const int64_t r = grid.region_of(p);
   const Region* reg = m.region(r);
   if (!reg) {

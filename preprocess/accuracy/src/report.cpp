@@ -39,6 +39,16 @@ std::string g(double v, int digits = 3) {
 
 std::string pct(double v) { return g(100 * v, 3) + " %"; }
 
+// A metric name inside a Markdown table cell: "|U|" must not end the cell.
+std::string md_cell(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+// NRMSE of a class with no cells is not 0 %, it is absent.
+std::string class_pct(const ErrorSummary& s) { return s.count ? pct(s.nrmse) : "-"; }
+
 uint64_t value_bytes(const DatasetReport& d, int lod) {
   uint64_t b = 0;
   for (const auto& q : d.quantities)
@@ -92,6 +102,7 @@ nlohmann::json report_json(const Report& r) {
                      {"dense_cells", d.dense_cells},
                      {"sparse_cells", d.sparse_cells}};
     dj["cells_without_tiles"] = d.cells_without_tiles;
+    dj["cells_outside_bounds"] = d.cells_outside_bounds;
     dj["cache"] = {{"hits", d.cache_hits}, {"misses", d.cache_misses}, {"peak_bytes", d.cache_peak_bytes}};
     for (const auto& q : d.quantities) {
       nlohmann::json qj = {{"name", q.name}, {"encoding", q.encoding}, {"components", q.components}};
@@ -138,6 +149,7 @@ std::string report_markdown(const Report& r) {
       << d.dense_regions << " dense / " << d.sparse_regions << " sparse regions, median " << d.median_cells
       << " cells)\n\n";
     if (d.cells_without_tiles) o << "**" << d.cells_without_tiles << " cells fell in regions without tiles.**\n\n";
+    if (d.cells_outside_bounds) o << d.cells_outside_bounds << " cells outside the study area were not compared.\n\n";
     o << "| metric | LoD | value bytes | NRMSE nearest | NRMSE trilinear | NRMSE tri dense | NRMSE tri sparse | MAE "
          "tri "
          "| max tri | p99 tri | rel tri (excluded) |\n";
@@ -146,10 +158,11 @@ std::string report_markdown(const Report& r) {
       for (size_t lod = 0; lod < d.results[mi].size(); ++lod) {
         const auto& res = d.results[mi][lod];
         const ErrorSummary& t = res[kTrilinear][kAll];
-        o << "| " << d.metrics[mi].name << " | " << lod << " | " << value_bytes(d, static_cast<int>(lod)) << " | "
-          << pct(res[kNearest][kAll].nrmse) << " | " << pct(t.nrmse) << " | " << pct(res[kTrilinear][kDense].nrmse)
-          << " | " << pct(res[kTrilinear][kSparse].nrmse) << " | " << g(t.mae) << " | " << g(t.max_abs) << " | "
-          << g(t.p99_abs) << " | " << pct(t.mean_rel) << " (" << t.rel_excluded << ") |\n";
+        o << "| " << md_cell(d.metrics[mi].name) << " | " << lod << " | " << value_bytes(d, static_cast<int>(lod))
+          << " | " << pct(res[kNearest][kAll].nrmse) << " | " << pct(t.nrmse) << " | "
+          << class_pct(res[kTrilinear][kDense]) << " | " << class_pct(res[kTrilinear][kSparse]) << " | " << g(t.mae)
+          << " | " << g(t.max_abs) << " | " << g(t.p99_abs) << " | " << pct(t.mean_rel) << " (" << t.rel_excluded
+          << ") |\n";
       }
     }
     o << "\n";

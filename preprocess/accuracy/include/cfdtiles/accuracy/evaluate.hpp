@@ -57,7 +57,8 @@ struct DatasetReport {
   double region_size = 0;
   int64_t median_cells = 0;  // dense = regions with cells >= median of the non-empty regions
   int64_t dense_regions = 0, sparse_regions = 0, dense_cells = 0, sparse_cells = 0;
-  int64_t cells_without_tiles = 0;  // cell centres in a region the dataset has no tiles for
+  int64_t cells_without_tiles = 0;   // cell centres in a region the dataset has no tiles for
+  int64_t cells_outside_bounds = 0;  // cell centres outside the dataset's study area (not compared)
   std::vector<QuantityReport> quantities;
   std::vector<Metric> metrics;
   std::vector<std::vector<LodResult>> results;  // [metric][lod]
