@@ -31,20 +31,23 @@ const pct = (a, p) => {
     budgets: { gpuBytes: 256 * MB, cpuBytes: 64 * MB },
   });
   const prepMs = performance.now() - t0;
-  const frames = quick ? 200 : 600;
+  const frames = quick ? 300 : 1000;
   const L = dims[0] * 100;
   for (let k = 0; k < frames; ++k) {
-    // Fly diagonally across the area at 150 m, yawing left and right, looking slightly down.
-    const f = k / frames;
-    const pos = [L * (0.1 + 0.8 * f), L * (0.1 + 0.8 * f), 150];
+    // Fly diagonally at 150 m, 2 m per frame (120 m/s at 60 fps, about the app's WASD speed here),
+    // yawing left and right, looking slightly down.
+    const pos = [L * 0.3 + 1.4 * k, L * 0.3 + 1.4 * k, 150];
     const yaw = Math.PI / 4 + 0.6 * Math.sin(k / 40);
     const target = [pos[0] + Math.cos(yaw) * 500, pos[1] + Math.sin(yaw) * 500, 100];
     sim.step(lookAt(pos, target, { fov: 60, aspect: 16 / 9 }), k % 200 < 100 ? null : { kind: 'iso', value: 3 });
   }
   const ms = sim.scheduleMs.slice(20); // after the first frames (JIT warm-up)
   console.log(`scheduler, ${sim.regions.n} regions (manifest + prepare ${prepMs.toFixed(0)} ms), ${ms.length} frames:`);
-  console.log(`  per frame: median ${pct(ms, 0.5).toFixed(3)} ms  p95 ${pct(ms, 0.95).toFixed(3)} ms  max ${Math.max(...ms).toFixed(3)} ms  (goal: median <= 1 ms)`);
-  console.log(`  requests ${sim.requests}, cancelled ${sim.cancelled}, peak GPU ${(sim.peakGpu / MB).toFixed(1)} MB of 256`);
+  const cpu = sim.scheduleCpuMs.slice(20);
+  console.log(`  wall time per frame: median ${pct(ms, 0.5).toFixed(3)} ms  p95 ${pct(ms, 0.95).toFixed(3)} ms  max ${Math.max(...ms).toFixed(3)} ms  (goal: median <= 1 ms)`);
+  console.log(`  CPU time per frame:  median ${pct(cpu, 0.5).toFixed(3)} ms  p95 ${pct(cpu, 0.95).toFixed(3)} ms  (what the wall time would be on an idle core)`);
+  const res = sim.cache.summary().byLod.map((x) => x.gpu);
+  console.log(`  requests ${sim.requests}, cancelled ${sim.cancelled}, peak GPU ${(sim.peakGpu / MB).toFixed(1)} MB of 256, tiles on the GPU at the end by LoD: ${res.join(' ')}`);
 }
 
 // ---- 2. bytes fetched: full policy vs the thesis' distance-only policy ------------------------

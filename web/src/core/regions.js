@@ -41,7 +41,26 @@ export function prepareRegions(manifest) {
   for (const q of manifest.quantities) {
     r.ranges.push(q.kind === 'flags' ? null : cullRanges(manifest, q, L1));
   }
+  r.grid = gridLookup(manifest);
   return r;
+}
+
+const MAX_GRID_CELLS = 1 << 24; // 64 MB of lookup at most; larger grids fall back to a full scan
+
+/**
+ * Region index by grid cell (-1: empty region), so the scheduler can visit only the cells near the
+ * camera. null when the grid is too large for a dense table.
+ */
+function gridLookup(manifest) {
+  const dims = manifest.grid.dims;
+  const cells = dims[0] * dims[1] * dims[2];
+  if (cells > MAX_GRID_CELLS) return null;
+  const slot = new Int32Array(cells).fill(-1);
+  manifest.regions.forEach((g, i) => {
+    slot[g.id] = i;
+  });
+  const size = manifest.grid.region_size;
+  return { dims, min: manifest.bounds.min, size, maxSize: (size[0] + size[1] + size[2]) / 6, slot };
 }
 
 /**

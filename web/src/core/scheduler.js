@@ -17,7 +17,8 @@
 //   'thesis'  fetch every loadable LoD of every region, whatever the view (the thesis' behaviour).
 //   'full'    fetch only for regions in the (slightly widened) view frustum, only tiles whose value
 //             range can contain the iso value / volume range / barb filters, only tf plus one coarse
-//             placeholder while tf is missing. Priority: visible before prefetch, coarse before fine,
+//             placeholder while tf is missing (regions in the widened frustum but not in view get
+//             the coarse tile only). Priority: visible before prefetch, coarse before fine,
 //             near before far. Hard budgets; a concurrency cap; requests no longer wanted are
 //             cancelled (region left the widened frustum, LoD too fine now, past unload, other
 //             quantity, or filtered out).
@@ -265,7 +266,8 @@ export function schedule(input) {
     wVisTarget.push(visTarget);
   };
 
-  for (let i = 0; i < R.n; ++i) {
+  // One region: draw choice and wanted tiles.
+  const visit = (i) => {
     const have = resident[i] | pendingM[i];
     if (have === 0 && (comp < 0 || (cRes[i] | cPend[i]) === 0)) {
       // Nothing cached for this region: skip it cheaply when it is beyond every load distance.
@@ -273,7 +275,7 @@ export function schedule(input) {
       const dy = R.cy[i] - py;
       const dz = R.cz[i] - pz;
       const lim = maxLoad * R.size[i];
-      if (dx * dx + dy * dy + dz * dz >= lim * lim) continue;
+      if (dx * dx + dy * dy + dz * dz >= lim * lim) return;
     }
     evaluate(i);
     const d = S.dist[i];
@@ -320,25 +322,38 @@ export function schedule(input) {
           want(keys.id(i, comp, l), 0, l, 1, d, visTarget);
         }
       }
-      continue;
+      return;
     }
 
-    if (tf < 0) continue;
+    if (tf < 0) return;
     if (!inWide) {
       culledFrustum += 1;
-      continue;
+      return;
     }
     if (!tilePasses(ranges, L1, i, tf, filter)) {
       culledRange += 1;
-      continue;
+      return;
     }
-    const cls = visible ? CLASS_VISIBLE : CLASS_PREFETCH;
     const tbit = 1 << tf;
+    if (!visible) {
+      // Prefetch (in the widened frustum only): one coarse tile, so that turning the camera shows
+      // the region at once; its target LoD is fetched when it comes into view.
+      if ((have & ((tbit << 1) - 1)) === 0) {
+        for (let l = 0; l <= tf; ++l) {
+          if (((blk >> l) & 1) === 0 && tilePasses(ranges, L1, i, l, filter)) {
+            want(keys.id(i, q, l), CLASS_PREFETCH, l, 0, d, 0);
+            break;
+          }
+        }
+      }
+      return;
+    }
+    const cls = CLASS_VISIBLE;
     if ((resident[i] & tbit) === 0) {
       if ((pendingM[i] & tbit) !== 0) {
-        if (visible) pendingVisible += 1;
+        pendingVisible += 1;
       } else if ((blk & tbit) === 0) {
-        want(keys.id(i, q, tf), cls, tf, 0, d, visible ? 1 : 0);
+        want(keys.id(i, q, tf), cls, tf, 0, d, 1);
       }
       // Placeholder: the coarsest passing LoD while nothing coarser than tf is cached.
       if (tf > 0 && (have & (tbit - 1)) === 0) {
@@ -351,12 +366,29 @@ export function schedule(input) {
       }
     }
     if (comp >= 0 && ((cRes[i] | cBlk[i]) & tbit) === 0) {
-      if ((cPend[i] & tbit) !== 0) {
-        if (visible) pendingVisible += 1;
-      } else {
-        want(keys.id(i, comp, tf), cls, tf, 1, d, visible ? 1 : 0);
+      if ((cPend[i] & tbit) !== 0) pendingVisible += 1;
+      else want(keys.id(i, comp, tf), cls, tf, 1, d, 1);
+    }
+  };
+
+  // Regions that can matter lie within the largest keep distance of the camera; on a regular grid
+  // only the grid cells in that box are visited (O(nearby), whatever the region count).
+  const G = R.grid;
+  if (G) {
+    const reach = Math.max(lods[0].unload, lods[0].load, overview * OVERVIEW_KEEP) * G.maxSize;
+    const lo = [0, 1, 2].map((a) => Math.max(0, Math.floor((camera.position[a] - reach - G.min[a]) / G.size[a])));
+    const hi = [0, 1, 2].map((a) => Math.min(G.dims[a] - 1, Math.floor((camera.position[a] + reach - G.min[a]) / G.size[a])));
+    for (let z = lo[2]; z <= hi[2]; ++z) {
+      for (let y = lo[1]; y <= hi[1]; ++y) {
+        const row = (z * G.dims[1] + y) * G.dims[0];
+        for (let x = lo[0]; x <= hi[0]; ++x) {
+          const i = G.slot[row + x];
+          if (i >= 0) visit(i);
+        }
       }
     }
+  } else {
+    for (let i = 0; i < R.n; ++i) visit(i);
   }
 
   // Cache pass: unload rule, cancellation, and the eviction candidates for the budget.

@@ -139,3 +139,20 @@ test('the draw list never loses a region while the camera approaches (no hole du
     prev = now;
   }
 });
+
+test('visiting only the grid cells near the camera gives the same answer as scanning every region', () => {
+  const m = makeManifest({ dims: [12, 10, 3], maxLod: 4, skip: (id) => id % 7 === 3 });
+  for (const strategy of ['full', 'thesis']) {
+    const a = createSim({ manifest: m, strategy, budgets: { gpuBytes: 300000, cpuBytes: 200000 }, maxConcurrent: 10, seed: 3 });
+    const b = createSim({ manifest: m, strategy, budgets: { gpuBytes: 300000, cpuBytes: 200000 }, maxConcurrent: 10, seed: 3 });
+    assert.ok(a.regions.grid);
+    b.regions.grid = null; // full scan
+    a.policy.overview = strategy === 'full' ? 30 : 0;
+    b.policy.overview = a.policy.overview;
+    for (const cam of randomPath(11, 120)) {
+      const oa = a.step(cam, { kind: 'iso', value: 6 });
+      const ob = b.step(cam, { kind: 'iso', value: 6 });
+      for (const f of ['fetch', 'draw', 'evict', 'cancel', 'complete']) assert.deepEqual(oa[f], ob[f], f);
+    }
+  }
+});

@@ -55,7 +55,8 @@ export function createSim({
     regions, keys, cache, policy: pol, budgets, quantity, frame: 0,
     bytesFetched: 0, requests: 0, cancelled: 0, peakGpu: 0, peakCpu: 0, last: null,
     fetchedIds: [],
-    scheduleMs: [], // time of each schedule() call (the benchmark reads it)
+    scheduleMs: [], // wall time of each schedule() call (the benchmark reads it)
+    scheduleCpuMs: [], // CPU time of the same calls (robust on a busy machine)
   };
 
   const tileBytes = (id) => {
@@ -68,11 +69,14 @@ export function createSim({
     const now = sim.frame;
     cache.tick(now);
     const t0 = performance.now();
+    const c0 = process.cpuUsage();
     const out = schedule({
       regions, keys, cache, camera, quantity: sim.quantity, companion, policy: sim.policy, filter,
       budgets: sim.budgets, maxConcurrent, gpuFactor: manifest.quantities.map(() => gpuFactor),
     });
     sim.scheduleMs.push(performance.now() - t0);
+    const c1 = process.cpuUsage(c0);
+    sim.scheduleCpuMs.push((c1.user + c1.system) / 1000);
     for (const id of out.cancel) {
       cache.evict(id);
       flight.delete(id);
