@@ -27,13 +27,13 @@
 // ready().
 // ready() resolves once every tile wanted for the current view (after the last change) is drawn
 // (or has failed, or cannot fit the budget); it rejects when the dataset or renderer failed.
-import { Camera } from './core/camera.js';
-import { validateManifest, viewableQuantities } from './core/manifest.js';
-import { createServerSource } from './core/source.js';
-import { Session } from './core/session.js';
-import { attachControls } from './ui/controls.js';
-import { createOverlay } from './ui/overlay.js';
-import { createPanel } from './ui/panel.js';
+import {Camera} from './core/camera.js';
+import {validateManifest, viewableQuantities} from './core/manifest.js';
+import {Session} from './core/session.js';
+import {createServerSource} from './core/source.js';
+import {attachControls} from './ui/controls.js';
+import {createOverlay} from './ui/overlay.js';
+import {createPanel} from './ui/panel.js';
 
 const MB = 1 << 20;
 const PROGRESS_MS = 250;
@@ -53,10 +53,11 @@ function paramsFor(q, previous) {
   const vector = q.kind === 'vector';
   const range = vector ? [0, q.max[3]] : [q.min, q.max];
   const mode = vector ? 'barbs' : previous.mode === 'barbs' ? 'iso' : previous.mode;
-  return { ...previous, quantity: q.name, mode, range, iso: (range[0] + range[1]) / 2 };
+  return {...previous, quantity: q.name, mode, range, iso: (range[0] + range[1]) / 2};
 }
 
-export async function startApp({ canvas, overlayRoot, panelContainer = null, source = createServerSource(''), query = location.search }) {
+export async function startApp(
+    {canvas, overlayRoot, panelContainer = null, source = createServerSource(''), query = location.search}) {
   const args = new URLSearchParams(query);
   const num = (name, fallback) => {
     const v = Number(args.get(name));
@@ -69,12 +70,12 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
   let legend = null;
   let session = null;
   let datasets = [];
-  let fatal = null; // Error: renderer or dataset could not start
-  let loading = null; // promise of the dataset being opened
-  let version = 0; // bumps on every change that can alter what should be drawn
+  let fatal = null;    // Error: renderer or dataset could not start
+  let loading = null;  // promise of the dataset being opened
+  let version = 0;     // bumps on every change that can alter what should be drawn
   let renderedVersion = -1;
   let lastSig = '';
-  let stale = false; // tiles changed since the last render
+  let stale = false;  // tiles changed since the last render
   let lastRenderT = 0;
   let frameMs = 0;
   let frames = 0;
@@ -82,11 +83,20 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
   let waiters = [];
   let strategy = args.get('strategy') === 'thesis' ? 'thesis' : 'full';
   const budgetMB = Number(args.get('budget'));
-  const budgets = { gpuBytes: (budgetMB > 0 ? budgetMB : 512) * MB, cpuBytes: (budgetMB > 0 ? budgetMB / 2 : 256) * MB };
+  const budgets = {gpuBytes: (budgetMB > 0 ? budgetMB : 512) * MB, cpuBytes: (budgetMB > 0 ? budgetMB / 2 : 256) * MB};
   let maxConcurrent = 6;
   let params = {
-    mode: 'iso', quantity: null, iso: null, range: null, colormap: 'viridis', opacity: 0.05,
-    barbScale: 1, barbFilter: {}, showInferred: false, slice: null, flags: false,
+    mode: 'iso',
+    quantity: null,
+    iso: null,
+    range: null,
+    colormap: 'viridis',
+    opacity: 0.05,
+    barbScale: 1,
+    barbFilter: {},
+    showInferred: false,
+    slice: null,
+    flags: false,
   };
 
   const changed = () => {
@@ -99,15 +109,21 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
     onChange: changed,
     onKey: (k, shift) => {
       if (!session) return;
-      if (k === 'r') api.resetView();
-      else if (k === 'x' || k === 'y' || k === 'z') api.axisView(k, shift ? -1 : 1);
-      else if (k === 'f') changed();
+      if (k === 'r')
+        api.resetView();
+      else if (k === 'x' || k === 'y' || k === 'z')
+        api.axisView(k, shift ? -1 : 1);
+      else if (k === 'f')
+        changed();
     },
   });
 
   function viewSize() {
     const dpr = Math.min(2, window.devicePixelRatio || 1);
-    return { width: Math.max(1, Math.round(canvas.clientWidth * dpr)), height: Math.max(1, Math.round(canvas.clientHeight * dpr)) };
+    return {
+      width: Math.max(1, Math.round(canvas.clientWidth * dpr)),
+      height: Math.max(1, Math.round(canvas.clientHeight * dpr))
+    };
   }
 
   function settle(err) {
@@ -124,12 +140,19 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
     if (session) session.dispose();
     session = null;
     if (renderer) renderer.dispose();
-    renderer = renderMod.createRenderer(canvas, { manifest });
+    renderer = renderMod.createRenderer(canvas, {manifest});
     session = new Session({
-      name, manifest, source, renderer, budgets, maxConcurrent,
+      name,
+      manifest,
+      source,
+      renderer,
+      budgets,
+      maxConcurrent,
       // Retry timing: worker retries (count, first back-off) and the cache's back-off after the
       // worker gives up. Query parameters let tests shorten them.
-      retries: num('retries', 3), backoffMs: num('backoff', 300), retryBaseMs: num('retryAfter', 3000),
+      retries: num('retries', 3),
+      backoffMs: num('backoff', 300),
+      retryBaseMs: num('retryAfter', 3000),
     });
     session.strategy = strategy;
     const qs = viewableQuantities(manifest);
@@ -162,7 +185,7 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
   function frame(t) {
     requestAnimationFrame(frame);
     if (!session || fatal) return;
-    const { width, height } = viewSize();
+    const {width, height} = viewSize();
     camera.aspect = width / height;
     const out = session.step(camera.toScheduler(width, height), params, t);
     const sig = out.draw.map((d) => `${d.region}:${d.lod}`).join(',');
@@ -197,7 +220,13 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
       overlay.update(api.stats());
       if (legend) {
         const q = session.manifest.quantities.find((x) => x.name === params.quantity);
-        legend.update({ name: params.mode === 'barbs' ? `|${q.name}|` : q.name, units: q.units || '', min: params.range[0], max: params.range[1], colormap: params.colormap });
+        legend.update({
+          name: params.mode === 'barbs' ? `|${q.name}|` : q.name,
+          units: q.units || '',
+          min: params.range[0],
+          max: params.range[1],
+          colormap: params.colormap
+        });
       }
       if (session.workerError) showError(`decode worker: ${session.workerError}`);
     }
@@ -214,7 +243,7 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
 
   const api = {
     stats() {
-      const base = session ? session.stats() : { dataset: null };
+      const base = session ? session.stats() : {dataset: null};
       return {
         ...base,
         quantity: params.quantity,
@@ -232,13 +261,13 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
         datasets: datasets.map((d) => d.name),
         dataset: s ? s.name : null,
         quantities: s ? viewableQuantities(s.manifest).map((x) => x.name) : [],
-        params: { ...params },
+        params: {...params},
         strategy,
-        budgets: { ...budgets },
+        budgets: {...budgets},
         maxConcurrent,
         flyMode: controls.flyMode,
         camera: camera.toView(viewSize().width, viewSize().height),
-        lods: s ? { scalar: s.policies.full.scalar.lods, vector: s.policies.full.vector.lods } : null,
+        lods: s ? {scalar: s.policies.full.scalar.lods, vector: s.policies.full.vector.lods} : null,
         overview: s ? s.policies.full.scalar.overview : 0,
         valueRange: q ? (q.kind === 'vector' ? [0, q.max[3]] : [q.min, q.max]) : null,
         manifest: s ? s.manifest : null,
@@ -271,20 +300,21 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
       syncPanel();
     },
     setMode(m) {
-      if (m !== 'iso' && m !== 'volume' && m !== 'barbs') throw new Error(`mode: expected 'iso', 'volume' or 'barbs', got '${m}'`);
-      params = { ...params, mode: m };
+      if (m !== 'iso' && m !== 'volume' && m !== 'barbs')
+        throw new Error(`mode: expected 'iso', 'volume' or 'barbs', got '${m}'`);
+      params = {...params, mode: m};
       changed();
       syncPanel();
     },
     setIso(v) {
       if (!Number.isFinite(v)) throw new Error('iso: expected a finite number');
-      params = { ...params, iso: v };
+      params = {...params, iso: v};
       changed();
       syncPanel();
     },
     setRange(a, b) {
       if (!Number.isFinite(a) || !Number.isFinite(b) || a > b) throw new Error('range: expected finite a <= b');
-      params = { ...params, range: [a, b] };
+      params = {...params, range: [a, b]};
       changed();
       syncPanel();
     },
@@ -292,23 +322,23 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
       if (!(gpuBytes > 0) || !(cpuBytes > 0)) throw new Error('budget: expected positive byte counts');
       budgets.gpuBytes = gpuBytes;
       budgets.cpuBytes = cpuBytes;
-      if (session) session.budgets = { ...budgets };
+      if (session) session.budgets = {...budgets};
       changed();
       syncPanel();
     },
     setParams(obj) {
-      const { maxConcurrent: mc, ...rest } = obj || {};
+      const {maxConcurrent: mc, ...rest} = obj || {};
       if (mc !== undefined) {
         if (!(Number.isInteger(mc) && mc >= 1)) throw new Error('maxConcurrent: expected an integer >= 1');
         maxConcurrent = mc;
         if (session) session.maxConcurrent = mc;
       }
-      params = { ...params, ...rest };
+      params = {...params, ...rest};
       changed();
       syncPanel();
     },
     setStrategy(s) {
-      if (s !== 'full' && s !== 'thesis') throw new Error("strategy: expected 'full' or 'thesis'");
+      if (s !== 'full' && s !== 'thesis') throw new Error('strategy: expected \'full\' or \'thesis\'');
       strategy = s;
       if (session) session.strategy = s;
       changed();
@@ -342,7 +372,7 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
     ready() {
       if (fatal) return Promise.reject(fatal);
       return new Promise((resolve, reject) => {
-        const w = { version, resolve, reject };
+        const w = {version, resolve, reject};
         if (loading) loading.catch((e) => reject(e));
         waiters.push(w);
       });
@@ -358,16 +388,16 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
   }
   try {
     if (renderMod) {
-      const { createLegend } = await import('./render/legend.js');
+      const {createLegend} = await import('./render/legend.js');
       legend = createLegend(overlayRoot.querySelector('.cfd-legend-slot') ?? overlayRoot);
     }
   } catch {
-    legend = null; // the legend is optional
+    legend = null;  // the legend is optional
   }
   try {
     const colormaps = renderMod ? Object.keys((await import('./render/colormaps.js')).COLORMAPS) : ['viridis'];
-    panelInstance = createPanel(api, { colormaps, container: panelContainer });
-    if (window.innerWidth < 800) panelInstance.gui.close(); // small screens: the view first
+    panelInstance = createPanel(api, {colormaps, container: panelContainer});
+    if (window.innerWidth < 800) panelInstance.gui.close();  // small screens: the view first
     for (const fn of panelHooks) fn(panelInstance.gui, api);
   } catch (e) {
     showError(`control panel unavailable: ${e.message}`);
@@ -391,7 +421,7 @@ export async function startApp({ canvas, overlayRoot, panelContainer = null, sou
   if (fatal) {
     showError(fatal.message);
     if (renderMod === null || /WebGL2/.test(fatal.message)) {
-      import('./render/legend.js').then((m) => m.showRenderError(overlayRoot, fatal)).catch(() => {});
+import('./render/legend.js').then((m) => m.showRenderError(overlayRoot, fatal)).catch(() => {});
     }
     settle(fatal);
   }

@@ -1,7 +1,7 @@
 // The camera on the CPU, in double-precision world coordinates (the renderer subtracts the
 // dataset origin before anything becomes float32). Orbit around a target, fly through the scene,
 // fit the study area, and the ParaView-style axis views. "Up" is the data's z axis (OpenFOAM).
-import { add, cross, dot, isVec3, length, normalize, scale, sub } from './vec3.js';
+import {add, cross, dot, isVec3, length, normalize, scale, sub} from './vec3.js';
 
 export const WORLD_UP = Object.freeze([0, 0, 1]);
 const MAX_ELEVATION = (89.5 * Math.PI) / 180;
@@ -22,7 +22,7 @@ export class Camera {
     this.up = [...WORLD_UP];
     this.fov = 45;
     this.minDistance = 1e-3;
-    this.aspect = 1; // width / height of the view, kept current by the app (fit uses it)
+    this.aspect = 1;  // width / height of the view, kept current by the app (fit uses it)
   }
 
   /**
@@ -30,12 +30,15 @@ export class Camera {
    * (the camera is unchanged then).
    */
   set(v) {
-    const next = { position: this.position, target: this.target, up: this.up, fov: this.fov, ...v };
-    for (const f of ['position', 'target', 'up']) if (!isVec3(next[f])) return `camera.${f}: expected 3 finite numbers`;
-    if (!(typeof next.fov === 'number' && next.fov > 0 && next.fov < 180)) return 'camera.fov: expected degrees in (0, 180)';
+    const next = {position: this.position, target: this.target, up: this.up, fov: this.fov, ...v};
+    for (const f of ['position', 'target', 'up'])
+      if (!isVec3(next[f])) return `camera.${f}: expected 3 finite numbers`;
+    if (!(typeof next.fov === 'number' && next.fov > 0 && next.fov < 180))
+      return 'camera.fov: expected degrees in (0, 180)';
     const dir = sub(next.target, next.position);
     if (!(length(dir) > 0)) return 'camera.target: must differ from position';
-    if (length(cross(normalize(dir), normalize(next.up))) < 1e-9) return 'camera.up: must not be parallel to the view direction';
+    if (length(cross(normalize(dir), normalize(next.up))) < 1e-9)
+      return 'camera.up: must not be parallel to the view direction';
     this.position = [...next.position];
     this.target = [...next.target];
     this.up = [...next.up];
@@ -65,7 +68,8 @@ export class Camera {
     if (horiz < 1e-9 * r) az = Math.atan2(-this.up[1], -this.up[0]) * Math.sign(off[2] || 1) - dAzimuth;
     let el = Math.asin(Math.max(-1, Math.min(1, off[2] / r))) + dElevation;
     el = Math.max(-MAX_ELEVATION, Math.min(MAX_ELEVATION, el));
-    this.position = add(this.target, [r * Math.cos(el) * Math.cos(az), r * Math.cos(el) * Math.sin(az), r * Math.sin(el)]);
+    this.position =
+        add(this.target, [r * Math.cos(el) * Math.cos(az), r * Math.cos(el) * Math.sin(az), r * Math.sin(el)]);
     this.up = [...WORLD_UP];
   }
 
@@ -109,7 +113,7 @@ export class Camera {
     const c = scale(add(bounds.min, bounds.max), 0.5);
     const radius = 0.5 * length(sub(bounds.max, bounds.min)) || 1;
     const tv = Math.tan((this.fov * Math.PI) / 360);
-    const half = Math.atan(tv * Math.min(1, this.aspect)); // the narrower of the two half-angles
+    const half = Math.atan(tv * Math.min(1, this.aspect));  // the narrower of the two half-angles
     const d = (radius / Math.sin(half)) * 1.05;
     this.target = c;
     this.position = add(c, scale(normalize(from), d));
@@ -127,7 +131,7 @@ export class Camera {
    * have +y up on the screen, the others +z.
    */
   axisView(bounds, axis, sign) {
-    const a = { x: 0, y: 1, z: 2 }[axis];
+    const a = {x: 0, y: 1, z: 2}[axis];
     const look = [0, 0, 0];
     look[a] = sign;
     this.fit(bounds, scale(look, -1), a === 2 ? [0, 1, 0] : WORLD_UP);
@@ -135,11 +139,17 @@ export class Camera {
 
   /** What the renderer takes. */
   toView(width, height) {
-    return { position: [...this.position], target: [...this.target], up: [...this.up], fov: this.fov, width, height };
+    return {position: [...this.position], target: [...this.target], up: [...this.up], fov: this.fov, width, height};
   }
 
   /** What the scheduler takes. */
   toScheduler(width, height) {
-    return { position: this.position, direction: this.direction, up: this.up, fov: this.fov, aspect: width / Math.max(1, height) };
+    return {
+      position: this.position,
+      direction: this.direction,
+      up: this.up,
+      fov: this.fov,
+      aspect: width / Math.max(1, height)
+    };
   }
 }

@@ -8,20 +8,23 @@
 //               {type: 'error', req, error, permanent, attempts}
 // Network errors, 5xx, 408 and 429 are retried with exponential back-off; other 4xx and
 // undecodable bytes are permanent (retrying cannot help). A cancelled request sends nothing.
-import { decompress } from '../../node_modules/fzstd/esm/index.mjs';
-import { decodeTile, parseTileHeaders } from './decode.js';
+import {decompress} from '../../node_modules/fzstd/esm/index.mjs';
 
-const config = { retries: 3, backoffMs: 300 };
-const running = new Map(); // req -> AbortController
+import {decodeTile, parseTileHeaders} from './decode.js';
 
-const sleep = (ms, signal) =>
-  new Promise((resolve) => {
-    const t = setTimeout(resolve, ms);
-    signal.addEventListener('abort', () => {
-      clearTimeout(t);
-      resolve();
-    }, { once: true });
-  });
+const config = {
+  retries: 3,
+  backoffMs: 300
+};
+const running = new Map();  // req -> AbortController
+
+const sleep = (ms, signal) => new Promise((resolve) => {
+  const t = setTimeout(resolve, ms);
+  signal.addEventListener('abort', () => {
+    clearTimeout(t);
+    resolve();
+  }, {once: true});
+});
 
 async function errorDetail(res) {
   try {
@@ -35,20 +38,20 @@ async function errorDetail(res) {
 async function run(m) {
   const ctrl = new AbortController();
   running.set(m.req, ctrl);
-  const { signal } = ctrl;
+  const {signal} = ctrl;
   const t0 = performance.now();
   const fail = (error, permanent, attempts) => {
-    if (!signal.aborted) postMessage({ type: 'error', req: m.req, error, permanent, attempts });
+    if (!signal.aborted) postMessage({type: 'error', req: m.req, error, permanent, attempts});
   };
   try {
-    for (let attempt = 1; ; ++attempt) {
+    for (let attempt = 1;; ++attempt) {
       if (signal.aborted) return;
-      postMessage({ type: 'fetching', req: m.req, attempt });
+      postMessage({type: 'fetching', req: m.req, attempt});
       const retry = attempt <= config.retries;
       let res;
       try {
-        const headers = m.range ? { Range: `bytes=${m.range[0]}-${m.range[1]}` } : undefined;
-        res = await fetch(m.url, { signal, headers });
+        const headers = m.range ? {Range: `bytes=${m.range[0]}-${m.range[1]}`} : undefined;
+        res = await fetch(m.url, {signal, headers});
       } catch (e) {
         if (signal.aborted) return;
         if (retry) {
@@ -84,8 +87,8 @@ async function run(m) {
       if (!r.ok) return fail(`bad tile: ${r.error}`, true, attempt);
       if (signal.aborted) return;
       postMessage(
-        { type: 'tile', req: m.req, tile: r.tile, netBytes: body.length, ms: performance.now() - t0 },
-        [r.tile.data.buffer],
+          {type: 'tile', req: m.req, tile: r.tile, netBytes: body.length, ms: performance.now() - t0},
+          [r.tile.data.buffer],
       );
       return;
     }

@@ -4,14 +4,14 @@
 // Works on untrusted bytes: returns {ok: false, error} on any inconsistency, never throws.
 
 export const ENCODINGS = Object.freeze({
-  f32: { size: 4, dtype: 'float32' },
-  f16: { size: 2, dtype: 'float16' },
-  q16: { size: 2, dtype: 'uint16' },
-  q8: { size: 1, dtype: 'uint8' },
-  u8: { size: 1, dtype: 'uint8' },
+  f32: {size: 4, dtype: 'float32'},
+  f16: {size: 2, dtype: 'float16'},
+  q16: {size: 2, dtype: 'uint16'},
+  q8: {size: 1, dtype: 'uint8'},
+  u8: {size: 1, dtype: 'uint8'},
 });
 
-const MAX_TILE_ELEMENTS = 1 << 28; // 2^28 elements: a 512^3 scalar tile, far past any real LoD
+const MAX_TILE_ELEMENTS = 1 << 28;  // 2^28 elements: a 512^3 scalar tile, far past any real LoD
 
 /**
  * Tile metadata from the server's response headers.
@@ -21,15 +21,15 @@ const MAX_TILE_ELEMENTS = 1 << 28; // 2^28 elements: a 512^3 scalar tile, far pa
 export function parseTileHeaders(get) {
   const shapeText = get('X-Tile-Shape');
   const encoding = get('X-Tile-Encoding');
-  if (shapeText === null) return { ok: false, error: 'missing X-Tile-Shape header' };
-  if (encoding === null) return { ok: false, error: 'missing X-Tile-Encoding header' };
+  if (shapeText === null) return {ok: false, error: 'missing X-Tile-Shape header'};
+  if (encoding === null) return {ok: false, error: 'missing X-Tile-Encoding header'};
   const shape = shapeText.split(',').map((s) => Number(s.trim()));
   if (shape.length !== 4 || !shape.every((v) => Number.isInteger(v) && v > 0)) {
-    return { ok: false, error: `X-Tile-Shape: expected 4 positive integers, got '${shapeText}'` };
+    return {ok: false, error: `X-Tile-Shape: expected 4 positive integers, got '${shapeText}'`};
   }
   const shuffleText = get('X-Tile-Shuffle') ?? '0';
   if (shuffleText !== '0' && shuffleText !== '1') {
-    return { ok: false, error: `X-Tile-Shuffle: expected 0 or 1, got '${shuffleText}'` };
+    return {ok: false, error: `X-Tile-Shuffle: expected 0 or 1, got '${shuffleText}'`};
   }
   const num = (name) => {
     const t = get(name);
@@ -39,8 +39,8 @@ export function parseTileHeaders(get) {
   };
   const min = num('X-Tile-Min');
   const max = num('X-Tile-Max');
-  if (Number.isNaN(min) || Number.isNaN(max)) return { ok: false, error: 'X-Tile-Min/X-Tile-Max: not numbers' };
-  return { ok: true, meta: { shape, encoding, shuffle: shuffleText === '1', min, max } };
+  if (Number.isNaN(min) || Number.isNaN(max)) return {ok: false, error: 'X-Tile-Min/X-Tile-Max: not numbers'};
+  return {ok: true, meta: {shape, encoding, shuffle: shuffleText === '1', min, max}};
 }
 
 /**
@@ -49,21 +49,22 @@ export function parseTileHeaders(get) {
  * tile's known size (a "zstd bomb").
  */
 export function zstdContentSize(b) {
-  if (b.length < 6) return { ok: false, error: `zstd frame too short (${b.length} bytes)` };
-  if (b[0] !== 0x28 || b[1] !== 0xb5 || b[2] !== 0x2f || b[3] !== 0xfd) return { ok: false, error: 'not a zstd frame (bad magic)' };
+  if (b.length < 6) return {ok: false, error: `zstd frame too short (${b.length} bytes)`};
+  if (b[0] !== 0x28 || b[1] !== 0xb5 || b[2] !== 0x2f || b[3] !== 0xfd)
+    return {ok: false, error: 'not a zstd frame (bad magic)'};
   const fhd = b[4];
-  if (fhd & 0x08) return { ok: false, error: 'zstd frame header: reserved bit set' };
+  if (fhd & 0x08) return {ok: false, error: 'zstd frame header: reserved bit set'};
   const fcsFlag = fhd >> 6;
   const single = (fhd >> 5) & 1;
   const dictBytes = [0, 1, 2, 4][fhd & 3];
   const fcsBytes = fcsFlag === 0 ? single : 1 << fcsFlag;
-  if (fcsBytes === 0) return { ok: false, error: 'zstd frame does not record its content size' };
+  if (fcsBytes === 0) return {ok: false, error: 'zstd frame does not record its content size'};
   const at = 5 + (single ? 0 : 1) + dictBytes;
-  if (b.length < at + fcsBytes) return { ok: false, error: 'zstd frame header truncated' };
+  if (b.length < at + fcsBytes) return {ok: false, error: 'zstd frame header truncated'};
   let v = 0;
   for (let k = fcsBytes - 1; k >= 0; --k) v = v * 256 + b[at + k];
   if (fcsBytes === 2) v += 256;
-  return { ok: true, size: v };
+  return {ok: true, size: v};
 }
 
 /** Inverse of the byte shuffle: planes (all byte 0s, all byte 1s, ...) back to elements. */
@@ -88,9 +89,12 @@ function half() {
     const e = (h >> 10) & 0x1f;
     const f = h & 0x3ff;
     let v;
-    if (e === 0) v = f * 2 ** -24;
-    else if (e === 31) v = f === 0 ? Infinity : NaN;
-    else v = (1 + f / 1024) * 2 ** (e - 15);
+    if (e === 0)
+      v = f * 2 ** -24;
+    else if (e === 31)
+      v = f === 0 ? Infinity : NaN;
+    else
+      v = (1 + f / 1024) * 2 ** (e - 15);
     halfTable[h] = s * v;
   }
   return halfTable;
@@ -123,8 +127,10 @@ export function dequantise(bytes, encoding, min, max) {
       const Q = encoding === 'q16' ? 65535 : 255;
       const step = max > min ? (max - min) / Q : 0;
       const out = new Float32Array(n);
-      if (encoding === 'q16') for (let i = 0; i < n; ++i) out[i] = min + view.getUint16(i * 2, true) * step;
-      else for (let i = 0; i < n; ++i) out[i] = min + bytes[i] * step;
+      if (encoding === 'q16')
+        for (let i = 0; i < n; ++i) out[i] = min + view.getUint16(i * 2, true) * step;
+      else
+        for (let i = 0; i < n; ++i) out[i] = min + bytes[i] * step;
       return out;
     }
     default:
@@ -142,36 +148,37 @@ export function dequantise(bytes, encoding, min, max) {
  */
 export function decodeTile(stored, meta, decompress, expected = null) {
   const enc = ENCODINGS[meta.encoding];
-  if (!enc) return { ok: false, error: `unknown encoding '${meta.encoding}'` };
+  if (!enc) return {ok: false, error: `unknown encoding '${meta.encoding}'`};
   const shape = meta.shape;
   if (expected) {
     if (expected.encoding && expected.encoding !== meta.encoding) {
-      return { ok: false, error: `encoding ${meta.encoding}, manifest says ${expected.encoding}` };
+      return {ok: false, error: `encoding ${meta.encoding}, manifest says ${expected.encoding}`};
     }
     if (expected.shape && expected.shape.join(',') !== shape.join(',')) {
-      return { ok: false, error: `shape ${shape.join('x')}, manifest says ${expected.shape.join('x')}` };
+      return {ok: false, error: `shape ${shape.join('x')}, manifest says ${expected.shape.join('x')}`};
     }
   }
-  if (shape[0] !== shape[1] || shape[1] !== shape[2]) return { ok: false, error: `tile not cubic: ${shape.join('x')}` };
+  if (shape[0] !== shape[1] || shape[1] !== shape[2]) return {ok: false, error: `tile not cubic: ${shape.join('x')}`};
   const elements = shape[0] * shape[1] * shape[2] * shape[3];
-  if (!(elements <= MAX_TILE_ELEMENTS)) return { ok: false, error: `tile too large: ${shape.join('x')}` };
-  if ((meta.encoding === 'q16' || meta.encoding === 'q8') && !(Number.isFinite(meta.min) && Number.isFinite(meta.max))) {
-    return { ok: false, error: `encoding ${meta.encoding} needs the tile min/max` };
+  if (!(elements <= MAX_TILE_ELEMENTS)) return {ok: false, error: `tile too large: ${shape.join('x')}`};
+  if ((meta.encoding === 'q16' || meta.encoding === 'q8') &&
+      !(Number.isFinite(meta.min) && Number.isFinite(meta.max))) {
+    return {ok: false, error: `encoding ${meta.encoding} needs the tile min/max`};
   }
   const rawSize = elements * enc.size;
   const fcs = zstdContentSize(stored);
   if (!fcs.ok) return fcs;
-  if (fcs.size !== rawSize) return { ok: false, error: `zstd frame holds ${fcs.size} bytes, expected ${rawSize}` };
+  if (fcs.size !== rawSize) return {ok: false, error: `zstd frame holds ${fcs.size} bytes, expected ${rawSize}`};
   let raw;
   try {
     raw = decompress(stored, new Uint8Array(rawSize));
   } catch (e) {
-    return { ok: false, error: `zstd: ${e && e.message ? e.message : e}` };
+    return {ok: false, error: `zstd: ${e && e.message ? e.message : e}`};
   }
   if (!raw || raw.length !== rawSize) {
-    return { ok: false, error: `zstd frame holds ${raw ? raw.length : 0} bytes, expected ${rawSize}` };
+    return {ok: false, error: `zstd frame holds ${raw ? raw.length : 0} bytes, expected ${rawSize}`};
   }
   const bytes = meta.shuffle ? unshuffle(raw, enc.size) : raw;
   const data = dequantise(bytes, meta.encoding, meta.min, meta.max);
-  return { ok: true, tile: { data, shape, min: meta.min, max: meta.max, encoding: meta.encoding } };
+  return {ok: true, tile: {data, shape, min: meta.min, max: meta.max, encoding: meta.encoding}};
 }

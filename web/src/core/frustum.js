@@ -1,6 +1,6 @@
 // View frustum as inward-facing planes through the camera position, and the AABB test used by the
 // scheduler for culling. No far plane: the LoD distance rules already bound how far tiles load.
-import { cross, dot, normalize, sub } from './vec3.js';
+import {cross, dot, normalize, sub} from './vec3.js';
 
 /**
  * Orthonormal camera basis from a direction and an up hint.
@@ -14,7 +14,7 @@ export function cameraBasis(direction, up) {
   if (!(rn > 1e-12)) return null;
   const right = [r[0] / rn, r[1] / rn, r[2] / rn];
   const u = cross(right, f);
-  return { forward: f, right, up: u };
+  return {forward: f, right, up: u};
 }
 
 /**
@@ -26,7 +26,7 @@ export function cameraBasis(direction, up) {
 export function frustumPlanes(camera, margin = 0) {
   const basis = cameraBasis(camera.direction, camera.up);
   if (!basis) return null;
-  const { forward: f, right: r, up: u } = basis;
+  const {forward: f, right: r, up: u} = basis;
   const tv = Math.tan((camera.fov * Math.PI) / 360) * (1 + margin);
   const th = tv * camera.aspect;
   const plane = (a, b, s) => normalize([f[0] * a + b[0] * s, f[1] * a + b[1] * s, f[2] * a + b[2] * s]);
@@ -75,8 +75,10 @@ export function boxInPyramidExact(apex, rays, normals, min, max) {
     let anyNeg = false;
     for (const r of rays) {
       const p = r[0] * n0 + r[1] * n1 + r[2] * n2;
-      if (p > 1e-12) anyPos = true;
-      else if (p < -1e-12) anyNeg = true;
+      if (p > 1e-12)
+        anyPos = true;
+      else if (p < -1e-12)
+        anyNeg = true;
     }
     const cp = c[0] * n0 + c[1] * n1 + c[2] * n2;
     const rad = Math.abs(n0) * h[0] + Math.abs(n1) * h[1] + Math.abs(n2) * h[2];
@@ -85,8 +87,10 @@ export function boxInPyramidExact(apex, rays, normals, min, max) {
     if (!anyNeg && cp + rad < 0) return true;
     return false;
   };
-  for (const n of normals) if (separated(n[0], n[1], n[2])) return false;
-  for (let a = 0; a < 3; ++a) if (separated(a === 0 ? 1 : 0, a === 1 ? 1 : 0, a === 2 ? 1 : 0)) return false;
+  for (const n of normals)
+    if (separated(n[0], n[1], n[2])) return false;
+  for (let a = 0; a < 3; ++a)
+    if (separated(a === 0 ? 1 : 0, a === 1 ? 1 : 0, a === 2 ? 1 : 0)) return false;
   for (let a = 0; a < 3; ++a) {
     for (const r of rays) {
       // e_a x r
@@ -104,13 +108,16 @@ export function boxInPyramidExact(apex, rays, normals, min, max) {
 export function pyramidRays(camera, margin = 0) {
   const basis = cameraBasis(camera.direction, camera.up);
   if (!basis) return null;
-  const { forward: f, right: r, up: u } = basis;
+  const {forward: f, right: r, up: u} = basis;
   const tv = Math.tan((camera.fov * Math.PI) / 360) * (1 + margin);
   const th = tv * camera.aspect;
   const rays = [];
   for (const sx of [-1, 1]) {
     for (const sy of [-1, 1]) {
-      rays.push(normalize([f[0] + r[0] * th * sx + u[0] * tv * sy, f[1] + r[1] * th * sx + u[1] * tv * sy, f[2] + r[2] * th * sx + u[2] * tv * sy]));
+      rays.push(normalize([
+        f[0] + r[0] * th * sx + u[0] * tv * sy, f[1] + r[1] * th * sx + u[1] * tv * sy,
+        f[2] + r[2] * th * sx + u[2] * tv * sy
+      ]));
     }
   }
   return rays;

@@ -11,17 +11,18 @@ export class Loader {
    */
   constructor(opts) {
     this.opts = opts;
-    const make = opts.makeWorker ?? (() => new Worker(new URL('./decode-worker.js', import.meta.url), { type: 'module' }));
+    const make =
+        opts.makeWorker ?? (() => new Worker(new URL('./decode-worker.js', import.meta.url), {type: 'module'}));
     this.workers = [];
     this.nextReq = 1;
-    this.byReq = new Map(); // req -> {tileId, worker}
-    this.byTile = new Map(); // tileId -> req
+    this.byReq = new Map();   // req -> {tileId, worker}
+    this.byTile = new Map();  // tileId -> req
     for (let k = 0; k < Math.max(1, opts.workers ?? 2); ++k) {
       const w = make();
       w.busy = 0;
       w.onmessage = (ev) => this.#message(w, ev.data);
       w.onerror = (ev) => this.#workerFailed(w, ev);
-      w.postMessage({ type: 'config', retries: opts.retries ?? 3, backoffMs: opts.backoffMs ?? 300 });
+      w.postMessage({type: 'config', retries: opts.retries ?? 3, backoffMs: opts.backoffMs ?? 300});
       this.workers.push(w);
     }
   }
@@ -30,10 +31,10 @@ export class Loader {
   fetch(tileId, request) {
     const w = this.workers.reduce((a, b) => (b.busy < a.busy ? b : a));
     const req = this.nextReq++;
-    this.byReq.set(req, { tileId, worker: w });
+    this.byReq.set(req, {tileId, worker: w});
     this.byTile.set(tileId, req);
     w.busy += 1;
-    w.postMessage({ type: 'fetch', req, ...request });
+    w.postMessage({type: 'fetch', req, ...request});
     return req;
   }
 
@@ -42,7 +43,7 @@ export class Loader {
     if (req === undefined) return false;
     const r = this.byReq.get(req);
     this.#done(req);
-    r.worker.postMessage({ type: 'cancel', req });
+    r.worker.postMessage({type: 'cancel', req});
     return true;
   }
 
@@ -57,7 +58,7 @@ export class Loader {
 
   #message(w, m) {
     const r = this.byReq.get(m.req);
-    if (!r) return; // cancelled or superseded
+    if (!r) return;  // cancelled or superseded
     if (m.type === 'fetching') {
       this.opts.onFetching?.(r.tileId, m.attempt);
     } else if (m.type === 'tile') {

@@ -4,7 +4,7 @@
 
 const ENCODINGS = ['f32', 'f16', 'q16', 'q8', 'u8'];
 const KINDS = ['scalar', 'vector', 'flags'];
-export const MAX_LOD_LIMIT = 15; // LoD bits live in 16-bit masks; 2^15 voxels per axis is far past use
+export const MAX_LOD_LIMIT = 15;  // LoD bits live in 16-bit masks; 2^15 voxels per axis is far past use
 
 class Bad extends Error {}
 
@@ -63,7 +63,7 @@ function quantity(qv, k, path) {
   if (qv.components !== wantC) fail(`${path}.components`, `expected ${wantC} for kind ${qv.kind}`);
   if (!ENCODINGS.includes(qv.encoding)) fail(`${path}.encoding`, `expected one of ${ENCODINGS.join(', ')}`);
   if ((qv.kind === 'flags') !== (qv.encoding === 'u8')) {
-    fail(`${path}.encoding`, qv.kind === 'flags' ? "expected 'u8' for flags" : "'u8' is only for flags");
+    fail(`${path}.encoding`, qv.kind === 'flags' ? 'expected \'u8\' for flags' : '\'u8\' is only for flags');
   }
   if (typeof qv.shuffle !== 'boolean') fail(`${path}.shuffle`, 'expected true or false');
   if (qv.kind === 'scalar') {
@@ -73,7 +73,7 @@ function quantity(qv, k, path) {
     vecN(qv.min, 4, `${path}.min`);
     vecN(qv.max, 4, `${path}.max`);
   }
-  if (qv.kind === 'flags' && qv.name !== '_flags') fail(`${path}.name`, "the flags quantity must be named '_flags'");
+  if (qv.kind === 'flags' && qv.name !== '_flags') fail(`${path}.name`, 'the flags quantity must be named \'_flags\'');
   return k;
 }
 
@@ -112,8 +112,9 @@ function regionTiles(t, quantities, L1, path) {
 
 function validate(m) {
   obj(m, 'manifest');
-  if (m.format !== 'cfdtiles-dataset') fail('manifest.format', "expected 'cfdtiles-dataset'");
-  if (m.version !== 1) fail('manifest.version', `expected 1 (this client reads format version 1), got ${JSON.stringify(m.version)}`);
+  if (m.format !== 'cfdtiles-dataset') fail('manifest.format', 'expected \'cfdtiles-dataset\'');
+  if (m.version !== 1)
+    fail('manifest.version', `expected 1 (this client reads format version 1), got ${JSON.stringify(m.version)}`);
   const bounds = box(m.bounds, 'manifest.bounds');
   vecN(m.origin, 3, 'manifest.origin');
   obj(m.grid, 'manifest.grid');
@@ -128,7 +129,8 @@ function validate(m) {
   const L = int(m.max_lod, 'manifest.max_lod', 0, MAX_LOD_LIMIT);
   const L1 = L + 1;
   int(m.halo, 'manifest.halo', 0, 1);
-  if (m.voxel_order !== undefined && m.voxel_order !== 'x-fastest') fail('manifest.voxel_order', "expected 'x-fastest'");
+  if (m.voxel_order !== undefined && m.voxel_order !== 'x-fastest')
+    fail('manifest.voxel_order', 'expected \'x-fastest\'');
   if (m.times !== undefined) arr(m.times, 'manifest.times').forEach((t, k) => str(t, `manifest.times[${k}]`));
 
   const qs = arr(m.quantities, 'manifest.quantities');
@@ -138,9 +140,11 @@ function validate(m) {
     quantity(qv, k, `manifest.quantities[${k}]`);
     if (names.has(qv.name)) fail(`manifest.quantities[${k}].name`, `duplicate name '${qv.name}'`);
     names.add(qv.name);
-    if (qv.kind === 'flags' && k !== qs.length - 1) fail(`manifest.quantities[${k}]`, "'_flags' must be the last quantity");
+    if (qv.kind === 'flags' && k !== qs.length - 1)
+      fail(`manifest.quantities[${k}]`, '\'_flags\' must be the last quantity');
   });
-  if (!qs.some((qv) => qv.kind !== 'flags')) fail('manifest.quantities', 'expected at least one scalar or vector quantity');
+  if (!qs.some((qv) => qv.kind !== 'flags'))
+    fail('manifest.quantities', 'expected at least one scalar or vector quantity');
 
   const regions = arr(m.regions, 'manifest.regions');
   let prev = -1;
@@ -166,7 +170,8 @@ function validate(m) {
     regionTiles(r.tiles, qs, L1, `${p}.tiles`);
   });
   if (m.empty_regions !== undefined) {
-    arr(m.empty_regions, 'manifest.empty_regions').forEach((v, k) => int(v, `manifest.empty_regions[${k}]`, 0, total - 1));
+    arr(m.empty_regions, 'manifest.empty_regions')
+        .forEach((v, k) => int(v, `manifest.empty_regions[${k}]`, 0, total - 1));
   }
   if (m.geometry !== undefined) {
     arr(m.geometry, 'manifest.geometry').forEach((g, k) => {
@@ -174,17 +179,17 @@ function validate(m) {
       str(g.file, `manifest.geometry[${k}].file`);
     });
   }
-  return { bounds };
+  return {bounds};
 }
 
 /** @returns {{ok: true, manifest: object} | {ok: false, error: string}} */
 export function validateManifest(m) {
   try {
     validate(m);
-    return { ok: true, manifest: m };
+    return {ok: true, manifest: m};
   } catch (e) {
-    if (e instanceof Bad) return { ok: false, error: e.message };
-    return { ok: false, error: `manifest: ${e.message}` };
+    if (e instanceof Bad) return {ok: false, error: e.message};
+    return {ok: false, error: `manifest: ${e.message}`};
   }
 }
 

@@ -10,22 +10,22 @@
 
 /** Thesis Table 4.4, scalars: LoD 0..5. swap = % of screen height. */
 export const THESIS_SCALAR = Object.freeze([
-  { load: 12, swap: 10, unload: 16 },
-  { load: 10, swap: 20, unload: 14 },
-  { load: 8, swap: 30, unload: 12 },
-  { load: 6, swap: 40, unload: 10 },
-  { load: 3, swap: 50, unload: 9 },
-  { load: 2, swap: 70, unload: 8 },
+  {load: 12, swap: 10, unload: 16},
+  {load: 10, swap: 20, unload: 14},
+  {load: 8, swap: 30, unload: 12},
+  {load: 6, swap: 40, unload: 10},
+  {load: 3, swap: 50, unload: 9},
+  {load: 2, swap: 70, unload: 8},
 ]);
 
 /** Thesis Table 4.5, vectors: LoD 0..5. */
 export const THESIS_VECTOR = Object.freeze([
-  { load: 4.5, render: 3.5, unload: 11 },
-  { load: 4, render: 2.8, unload: 10 },
-  { load: 3.5, render: 2.3, unload: 9 },
-  { load: 3, render: 2, unload: 8 },
-  { load: 2.5, render: 1.7, unload: 7 },
-  { load: 2, render: 1.5, unload: 6 },
+  {load: 4.5, render: 3.5, unload: 11},
+  {load: 4, render: 2.8, unload: 10},
+  {load: 3.5, render: 2.3, unload: 9},
+  {load: 3, render: 2, unload: 8},
+  {load: 2.5, render: 1.7, unload: 7},
+  {load: 2, render: 1.5, unload: 6},
 ]);
 
 /**
@@ -38,13 +38,15 @@ export function defaultLods(kind, maxLod) {
   const lods = [];
   for (let l = 0; l <= maxLod; ++l) {
     if (l < table.length) {
-      lods.push({ ...table[l] });
+      lods.push({...table[l]});
       continue;
     }
     const p = lods[l - 1];
-    const next = { load: p.load * 0.75, unload: p.unload * 0.75 };
-    if (kind === 'vector') next.render = p.render * 0.75;
-    else next.swap = Math.min(95, p.swap + 10);
+    const next = {load: p.load * 0.75, unload: p.unload * 0.75};
+    if (kind === 'vector')
+      next.render = p.render * 0.75;
+    else
+      next.swap = Math.min(95, p.swap + 10);
     lods.push(next);
   }
   return lods;
@@ -62,7 +64,7 @@ export function defaultLods(kind, maxLod) {
  *            afar is not blank). 0 = off, the thesis behaviour; the app turns it on.
  */
 export function defaultPolicy(kind, maxLod, strategy = 'full') {
-  return { strategy, kind, prefetchMargin: 0.2, overview: 0, lods: defaultLods(kind, maxLod) };
+  return {strategy, kind, prefetchMargin: 0.2, overview: 0, lods: defaultLods(kind, maxLod)};
 }
 
 /** The overview distance the app uses (ratio of the region size, like the LoD ratios). */
@@ -80,10 +82,10 @@ function finitePositive(v) {
 export function validatePolicy(policy, maxLod) {
   if (!policy || typeof policy !== 'object') return 'policy: expected an object';
   if (policy.strategy !== 'full' && policy.strategy !== 'thesis') {
-    return "policy.strategy: expected 'full' or 'thesis'";
+    return 'policy.strategy: expected \'full\' or \'thesis\'';
   }
   if (policy.kind !== 'scalar' && policy.kind !== 'vector') {
-    return "policy.kind: expected 'scalar' or 'vector'";
+    return 'policy.kind: expected \'scalar\' or \'vector\'';
   }
   const m = policy.prefetchMargin;
   if (typeof m !== 'number' || !Number.isFinite(m) || m < 0 || m > 4) {

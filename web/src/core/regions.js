@@ -17,9 +17,18 @@ export function prepareRegions(manifest) {
     maxLod: manifest.max_lod,
     halo: manifest.halo,
     ids: new Float64Array(n),
-    cx: f64(), cy: f64(), cz: f64(), size: f64(), ext: f64(),
-    minx: f64(), miny: f64(), minz: f64(), maxx: f64(), maxy: f64(), maxz: f64(),
-    quantities: manifest.quantities.map((q) => ({ name: q.name, kind: q.kind, components: q.components })),
+    cx: f64(),
+    cy: f64(),
+    cz: f64(),
+    size: f64(),
+    ext: f64(),
+    minx: f64(),
+    miny: f64(),
+    minz: f64(),
+    maxx: f64(),
+    maxy: f64(),
+    maxz: f64(),
+    quantities: manifest.quantities.map((q) => ({name: q.name, kind: q.kind, components: q.components})),
     ranges: [],
     indexOfId: new Map(),
   };
@@ -29,9 +38,15 @@ export function prepareRegions(manifest) {
     const hi = g.bounds.max;
     r.ids[i] = g.id;
     r.indexOfId.set(g.id, i);
-    r.minx[i] = lo[0]; r.miny[i] = lo[1]; r.minz[i] = lo[2];
-    r.maxx[i] = hi[0]; r.maxy[i] = hi[1]; r.maxz[i] = hi[2];
-    r.cx[i] = (lo[0] + hi[0]) / 2; r.cy[i] = (lo[1] + hi[1]) / 2; r.cz[i] = (lo[2] + hi[2]) / 2;
+    r.minx[i] = lo[0];
+    r.miny[i] = lo[1];
+    r.minz[i] = lo[2];
+    r.maxx[i] = hi[0];
+    r.maxy[i] = hi[1];
+    r.maxz[i] = hi[2];
+    r.cx[i] = (lo[0] + hi[0]) / 2;
+    r.cy[i] = (lo[1] + hi[1]) / 2;
+    r.cz[i] = (lo[2] + hi[2]) / 2;
     const dx = hi[0] - lo[0];
     const dy = hi[1] - lo[1];
     const dz = hi[2] - lo[2];
@@ -45,7 +60,7 @@ export function prepareRegions(manifest) {
   return r;
 }
 
-const MAX_GRID_CELLS = 1 << 24; // 64 MB of lookup at most; larger grids fall back to a full scan
+const MAX_GRID_CELLS = 1 << 24;  // 64 MB of lookup at most; larger grids fall back to a full scan
 
 /**
  * Region index by grid cell (-1: empty region), so the scheduler can visit only the cells near the
@@ -60,7 +75,7 @@ function gridLookup(manifest) {
     slot[g.id] = i;
   });
   const size = manifest.grid.region_size;
-  return { dims, min: manifest.bounds.min, size, maxSize: (size[0] + size[1] + size[2]) / 6, slot };
+  return {dims, min: manifest.bounds.min, size, maxSize: (size[0] + size[1] + size[2]) / 6, slot};
 }
 
 /**
@@ -90,7 +105,7 @@ function cullRanges(manifest, q, L1) {
       }
     }
   }
-  if (C !== 1 || manifest.halo === 0) return { C, lo, hi };
+  if (C !== 1 || manifest.halo === 0) return {C, lo, hi};
 
   const [nx, ny, nz] = manifest.grid.dims;
   const slot = new Map();
@@ -109,7 +124,7 @@ function cullRanges(manifest, q, L1) {
           const x = ix + dx;
           if (x < 0 || x >= nx || (dx === 0 && dy === 0 && dz === 0)) continue;
           const j = slot.get(x + y * nx + z * nx * ny);
-          if (j === undefined) continue; // empty neighbour: the halo repeats own voxels
+          if (j === undefined) continue;  // empty neighbour: the halo repeats own voxels
           for (let l = 0; l < L1; ++l) {
             const a = i * L1 + l;
             const b = j * L1 + l;
@@ -120,7 +135,7 @@ function cullRanges(manifest, q, L1) {
       }
     }
   }
-  return { C, lo: ulo, hi: uhi };
+  return {C, lo: ulo, hi: uhi};
 }
 
 /**
@@ -134,7 +149,7 @@ function cullRanges(manifest, q, L1) {
  */
 export function tilePasses(ranges, L1, i, lod, filter) {
   if (!filter || !ranges) return true;
-  const { C, lo, hi } = ranges;
+  const {C, lo, hi} = ranges;
   const k = (i * L1 + lod) * C;
   switch (filter.kind) {
     case 'iso': {

@@ -26,14 +26,14 @@
 // fit; to make room, cached tiles not drawn this frame are evicted, least useful first (other
 // quantity or out of view, then prefetch-only, then visible but superseded; LRU inside a class).
 // Drawn tiles are only evicted when the budget itself was lowered below what is drawn.
-import { boxInPyramidExact, pyramidRays } from './frustum.js';
-import { tilePasses } from './regions.js';
-import { decodedBytes } from './tile-key.js';
+import {boxInPyramidExact, pyramidRays} from './frustum.js';
+import {tilePasses} from './regions.js';
+import {decodedBytes} from './tile-key.js';
 
 const CLASS_VISIBLE = 0;
 const CLASS_PREFETCH = 1;
 const NO_LOD = -1;
-const OVERVIEW_KEEP = 1.2; // overview tiles are unloaded past 1.2 x the overview distance
+const OVERVIEW_KEEP = 1.2;  // overview tiles are unloaded past 1.2 x the overview distance
 // Boxes closer than this many region extents get the exact pyramid test on top of the plane test
 // (the plane test passes some boxes near the apex that are out of view; those are the finest,
 // largest tiles).
@@ -43,14 +43,16 @@ const EXACT_RANGE = 3;
 function exactPyramid(camera, margin) {
   const P = pyramid(camera, margin);
   const normals = [0, 1, 2, 3].map((k) => [P[k * 3], P[k * 3 + 1], P[k * 3 + 2]]);
-  return { normals, rays: pyramidRays(camera, margin) };
+  return {normals, rays: pyramidRays(camera, margin)};
 }
 
 /** Plane normals of the view pyramid, flattened for the hot loop (see frustum.js for the maths). */
 function pyramid(camera, margin) {
   const f = norm(camera.direction);
-  let r = [f[1] * camera.up[2] - f[2] * camera.up[1], f[2] * camera.up[0] - f[0] * camera.up[2],
-    f[0] * camera.up[1] - f[1] * camera.up[0]];
+  let r = [
+    f[1] * camera.up[2] - f[2] * camera.up[1], f[2] * camera.up[0] - f[0] * camera.up[2],
+    f[0] * camera.up[1] - f[1] * camera.up[0]
+  ];
   r = norm(r);
   const u = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
   const tv = Math.tan((camera.fov * Math.PI) / 360) * (1 + margin);
@@ -90,7 +92,7 @@ function boxVisible(P, R, i, px, py, pz) {
   return true;
 }
 
-const highestBit = (m) => 31 - Math.clz32(m); // -1 for 0
+const highestBit = (m) => 31 - Math.clz32(m);  // -1 for 0
 const lowestBit = (m) => (m === 0 ? -1 : 31 - Math.clz32(m & -m));
 
 /** Per-frame scratch memory kept on the prepared regions (allocated once per dataset). */
@@ -107,7 +109,7 @@ function scratch(R) {
       vis: new Uint8Array(R.n),
       dist: new Float64Array(R.n),
       drawn: new Int8Array(R.n),
-      keep: new Uint16Array(R.n), // bit l set while d <= unload_l * s
+      keep: new Uint16Array(R.n),  // bit l set while d <= unload_l * s
     };
   }
   return R._scratch;
@@ -132,7 +134,7 @@ function scratch(R) {
  *            refused by the budget (nothing more will change without a camera or setting change)
  */
 export function schedule(input) {
-  const { regions: R, keys, cache, camera, policy } = input;
+  const {regions: R, keys, cache, camera, policy} = input;
   const q = input.quantity;
   const comp = input.companion ?? -1;
   const filter = policy.strategy === 'full' ? input.filter ?? null : null;
@@ -154,13 +156,14 @@ export function schedule(input) {
   // one, so camera jitter at the edge of the view does not cancel and re-request the same tiles.
   const keepMargin = 2 * policy.prefetchMargin + 0.1;
   const keepAlive = pyramid(camera, keepMargin);
-  let exact = null; // built on first use
+  let exact = null;  // built on first use
   const exactIn = (i, which) => {
     if (!exact) {
       exact = [exactPyramid(camera, 0), exactPyramid(camera, policy.prefetchMargin), exactPyramid(camera, keepMargin)];
     }
     const x = exact[which];
-    return boxInPyramidExact(camera.position, x.rays, x.normals, [R.minx[i], R.miny[i], R.minz[i]], [R.maxx[i], R.maxy[i], R.maxz[i]]);
+    return boxInPyramidExact(
+        camera.position, x.rays, x.normals, [R.minx[i], R.miny[i], R.minz[i]], [R.maxx[i], R.maxy[i], R.maxz[i]]);
   };
   const tanHalf = Math.tan((camera.fov * Math.PI) / 360);
   // Overview (full strategy, beyond the thesis): LoD 0 of every region in the (prefetch) view
@@ -183,7 +186,7 @@ export function schedule(input) {
     const factor = input.gpuFactor?.[qi] ?? 1;
     return lods.map((_, l) => {
       const cpu = decodedBytes(l, R.halo, quant);
-      return { cpu, gpu: Math.ceil(cpu * factor) };
+      return {cpu, gpu: Math.ceil(cpu * factor)};
     });
   };
   const estQ = est(q);
@@ -217,18 +220,26 @@ export function schedule(input) {
       }
     }
     let vis = 0;
-    if (boxVisible(strict, R, i, px, py, pz)) vis = 7;
-    else if (boxVisible(wide, R, i, px, py, pz)) vis = 6;
-    else if (boxVisible(keepAlive, R, i, px, py, pz)) vis = 4;
+    if (boxVisible(strict, R, i, px, py, pz))
+      vis = 7;
+    else if (boxVisible(wide, R, i, px, py, pz))
+      vis = 6;
+    else if (boxVisible(keepAlive, R, i, px, py, pz))
+      vis = 4;
     if (vis !== 0 && d < EXACT_RANGE * R.ext[i]) {
-      if (!exactIn(i, 2)) vis = 0;
-      else if (!exactIn(i, 1)) vis = 4;
-      else if (!exactIn(i, 0)) vis = 6;
-      else vis = 7;
+      if (!exactIn(i, 2))
+        vis = 0;
+      else if (!exactIn(i, 1))
+        vis = 4;
+      else if (!exactIn(i, 0))
+        vis = 6;
+      else
+        vis = 7;
     }
     S.vis[i] = vis;
     let keep = 0;
-    for (let l = 0; l <= L; ++l) if (d <= lods[l].unload * s) keep |= 1 << l;
+    for (let l = 0; l <= L; ++l)
+      if (d <= lods[l].unload * s) keep |= 1 << l;
     if (overview > 0 && d <= OVERVIEW_KEEP * overview * s) keep |= 1;
     S.keep[i] = keep;
     let tl = NO_LOD;
@@ -253,7 +264,7 @@ export function schedule(input) {
   const wId = [];
   const wRank = [];
   const wDist = [];
-  const wVisTarget = []; // 1 when this want is what a visible region needs to be complete
+  const wVisTarget = [];  // 1 when this want is what a visible region needs to be complete
   let pendingVisible = 0;
   let culledFrustum = 0;
   let culledRange = 0;
@@ -316,8 +327,10 @@ export function schedule(input) {
       for (let l = 0; l <= tl; ++l) {
         const bit = 1 << l;
         const visTarget = visible && l <= td ? 1 : 0;
-        if (((have | blk) & bit) === 0) want(keys.id(i, q, l), 0, l, 0, d, visTarget);
-        else if (visTarget && (pendingM[i] & bit) !== 0) pendingVisible += 1;
+        if (((have | blk) & bit) === 0)
+          want(keys.id(i, q, l), 0, l, 0, d, visTarget);
+        else if (visTarget && (pendingM[i] & bit) !== 0)
+          pendingVisible += 1;
         if (comp >= 0 && ((cRes[i] | cPend[i] | cBlk[i]) & bit) === 0) {
           want(keys.id(i, comp, l), 0, l, 1, d, visTarget);
         }
@@ -366,8 +379,10 @@ export function schedule(input) {
       }
     }
     if (comp >= 0 && ((cRes[i] | cBlk[i]) & tbit) === 0) {
-      if ((cPend[i] & tbit) !== 0) pendingVisible += 1;
-      else want(keys.id(i, comp, tf), cls, tf, 1, d, 1);
+      if ((cPend[i] & tbit) !== 0)
+        pendingVisible += 1;
+      else
+        want(keys.id(i, comp, tf), cls, tf, 1, d, 1);
     }
   };
 
@@ -377,7 +392,8 @@ export function schedule(input) {
   if (G) {
     const reach = Math.max(lods[0].unload, lods[0].load, overview * OVERVIEW_KEEP) * G.maxSize;
     const lo = [0, 1, 2].map((a) => Math.max(0, Math.floor((camera.position[a] - reach - G.min[a]) / G.size[a])));
-    const hi = [0, 1, 2].map((a) => Math.min(G.dims[a] - 1, Math.floor((camera.position[a] + reach - G.min[a]) / G.size[a])));
+    const hi =
+        [0, 1, 2].map((a) => Math.min(G.dims[a] - 1, Math.floor((camera.position[a] + reach - G.min[a]) / G.size[a])));
     for (let z = lo[2]; z <= hi[2]; ++z) {
       for (let y = lo[1]; y <= hi[1]; ++y) {
         const row = (z * G.dims[1] + y) * G.dims[0];
@@ -394,9 +410,10 @@ export function schedule(input) {
   // Cache pass: unload rule, cancellation, and the eviction candidates for the budget.
   const evict = [];
   const cancel = [];
-  const candidates = []; // {id, cls, lastUsed, gpu, cpu}
+  const candidates = [];  // {id, cls, lastUsed, gpu, cpu}
   const drawnFlags = new Set();
-  for (const e of draw) if (e.flags) drawnFlags.add(keys.id(e.regionIndex, comp, e.lod));
+  for (const e of draw)
+    if (e.flags) drawnFlags.add(keys.id(e.regionIndex, comp, e.lod));
   let gpuFreed = 0;
   let cpuFreed = 0;
   let inFlight = cache.inFlight;
@@ -405,7 +422,7 @@ export function schedule(input) {
     const i = e.ri;
     evaluate(i);
     const ours = e.q === q || e.q === comp;
-    const beyond = ((S.keep[i] >> e.lod) & 1) === 0; // past its unload distance
+    const beyond = ((S.keep[i] >> e.lod) & 1) === 0;  // past its unload distance
     const inFlightNow = e.state === 'queued' || e.state === 'fetching';
     if (inFlightNow) {
       let useful = ours && !beyond;
@@ -431,16 +448,18 @@ export function schedule(input) {
     }
     const isDrawn = ours && (e.q === q ? S.drawn[i] === e.lod : drawnFlags.has(e.id));
     if (isDrawn) continue;
-    let cls = 2; // visible but not drawn (superseded)
-    if (!ours || (S.vis[i] & 2) === 0 || S.td[i] < 0 || e.lod > S.td[i]) cls = 0;
-    else if ((S.vis[i] & 1) === 0) cls = 1;
-    candidates.push({ id: e.id, cls, lastUsed: e.lastUsed, gpu, cpu });
+    let cls = 2;  // visible but not drawn (superseded)
+    if (!ours || (S.vis[i] & 2) === 0 || S.td[i] < 0 || e.lod > S.td[i])
+      cls = 0;
+    else if ((S.vis[i] & 1) === 0)
+      cls = 1;
+    candidates.push({id: e.id, cls, lastUsed: e.lastUsed, gpu, cpu});
   }
   candidates.sort((a, b) => a.cls - b.cls || a.lastUsed - b.lastUsed);
 
   let gpuFree = input.budgets.gpuBytes - cache.gpuCommitted() + gpuFreed;
   let cpuFree = input.budgets.cpuBytes - cache.cpuCommitted() + cpuFreed;
-  let next = 0; // candidates[0..next) are evicted
+  let next = 0;  // candidates[0..next) are evicted
   const takeCandidate = () => {
     const c = candidates[next++];
     evict.push(c.id);
@@ -464,8 +483,9 @@ export function schedule(input) {
     }
     if (gpuFree < 0 || cpuFree < 0) {
       // Drop drawn tiles, finest and farthest first.
-      const order = draw.map((x, k) => k).sort((a, b) => draw[b].lod - draw[a].lod
-        || S.dist[draw[b].regionIndex] - S.dist[draw[a].regionIndex]);
+      const order =
+          draw.map((x, k) => k)
+              .sort((a, b) => draw[b].lod - draw[a].lod || S.dist[draw[b].regionIndex] - S.dist[draw[a].regionIndex]);
       const dropped = new Set();
       for (const k of order) {
         if (gpuFree >= 0 && cpuFree >= 0) break;
@@ -481,7 +501,8 @@ export function schedule(input) {
           gpuFree += cache.get(fid).gpuBytes;
         }
       }
-      for (let k = draw.length - 1; k >= 0; --k) if (dropped.has(k)) draw.splice(k, 1);
+      for (let k = draw.length - 1; k >= 0; --k)
+        if (dropped.has(k)) draw.splice(k, 1);
     }
   }
 
@@ -520,8 +541,8 @@ export function schedule(input) {
     while (next < j) takeCandidate();
     gpuFree -= e.gpu;
     cpuFree -= e.cpu;
-    fetch.push({ id, lod, cls, distance: wDist[k], est: e });
-    if (wVisTarget[k]) visibleWaiting += 1; // started now, not on the GPU yet
+    fetch.push({id, lod, cls, distance: wDist[k], est: e});
+    if (wVisTarget[k]) visibleWaiting += 1;  // started now, not on the GPU yet
   }
 
   return {

@@ -1,14 +1,14 @@
 // One open dataset: its regions, tile cache and decode workers, and the per-frame step that runs
 // the scheduler and applies its answer (cancel, evict, fetch, upload). Knows the renderer only
 // through the interface documented in app.js; no DOM.
-import { prepareRegions } from './regions.js';
-import { KeySpace, tileEdge } from './tile-key.js';
-import { TileCache } from './tile-cache.js';
-import { Loader } from './loader.js';
-import { schedule } from './scheduler.js';
-import { APP_OVERVIEW, defaultPolicy, validatePolicy } from './policy.js';
+import {Loader} from './loader.js';
+import {APP_OVERVIEW, defaultPolicy, validatePolicy} from './policy.js';
+import {prepareRegions} from './regions.js';
+import {schedule} from './scheduler.js';
+import {TileCache} from './tile-cache.js';
+import {KeySpace, tileEdge} from './tile-key.js';
 
-const UPLOAD_BYTES_PER_FRAME = 32 << 20; // keeps a frame responsive when many tiles arrive at once
+const UPLOAD_BYTES_PER_FRAME = 32 << 20;  // keeps a frame responsive when many tiles arrive at once
 
 export class Session {
   /**
@@ -23,18 +23,18 @@ export class Session {
     this.onChange = opts.onChange ?? (() => {});
     this.regions = prepareRegions(opts.manifest);
     this.keys = new KeySpace(this.regions);
-    this.cache = new TileCache(this.keys, { retryBaseMs: opts.retryBaseMs ?? 3000 });
-    this.budgets = { ...opts.budgets };
+    this.cache = new TileCache(this.keys, {retryBaseMs: opts.retryBaseMs ?? 3000});
+    this.budgets = {...opts.budgets};
     this.maxConcurrent = opts.maxConcurrent ?? 6;
     this.flagsIndex = opts.manifest.quantities.findIndex((q) => q.kind === 'flags');
-    const pol = (kind) => ({ ...defaultPolicy(kind, opts.manifest.max_lod), overview: APP_OVERVIEW });
-    this.policies = { full: { scalar: pol('scalar'), vector: pol('vector') } };
+    const pol = (kind) => ({...defaultPolicy(kind, opts.manifest.max_lod), overview: APP_OVERVIEW});
+    this.policies = {full: {scalar: pol('scalar'), vector: pol('vector')}};
     this.strategy = 'full';
-    this.gpuFactor = opts.manifest.quantities.map(() => 1); // texture bytes per decoded byte, learned
+    this.gpuFactor = opts.manifest.quantities.map(() => 1);  // texture bytes per decoded byte, learned
     this.retries = 0;
     this.peakGpu = 0;
     this.peakCpu = 0;
-    this.last = null; // last scheduler output
+    this.last = null;  // last scheduler output
     this.schedulerMs = 0;
     this.loader = new Loader({
       workers: opts.workers ?? 2,
@@ -50,13 +50,13 @@ export class Session {
       onTile: (id, tile, netBytes) => {
         const s = this.cache.state(id);
         if (s !== 'queued' && s !== 'fetching') return;
-        this.cache.decoded(id, { ...tile, halo: this.manifest.halo }, netBytes);
+        this.cache.decoded(id, {...tile, halo: this.manifest.halo}, netBytes);
         this.onChange();
       },
       onError: (id, error, permanent) => {
         const s = this.cache.state(id);
         if (s !== 'queued' && s !== 'fetching') return;
-        this.cache.fail(id, error, { permanent, now: performance.now() });
+        this.cache.fail(id, error, {permanent, now: performance.now()});
         this.onChange();
       },
       onWorkerError: (msg) => {
@@ -67,20 +67,20 @@ export class Session {
   }
 
   policy(kind) {
-    return { ...this.policies.full[kind], strategy: this.strategy };
+    return {...this.policies.full[kind], strategy: this.strategy};
   }
 
   /** Sets the overview distance (ratio of the region size, 0 = off) of both kinds. */
   setOverview(ratio) {
     if (!(Number.isFinite(ratio) && ratio >= 0)) return 'overview: expected a number >= 0';
-    for (const k of ['scalar', 'vector']) this.policies.full[k] = { ...this.policies.full[k], overview: ratio };
+    for (const k of ['scalar', 'vector']) this.policies.full[k] = {...this.policies.full[k], overview: ratio};
     return null;
   }
 
   /** Replaces the LoD ratios of one kind; returns null or the validation message. */
   setLods(kind, lods) {
-    const next = { ...this.policies.full[kind], lods };
-    const err = validatePolicy({ ...next, strategy: this.strategy }, this.manifest.max_lod);
+    const next = {...this.policies.full[kind], lods};
+    const err = validatePolicy({...next, strategy: this.strategy}, this.manifest.max_lod);
     if (err) return err;
     this.policies.full[kind] = next;
     return null;
@@ -93,7 +93,7 @@ export class Session {
     const n = tileEdge(key.lod, this.manifest.halo);
     return {
       ...this.source.tileRequest(this.name, key),
-      expected: { shape: [n, n, n, q.kind === 'flags' ? 1 : q.components], encoding: q.encoding },
+      expected: {shape: [n, n, n, q.kind === 'flags' ? 1 : q.components], encoding: q.encoding},
     };
   }
 
@@ -105,12 +105,16 @@ export class Session {
     const qi = this.manifest.quantities.findIndex((q) => q.name === params.quantity);
     const quant = this.manifest.quantities[qi];
     const kind = params.mode === 'barbs' ? 'vector' : 'scalar';
-    const component = quant.kind === 'vector' ? 3 : 0; // iso/volume on a vector: its magnitude
+    const component = quant.kind === 'vector' ? 3 : 0;  // iso/volume on a vector: its magnitude
     let filter = null;
-    if (params.mode === 'iso' && Number.isFinite(params.iso)) filter = { kind: 'iso', value: params.iso, component };
-    else if (params.mode === 'volume' && params.range) filter = { kind: 'range', min: params.range[0], max: params.range[1], component };
-    else if (params.mode === 'barbs' && params.barbFilter) filter = { kind: 'vector', ...params.barbFilter };
-    const wantFlags = this.flagsIndex >= 0 && (params.flags === true || (params.mode === 'barbs' && !params.showInferred));
+    if (params.mode === 'iso' && Number.isFinite(params.iso))
+      filter = {kind: 'iso', value: params.iso, component};
+    else if (params.mode === 'volume' && params.range)
+      filter = {kind: 'range', min: params.range[0], max: params.range[1], component};
+    else if (params.mode === 'barbs' && params.barbFilter)
+      filter = {kind: 'vector', ...params.barbFilter};
+    const wantFlags =
+        this.flagsIndex >= 0 && (params.flags === true || (params.mode === 'barbs' && !params.showInferred));
     this.cache.tick(now);
 
     const t0 = performance.now();
@@ -146,10 +150,10 @@ export class Session {
     this.peakCpu = Math.max(this.peakCpu, this.cache.cpuCommitted());
 
     const regions = this.manifest.regions;
-    const draw = out.draw
-      .filter((d) => this.cache.state(this.keys.id(d.regionIndex, qi, d.lod)) === 'gpu')
-      .map((d) => ({ region: d.region, lod: d.lod, quantity: quant.name, bounds: regions[d.regionIndex].bounds }));
-    return { draw, complete: out.complete && !this.#decodedWaiting(), changed };
+    const draw =
+        out.draw.filter((d) => this.cache.state(this.keys.id(d.regionIndex, qi, d.lod)) === 'gpu')
+            .map((d) => ({region: d.region, lod: d.lod, quantity: quant.name, bounds: regions[d.regionIndex].bounds}));
+    return {draw, complete: out.complete && !this.#decodedWaiting(), changed};
   }
 
   #free(id) {
@@ -161,7 +165,8 @@ export class Session {
   }
 
   #decodedWaiting() {
-    for (const e of this.cache.entries.values()) if (e.state === 'decoded') return true;
+    for (const e of this.cache.entries.values())
+      if (e.state === 'decoded') return true;
     return false;
   }
 
@@ -187,7 +192,7 @@ export class Session {
         gpu = this.renderer.uploadTile(key, e.tile);
       } catch (err) {
         // The renderer refused the tile (bad shape, out of GPU memory): never retry it blindly.
-        this.cache.fail(e.id, `upload: ${err.message}`, { permanent: true, now });
+        this.cache.fail(e.id, `upload: ${err.message}`, {permanent: true, now});
         continue;
       }
       bytes += decodedBytes;
@@ -201,8 +206,8 @@ export class Session {
 
   #shed(justUploaded, drawn) {
     const victims = [...this.cache.entries.values()]
-      .filter((e) => e.state === 'gpu' && e.id !== justUploaded && !drawn.has(e.id))
-      .sort((a, b) => a.lastUsed - b.lastUsed);
+                        .filter((e) => e.state === 'gpu' && e.id !== justUploaded && !drawn.has(e.id))
+                        .sort((a, b) => a.lastUsed - b.lastUsed);
     for (const v of victims) {
       if (this.cache.gpuCommitted() <= this.budgets.gpuBytes) return;
       this.#free(v.id);
@@ -213,23 +218,24 @@ export class Session {
   /** Tiles that failed, for the UI's "missing" list. */
   missing(now = performance.now()) {
     return this.cache.failedEntries().map((e) => ({
-      key: this.keys.toKey(e.id),
-      error: e.error,
-      permanent: e.permanent,
-      retryInMs: e.permanent ? null : Math.max(0, Math.round(e.retryAt - now)),
-    }));
+                                            key: this.keys.toKey(e.id),
+                                            error: e.error,
+                                            permanent: e.permanent,
+                                            retryInMs: e.permanent ? null : Math.max(0, Math.round(e.retryAt - now)),
+                                          }));
   }
 
   stats() {
     const c = this.cache;
-    const { byState, byLod } = c.summary();
+    const {byState, byLod} = c.summary();
     const counts = this.last ? this.last.counts : {};
     const drawnByLod = new Array(this.keys.L1).fill(0);
-    if (this.last) for (const d of this.last.draw) drawnByLod[d.lod] += 1;
+    if (this.last)
+      for (const d of this.last.draw) drawnByLod[d.lod] += 1;
     return {
       dataset: this.name,
       strategy: this.strategy,
-      tiles: { byState, byLod },
+      tiles: {byState, byLod},
       drawn: this.last ? this.last.draw.length : 0,
       drawnByLod,
       requests: c.counters.requests,

@@ -15,7 +15,7 @@
 async function getJson(url, what, signal) {
   let res;
   try {
-    res = await fetch(url, { signal, headers: { Accept: 'application/json' } });
+    res = await fetch(url, {signal, headers: {Accept: 'application/json'}});
   } catch (e) {
     throw new Error(`${what}: network error (${e.message})`);
   }
@@ -42,7 +42,7 @@ export function normaliseDatasetList(j) {
   const list = Array.isArray(j) ? j : j && Array.isArray(j.datasets) ? j.datasets : null;
   if (!list) throw new Error('/api/datasets: expected a list of datasets');
   return list.map((d, k) => {
-    if (typeof d === 'string') return { name: d };
+    if (typeof d === 'string') return {name: d};
     if (d && typeof d.name === 'string') return d;
     throw new Error(`/api/datasets[${k}]: expected a name`);
   });
@@ -60,7 +60,7 @@ export function createServerSource(base = '') {
       return getJson(ds(name), `dataset '${name}' manifest`, signal);
     },
     tileRequest(name, key) {
-      return { url: `${ds(name)}/tiles/${key.region}/${encodeURIComponent(key.quantity)}/${key.lod}` };
+      return {url: `${ds(name)}/tiles/${key.region}/${encodeURIComponent(key.quantity)}/${key.lod}`};
     },
     geometryUrl(name) {
       return `${ds(name)}/geometry`;

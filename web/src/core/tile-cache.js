@@ -31,23 +31,23 @@ export class TileCache {
    * @param keys  a KeySpace (tile-key.js)
    * @param opts  retryBaseMs (first back-off after a failure), retryMaxMs (cap)
    */
-  constructor(keys, { retryBaseMs = 2000, retryMaxMs = 60000 } = {}) {
+  constructor(keys, {retryBaseMs = 2000, retryMaxMs = 60000} = {}) {
     this.keys = keys;
     this.retryBaseMs = retryBaseMs;
     this.retryMaxMs = retryMaxMs;
     this.entries = new Map();
     const n = keys.prepared.n;
     // Per quantity and region: bit `lod` set when that tile is on the GPU / on its way / failed.
-    this.resident = Array.from({ length: keys.Q }, () => new Uint16Array(n));
-    this.pending = Array.from({ length: keys.Q }, () => new Uint16Array(n));
-    this.blocked = Array.from({ length: keys.Q }, () => new Uint16Array(n));
-    this.failures = new Map(); // id -> consecutive failures (back-off escalation)
+    this.resident = Array.from({length: keys.Q}, () => new Uint16Array(n));
+    this.pending = Array.from({length: keys.Q}, () => new Uint16Array(n));
+    this.blocked = Array.from({length: keys.Q}, () => new Uint16Array(n));
+    this.failures = new Map();  // id -> consecutive failures (back-off escalation)
     this.gpuBytes = 0;
     this.gpuReserved = 0;
     this.cpuBytes = 0;
     this.cpuReserved = 0;
-    this.inFlight = 0; // queued + fetching
-    this.counters = { requests: 0, cancelled: 0, evicted: 0, failed: 0, uploaded: 0, bytesFetched: 0 };
+    this.inFlight = 0;  // queued + fetching
+    this.counters = {requests: 0, cancelled: 0, evicted: 0, failed: 0, uploaded: 0, bytesFetched: 0};
   }
 
   get(id) {
@@ -142,7 +142,7 @@ export class TileCache {
    * queued|fetching|decoded -> failed (decoded: the renderer refused the upload). Permanent
    * failures are never retried.
    */
-  fail(id, error, { permanent = false, now = 0 } = {}) {
+  fail(id, error, {permanent = false, now = 0} = {}) {
     const e = this.#expect(id, ['queued', 'fetching', 'decoded'], 'fail');
     this.#release(e);
     const n = (this.failures.get(id) || 0) + 1;
@@ -166,9 +166,11 @@ export class TileCache {
     this.#release(e);
     if (was === 'failed') this.#bits(e, 'blocked', false);
     this.entries.delete(id);
-    if (was === 'queued' || was === 'fetching') this.counters.cancelled += 1;
-    else if (was === 'decoded' || was === 'gpu') this.counters.evicted += 1;
-    return { state: was, gpuBytes: e.gpuBytes, cpuBytes: e.cpuBytes };
+    if (was === 'queued' || was === 'fetching')
+      this.counters.cancelled += 1;
+    else if (was === 'decoded' || was === 'gpu')
+      this.counters.evicted += 1;
+    return {state: was, gpuBytes: e.gpuBytes, cpuBytes: e.cpuBytes};
   }
 
   #release(e) {
@@ -227,12 +229,12 @@ export class TileCache {
   /** Counts by state and by state per LoD, for stats(). */
   summary() {
     const byState = Object.fromEntries(STATES.map((s) => [s, 0]));
-    const byLod = Array.from({ length: this.keys.L1 }, () => Object.fromEntries(STATES.map((s) => [s, 0])));
+    const byLod = Array.from({length: this.keys.L1}, () => Object.fromEntries(STATES.map((s) => [s, 0])));
     for (const e of this.entries.values()) {
       byState[e.state] += 1;
       byLod[e.lod][e.state] += 1;
     }
-    return { byState, byLod };
+    return {byState, byLod};
   }
 
   /** Failed tiles, for the "missing" list in the UI. */

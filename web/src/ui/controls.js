@@ -4,11 +4,11 @@
 //   shift: fly faster   R: reset   X/Y/Z: view along +axis, with shift: along -axis   F: orbit/fly
 // Fly speed follows the scene size. Calls onChange() after every camera change.
 
-const ROTATE_PER_PX = 0.005; // radians per pixel
+const ROTATE_PER_PX = 0.005;  // radians per pixel
 const ZOOM_PER_PX = 0.005;
 const ZOOM_PER_WHEEL = 0.0015;
 
-export function attachControls(canvas, camera, { sceneSize, onChange, onKey }) {
+export function attachControls(canvas, camera, {sceneSize, onChange, onKey}) {
   let drag = null;
   let flyMode = false;
   const keys = new Set();
@@ -18,7 +18,7 @@ export function attachControls(canvas, camera, { sceneSize, onChange, onKey }) {
   const down = (ev) => {
     canvas.focus();
     const button = ev.button === 0 && ev.shiftKey ? 1 : ev.button;
-    drag = { button, x: ev.clientX, y: ev.clientY };
+    drag = {button, x: ev.clientX, y: ev.clientY};
     canvas.setPointerCapture?.(ev.pointerId);
     ev.preventDefault();
   };
@@ -30,8 +30,10 @@ export function attachControls(canvas, camera, { sceneSize, onChange, onKey }) {
     drag.y = ev.clientY;
     const h = canvas.clientHeight || 1;
     if (drag.button === 0) {
-      if (flyMode) camera.look(dx * ROTATE_PER_PX, -dy * ROTATE_PER_PX);
-      else camera.orbit(dx * ROTATE_PER_PX, dy * ROTATE_PER_PX);
+      if (flyMode)
+        camera.look(dx * ROTATE_PER_PX, -dy * ROTATE_PER_PX);
+      else
+        camera.orbit(dx * ROTATE_PER_PX, dy * ROTATE_PER_PX);
     } else if (drag.button === 1) {
       camera.pan(dx / h, dy / h);
     } else if (drag.button === 2) {
@@ -49,7 +51,7 @@ export function attachControls(canvas, camera, { sceneSize, onChange, onKey }) {
     ev.preventDefault();
   };
   const keydown = (ev) => {
-    if (ev.target !== canvas && ev.target !== document.body) return; // typing in the panel
+    if (ev.target !== canvas && ev.target !== document.body) return;  // typing in the panel
     const k = ev.key.toLowerCase();
     fast = ev.shiftKey;
     if (k.length === 1 && 'wasdqe'.includes(k)) {
@@ -87,7 +89,7 @@ export function attachControls(canvas, camera, { sceneSize, onChange, onKey }) {
   canvas.addEventListener('pointermove', move);
   canvas.addEventListener('pointerup', up);
   canvas.addEventListener('pointercancel', up);
-  canvas.addEventListener('wheel', wheel, { passive: false });
+  canvas.addEventListener('wheel', wheel, {passive: false});
   canvas.addEventListener('contextmenu', (ev) => ev.preventDefault());
   window.addEventListener('keydown', keydown);
   window.addEventListener('keyup', keyup);

@@ -36,7 +36,8 @@ export function createOverlay(root) {
         `tiles  gpu ${t.gpu}  decoded ${t.decoded}  fetching ${t.fetching}  queued ${t.queued}  failed ${t.failed}`,
         `GPU ${fmtMB(s.gpuBytes)} / ${fmtMB(s.gpuBudget)}   CPU ${fmtMB(s.cpuBytes)} / ${fmtMB(s.cpuBudget)}`,
         `fetched ${fmtMB(s.bytesFetched)} in ${s.requests} requests, ${s.cancelled} cancelled, ${s.retries} retries`,
-        `frame ${s.frameMs.toFixed(1)} ms  scheduler ${s.schedulerMs.toFixed(2)} ms${s.refused ? `  refused by budget ${s.refused}` : ''}`,
+        `frame ${s.frameMs.toFixed(1)} ms  scheduler ${s.schedulerMs.toFixed(2)} ms${
+            s.refused ? `  refused by budget ${s.refused}` : ''}`,
       ].join('\n');
       const busy = t.queued + t.fetching + t.decoded;
       loading.hidden = busy === 0;

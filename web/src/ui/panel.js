@@ -5,8 +5,8 @@ import GUI from 'lil-gui';
 
 const MB = 1 << 20;
 
-export function createPanel(api, { colormaps, container }) {
-  const gui = new GUI({ title: 'cfdtiles', container, width: 300 });
+export function createPanel(api, {colormaps, container}) {
+  const gui = new GUI({title: 'cfdtiles', container, width: 300});
   const ui = {
     dataset: '',
     quantity: '',
@@ -35,26 +35,39 @@ export function createPanel(api, { colormaps, container }) {
   ctl.iso = display.add(ui, 'iso').name('iso value').onChange((v) => api.setIso(v));
   ctl.rangeMin = display.add(ui, 'rangeMin').name('range from').onChange(() => api.setRange(ui.rangeMin, ui.rangeMax));
   ctl.rangeMax = display.add(ui, 'rangeMax').name('range to').onChange(() => api.setRange(ui.rangeMin, ui.rangeMax));
-  ctl.opacity = display.add(ui, 'opacity', 0, 1, 0.005).name('opacity').onChange((v) => api.setParams({ opacity: v }));
-  ctl.colormap = display.add(ui, 'colormap', colormaps).name('colormap').onChange((v) => api.setParams({ colormap: v }));
-  ctl.barbScale = display.add(ui, 'barbScale', 0.05, 10, 0.05).name('barb scale').onChange((v) => api.setParams({ barbScale: v }));
-  ctl.showInferred = display.add(ui, 'showInferred').name('show inferred voxels').onChange((v) => api.setParams({ showInferred: v }));
+  ctl.opacity = display.add(ui, 'opacity', 0, 1, 0.005).name('opacity').onChange((v) => api.setParams({opacity: v}));
+  ctl.colormap = display.add(ui, 'colormap', colormaps).name('colormap').onChange((v) => api.setParams({colormap: v}));
+  ctl.barbScale =
+      display.add(ui, 'barbScale', 0.05, 10, 0.05).name('barb scale').onChange((v) => api.setParams({barbScale: v}));
+  ctl.showInferred =
+      display.add(ui, 'showInferred').name('show inferred voxels').onChange((v) => api.setParams({showInferred: v}));
 
   const loading = gui.addFolder('Loading');
   ctl.strategy = loading.add(ui, 'strategy', ['full', 'thesis']).name('policy').onChange((v) => api.setStrategy(v));
-  ctl.gpuMB = loading.add(ui, 'gpuMB', 16, 8192, 16).name('GPU budget (MB)').onFinishChange(() => api.setBudget(ui.gpuMB * MB, ui.cpuMB * MB));
-  ctl.cpuMB = loading.add(ui, 'cpuMB', 16, 8192, 16).name('CPU budget (MB)').onFinishChange(() => api.setBudget(ui.gpuMB * MB, ui.cpuMB * MB));
-  ctl.maxConcurrent = loading.add(ui, 'maxConcurrent', 1, 32, 1).name('parallel requests').onFinishChange((v) => api.setParams({ maxConcurrent: v }));
-  ctl.overview = loading.add(ui, 'overview', 0, 200, 1).name('overview (× size, 0 off)').onFinishChange((v) => api.setOverview(v));
+  ctl.gpuMB = loading.add(ui, 'gpuMB', 16, 8192, 16)
+                  .name('GPU budget (MB)')
+                  .onFinishChange(() => api.setBudget(ui.gpuMB * MB, ui.cpuMB * MB));
+  ctl.cpuMB = loading.add(ui, 'cpuMB', 16, 8192, 16)
+                  .name('CPU budget (MB)')
+                  .onFinishChange(() => api.setBudget(ui.gpuMB * MB, ui.cpuMB * MB));
+  ctl.maxConcurrent =
+      loading.add(ui, 'maxConcurrent', 1, 32, 1).name('parallel requests').onFinishChange((v) => api.setParams({
+        maxConcurrent: v
+      }));
+  ctl.overview =
+      loading.add(ui, 'overview', 0, 200, 1).name('overview (× size, 0 off)').onFinishChange((v) => api.setOverview(v));
   let lodFolder = loading.addFolder('LoD ratios (× region size)');
   lodFolder.close();
 
   const view = gui.addFolder('View');
   const actions = {
     reset: () => api.resetView(),
-    px: () => api.axisView('x', 1), nx: () => api.axisView('x', -1),
-    py: () => api.axisView('y', 1), ny: () => api.axisView('y', -1),
-    pz: () => api.axisView('z', 1), nz: () => api.axisView('z', -1),
+    px: () => api.axisView('x', 1),
+    nx: () => api.axisView('x', -1),
+    py: () => api.axisView('y', 1),
+    ny: () => api.axisView('y', -1),
+    pz: () => api.axisView('z', 1),
+    nz: () => api.axisView('z', -1),
   };
   view.add(actions, 'reset').name('reset view (R)');
   for (const [k, label] of [['px', '+X'], ['nx', '−X'], ['py', '+Y'], ['ny', '−Y'], ['pz', '+Z'], ['nz', '−Z']]) {
@@ -67,7 +80,7 @@ export function createPanel(api, { colormaps, container }) {
     lodFolder = loading.addFolder('LoD ratios (× region size)');
     lodFolder.close();
     const kind = state.mode === 'barbs' ? 'vector' : 'scalar';
-    const lods = state.lods[kind].map((r) => ({ ...r }));
+    const lods = state.lods[kind].map((r) => ({...r}));
     const second = kind === 'vector' ? 'render' : 'swap';
     lods.forEach((r, l) => {
       const f = lodFolder.addFolder(`LoD ${l}`);
@@ -77,7 +90,9 @@ export function createPanel(api, { colormaps, container }) {
         if (err) api.showError(err);
       };
       f.add(r, 'load', 0.1, 50, 0.1).onFinishChange(apply);
-      f.add(r, second, second === 'swap' ? 1 : 0.1, second === 'swap' ? 100 : 50, 0.1).name(second === 'swap' ? 'swap height %' : 'render').onFinishChange(apply);
+      f.add(r, second, second === 'swap' ? 1 : 0.1, second === 'swap' ? 100 : 50, 0.1)
+          .name(second === 'swap' ? 'swap height %' : 'render')
+          .onFinishChange(apply);
       f.add(r, 'unload', 0.1, 60, 0.1).onFinishChange(apply);
     });
   }
@@ -120,10 +135,10 @@ export function createPanel(api, { colormaps, container }) {
     const sig = JSON.stringify([state.mode, state.params.mode, state.lods]);
     if (state.lods && sig !== lodSig) {
       lodSig = sig;
-      rebuildLods({ ...state, mode: p.mode });
+      rebuildLods({...state, mode: p.mode});
     }
     gui.controllersRecursive().forEach((c) => c.updateDisplay());
   }
 
-  return { gui, sync };
+  return {gui, sync};
 }

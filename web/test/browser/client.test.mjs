@@ -2,24 +2,26 @@
 // cfdtiles-synth + cfdtiles-preprocess: a scripted camera path under a small memory budget, an
 // iso value that culls part of the data, cancellation, a failing tile, and a damaged manifest.
 // Skips (with the reason) when the binaries or the browser are missing.
-import { after, before, describe, it } from 'node:test';
 import assert from 'node:assert/strict';
-import { launchBrowser, makeDataset, missingPrerequisites, startServer } from './launch.mjs';
-import { boxInFrustum, frustumPlanes } from '../../src/core/frustum.js';
-import { prepareRegions, tilePasses } from '../../src/core/regions.js';
-import { validateManifest } from '../../src/core/manifest.js';
-import { normalize, sub } from '../../src/core/vec3.js';
+import {after, before, describe, it} from 'node:test';
+
+import {boxInFrustum, frustumPlanes} from '../../src/core/frustum.js';
+import {validateManifest} from '../../src/core/manifest.js';
+import {prepareRegions, tilePasses} from '../../src/core/regions.js';
+import {normalize, sub} from '../../src/core/vec3.js';
+
+import {launchBrowser, makeDataset, missingPrerequisites, startServer} from './launch.mjs';
 
 const why = missingPrerequisites();
 if (why) console.log(`# browser tests skipped: ${why}`);
 
 const W = 240;
 const H = 180;
-const ISO = 1.7; // 40 of the 60 regions can contain it at LoD >= 1 (halo ranges included), none at LoD 0
-const PREFETCH_MARGIN = 0.2; // defaultPolicy's; requests may come from the widened frustum
+const ISO = 1.7;              // 40 of the 60 regions can contain it at LoD >= 1 (halo ranges included), none at LoD 0
+const PREFETCH_MARGIN = 0.2;  // defaultPolicy's; requests may come from the widened frustum
 const TILE = /\/api\/datasets\/([^/]+)\/tiles\/(\d+)\/([^/?]+)\/(\d+)/;
 
-describe('web client against cfdtiles-serve (headless Chromium)', { skip: why || false, timeout: 240000 }, () => {
+describe('web client against cfdtiles-serve (headless Chromium)', {skip: why || false, timeout: 240000}, () => {
   let ds;
   let server;
   let browser;
@@ -28,8 +30,9 @@ describe('web client against cfdtiles-serve (headless Chromium)', { skip: why ||
 
   before(async () => {
     // 200 x 160 x 100 m box, 4 buildings, regions of ~40 m: 5 x 4 x 3 regions, LoDs 0-4.
-    ds = await makeDataset({ name: 'town', synth: ['--cells', '40,32,16', '--buildings', '4'], regionSize: 40, maxLod: 4 });
-    server = await startServer({ datasetDirs: { town: ds.dir } });
+    ds = await makeDataset(
+        {name: 'town', synth: ['--cells', '40,32,16', '--buildings', '4'], regionSize: 40, maxLod: 4});
+    server = await startServer({datasetDirs: {town: ds.dir}});
     browser = await launchBrowser();
     const res = await fetch(`${server.url}api/datasets/town`);
     const v = validateManifest(await res.json());
@@ -46,23 +49,26 @@ describe('web client against cfdtiles-serve (headless Chromium)', { skip: why ||
 
   /** A page with the app, collecting tile requests tagged with the current phase. */
   async function openApp(query = '') {
-    const page = await browser.newPage({ viewport: { width: W, height: H } });
+    const page = await browser.newPage({viewport: {width: W, height: H}});
     const errors = [];
     page.on('pageerror', (e) => errors.push(e.message));
     page.on('console', (m) => {
       if (m.type() === 'error' && !/Failed to load resource/.test(m.text())) errors.push(m.text());
     });
-    const log = { phase: 0, tiles: [], aborted: 0 };
+    const log = {phase: 0, tiles: [], aborted: 0};
     page.on('request', (r) => {
       const m = r.url().match(TILE);
-      if (m) log.tiles.push({ phase: log.phase, region: Number(m[2]), quantity: decodeURIComponent(m[3]), lod: Number(m[4]) });
+      if (m)
+        log.tiles.push({phase: log.phase, region: Number(m[2]), quantity: decodeURIComponent(m[3]), lod: Number(m[4])});
     });
     page.on('requestfailed', (r) => {
       if (TILE.test(r.url()) && /ABORTED/.test(r.failure()?.errorText ?? '')) log.aborted += 1;
     });
     await page.goto(`${server.url}?dataset=town&quantity=p&mode=iso${query}`);
-    await page.waitForFunction(() => window.cfdtiles && (window.cfdtiles.stats().dataset || window.cfdtiles.stats().error), null, { timeout: 30000 });
-    return { page, errors, log };
+    await page.waitForFunction(
+        () => window.cfdtiles && (window.cfdtiles.stats().dataset || window.cfdtiles.stats().error), null,
+        {timeout: 30000});
+    return {page, errors, log};
   }
 
   const stats = (page) => page.evaluate(() => window.cfdtiles.stats());
@@ -83,107 +89,125 @@ describe('web client against cfdtiles-serve (headless Chromium)', { skip: why ||
     for (const lod of s.tiles.byLod) assert.ok(Object.values(lod).every((n) => n >= 0));
   }
 
-  it('loads the dataset and draws the default (overview) view', async () => {
-    const { page, errors } = await openApp();
-    const s = await ready(page);
-    assert.equal(s.dataset, 'town');
-    assert.equal(s.error, null);
-    assert.ok(s.drawn > 0, 'something is drawn from afar (overview)');
-    checkConsistent(s);
-    assert.deepEqual(errors, []);
-    await page.close();
-  });
+  it('default view, then a scripted camera path: budget held, only tiles in view and in the iso range, ready() resolves',
+     async () => {
+       const {page, errors, log} = await openApp();
+       // The default view, from afar: the overview draws LoD 0 of the regions in view.
+       const first = await ready(page);
+       assert.equal(first.dataset, 'town');
+       assert.equal(first.error, null);
+       assert.ok(first.drawn > 0, 'something is drawn from afar (overview)');
+       checkConsistent(first);
+       const budget = 160 * 1024;  // a few LoD 4 textures (18^3 half floats = 11.4 kB each)
+       await page.evaluate(({iso, budget}) => {
+         window.cfdtiles.setIso(iso);
+         window.cfdtiles.setBudget(budget, budget);
+       }, {iso: ISO, budget});
+       await ready(page);
+       log.tiles = [];  // from here on, every request is made with the iso value and the budget
+       const base = await stats(page);
+       const {min, max} = manifest.bounds;
+       const c = [(min[0] + max[0]) / 2, (min[1] + max[1]) / 2, (min[2] + max[2]) / 2];
+       const poses = [
+         {position: [c[0], min[1] - 150, c[2] + 60], target: c},           // outside, looking in
+         {position: [min[0] + 20, c[1], 30], target: [max[0], c[1], 30]},  // inside, along +x
+         {position: [c[0], c[1], 30], target: [c[0] + 100, c[1], 30]},
+         {position: [c[0], c[1], 30], target: [c[0] - 100, c[1] + 10, 30]},                   // turn around
+         {position: [max[0] - 10, max[1] - 10, 80], target: [c[0], c[1], 0]},                 // corner, looking down
+         {position: [c[0], c[1], max[2] + 300], target: [c[0], c[1] + 1, 0], up: [0, 1, 0]},  // high above
+       ].map((p) => ({up: [0, 0, 1], fov: 50, ...p}));
 
-  it('scripted camera path: budget held, only tiles in view and in the iso range, ready() resolves', async () => {
-    const { page, errors, log } = await openApp();
-    await ready(page);
-    const budget = 160 * 1024; // a few LoD 4 textures (18^3 half floats = 11.4 kB each)
-    await page.evaluate(({ iso, budget }) => {
-      window.cfdtiles.setIso(iso);
-      window.cfdtiles.setBudget(budget, budget);
-    }, { iso: ISO, budget });
-    await ready(page);
-    log.tiles = []; // from here on, every request is made with the iso value and the budget
-    const base = await stats(page);
-    const { min, max } = manifest.bounds;
-    const c = [(min[0] + max[0]) / 2, (min[1] + max[1]) / 2, (min[2] + max[2]) / 2];
-    const poses = [
-      { position: [c[0], min[1] - 150, c[2] + 60], target: c }, // outside, looking in
-      { position: [min[0] + 20, c[1], 30], target: [max[0], c[1], 30] }, // inside, along +x
-      { position: [c[0], c[1], 30], target: [c[0] + 100, c[1], 30] },
-      { position: [c[0], c[1], 30], target: [c[0] - 100, c[1] + 10, 30] }, // turn around
-      { position: [max[0] - 10, max[1] - 10, 80], target: [c[0], c[1], 0] }, // corner, looking down
-      { position: [c[0], c[1], max[2] + 300], target: [c[0], c[1] + 1, 0], up: [0, 1, 0] }, // high above
-    ].map((p) => ({ up: [0, 0, 1], fov: 50, ...p }));
+       const cams = [];
+       let sawEvictionOrRefusal = false;
+       let culled = 0;
+       for (let i = 0; i < poses.length; ++i) {
+         log.phase = i;
+         await page.evaluate((p) => window.cfdtiles.setCamera(p), poses[i]);
+         const s = await ready(page);
+         const st = await page.evaluate(() => window.cfdtiles.getState());
+         cams.push({...poses[i], width: st.camera.width, height: st.camera.height});
+         checkConsistent(s);
+         assert.ok(s.drawn >= 0 && s.missing.length === 0, JSON.stringify(s.missing));
+         if (s.evicted > 0 || s.refused > 0) sawEvictionOrRefusal = true;
+         culled += s.culledRange;
+       }
+       const final = await stats(page);
+       assert.ok(sawEvictionOrRefusal, 'the budget forced evictions or refusals');
+       assert.ok(culled > 0, 'the iso value culled some regions');
+       assert.ok(final.requests > 0 && final.bytesFetched > 0);
+       // Requests seen by the browser: every one counted, cancelled ones may not reach the network.
+       const made = final.requests - base.requests;
+       const cancelled = final.cancelled - base.cancelled;
+       assert.ok(
+           log.tiles.length <= made && log.tiles.length >= made - cancelled,
+           `${log.tiles.length} requests seen, ${made} made, ${cancelled} cancelled`);
+       // And by the server: each distinct tile at least once (a re-request after an eviction may come
+       // from the browser's HTTP cache: tiles are immutable).
+       const served = new Set(server.accessLog().filter((t) => TILE.test(t)));
+       const distinct = new Set(log.tiles.map((t) => `/api/datasets/town/tiles/${t.region}/${t.quantity}/${t.lod}`));
+       const unseen = [...distinct].filter((t) => !served.has(t));
+       assert.ok(unseen.length <= cancelled, `the server never saw ${unseen.length} tiles: ${unseen.slice(0, 3)}`);
 
-    const cams = [];
-    let sawEvictionOrRefusal = false;
-    let culled = 0;
-    for (let i = 0; i < poses.length; ++i) {
-      log.phase = i;
-      await page.evaluate((p) => window.cfdtiles.setCamera(p), poses[i]);
-      const s = await ready(page);
-      const st = await page.evaluate(() => window.cfdtiles.getState());
-      cams.push({ ...poses[i], width: st.camera.width, height: st.camera.height });
-      checkConsistent(s);
-      assert.ok(s.drawn >= 0 && s.missing.length === 0, JSON.stringify(s.missing));
-      if (s.evicted > 0 || s.refused > 0) sawEvictionOrRefusal = true;
-      culled += s.culledRange;
-    }
-    const final = await stats(page);
-    assert.ok(sawEvictionOrRefusal, 'the budget forced evictions or refusals');
-    assert.ok(culled > 0, 'the iso value culled some regions');
-    assert.ok(final.requests > 0 && final.bytesFetched > 0);
-    // Requests seen by the browser: every one counted, cancelled ones may not reach the network.
-    const made = final.requests - base.requests;
-    const cancelled = final.cancelled - base.cancelled;
-    assert.ok(log.tiles.length <= made && log.tiles.length >= made - cancelled,
-      `${log.tiles.length} requests seen, ${made} made, ${cancelled} cancelled`);
-    // And by the server: each distinct tile at least once (a re-request after an eviction may come
-    // from the browser's HTTP cache: tiles are immutable).
-    const served = new Set(server.accessLog().filter((t) => TILE.test(t)));
-    const distinct = new Set(log.tiles.map((t) => `/api/datasets/town/tiles/${t.region}/${t.quantity}/${t.lod}`));
-    const unseen = [...distinct].filter((t) => !served.has(t));
-    assert.ok(unseen.length <= cancelled, `the server never saw ${unseen.length} tiles: ${unseen.slice(0, 3)}`);
-
-    // Every tile request was for a region in (the widened) view of the pose of its phase, or of
-    // the pose before (requests issued just before the camera moved), and could show the iso value.
-    const planes = cams.map((cam) => frustumPlanes({ position: cam.position, direction: sub(cam.target, cam.position), up: cam.up, fov: cam.fov, aspect: cam.width / cam.height }, PREFETCH_MARGIN));
-    const L1 = manifest.max_lod + 1;
-    const pq = manifest.quantities.findIndex((q) => q.name === 'p');
-    for (const t of log.tiles) {
-      assert.equal(t.quantity, 'p', 'iso mode on p requests nothing else');
-      const ri = regions.indexOfId.get(t.region);
-      assert.ok(ri !== undefined, `region ${t.region} is not in the manifest`);
-      const b = manifest.regions[ri].bounds;
-      const inView = [t.phase, t.phase - 1].some((k) => k >= 0 && boxInFrustum(planes[k], b.min, b.max));
-      assert.ok(inView, `phase ${t.phase}: region ${t.region} lod ${t.lod} was outside the view`);
-      assert.ok(tilePasses(regions.ranges[pq], L1, ri, t.lod, { kind: 'iso', value: ISO }),
-        `region ${t.region} lod ${t.lod} cannot contain p = ${ISO}`);
-    }
-    // The regions requested are a strict subset of those in view of some pose (culling did work).
-    const requested = new Set(log.tiles.map((t) => t.region));
-    assert.ok(requested.size < manifest.regions.length, `${requested.size} of ${manifest.regions.length} regions requested`);
-    // Looking down from high above, straight at the centre: the direction is normalised in doubles.
-    assert.ok(Math.abs(normalize(sub(cams[5].target, cams[5].position))[2] + 1) < 1e-3);
-    assert.deepEqual(errors, []);
-    await page.close();
-  });
+       // Every tile request was for a region in (the widened) view of the pose of its phase, or of
+       // the pose before (requests issued just before the camera moved), and could show the iso value.
+       const planes = cams.map(
+           (cam) => frustumPlanes(
+               {
+                 position: cam.position,
+                 direction: sub(cam.target, cam.position),
+                 up: cam.up,
+                 fov: cam.fov,
+                 aspect: cam.width / cam.height
+               },
+               PREFETCH_MARGIN));
+       const L1 = manifest.max_lod + 1;
+       const pq = manifest.quantities.findIndex((q) => q.name === 'p');
+       for (const t of log.tiles) {
+         assert.equal(t.quantity, 'p', 'iso mode on p requests nothing else');
+         const ri = regions.indexOfId.get(t.region);
+         assert.ok(ri !== undefined, `region ${t.region} is not in the manifest`);
+         const b = manifest.regions[ri].bounds;
+         const inView = [t.phase, t.phase - 1].some((k) => k >= 0 && boxInFrustum(planes[k], b.min, b.max));
+         assert.ok(inView, `phase ${t.phase}: region ${t.region} lod ${t.lod} was outside the view`);
+         assert.ok(
+             tilePasses(regions.ranges[pq], L1, ri, t.lod, {kind: 'iso', value: ISO}),
+             `region ${t.region} lod ${t.lod} cannot contain p = ${ISO}`);
+       }
+       // The regions requested are a strict subset of those in view of some pose (culling did work).
+       const requested = new Set(log.tiles.map((t) => t.region));
+       assert.ok(
+           requested.size < manifest.regions.length,
+           `${requested.size} of ${manifest.regions.length} regions requested`);
+       // Looking down from high above, straight at the centre: the direction is normalised in doubles.
+       assert.ok(Math.abs(normalize(sub(cams[5].target, cams[5].position))[2] + 1) < 1e-3);
+       assert.deepEqual(errors, []);
+       await page.close();
+     });
 
   it('cancels requests for tiles no longer wanted when the camera turns away', async () => {
-    const { page, log } = await openApp('&budget=64');
+    const {page, log} = await openApp('&budget=64');
     await ready(page);
     // Hold tile responses so that requests are still in flight when the camera moves.
     await page.route(TILE, async (route) => {
       await new Promise((r) => setTimeout(r, 1500));
       await route.continue().catch(() => {});
     });
-    const { min, max } = manifest.bounds;
-    await page.evaluate((p) => window.cfdtiles.setCamera(p), { position: [min[0] + 10, (min[1] + max[1]) / 2, 30], target: [max[0], (min[1] + max[1]) / 2, 30], up: [0, 0, 1], fov: 50 });
-    await page.waitForFunction(() => window.cfdtiles.stats().inFlight > 0, null, { timeout: 20000 });
+    const {min, max} = manifest.bounds;
+    await page.evaluate((p) => window.cfdtiles.setCamera(p), {
+      position: [min[0] + 10, (min[1] + max[1]) / 2, 30],
+      target: [max[0], (min[1] + max[1]) / 2, 30],
+      up: [0, 0, 1],
+      fov: 50
+    });
+    await page.waitForFunction(() => window.cfdtiles.stats().inFlight > 0, null, {timeout: 20000});
     const before = await stats(page);
-    await page.evaluate((p) => window.cfdtiles.setCamera(p), { position: [min[0] - 10, (min[1] + max[1]) / 2, 30], target: [min[0] - 500, (min[1] + max[1]) / 2, 30], up: [0, 0, 1], fov: 50 });
-    await page.waitForFunction((n) => window.cfdtiles.stats().cancelled > n, before.cancelled, { timeout: 20000 });
+    await page.evaluate((p) => window.cfdtiles.setCamera(p), {
+      position: [min[0] - 10, (min[1] + max[1]) / 2, 30],
+      target: [min[0] - 500, (min[1] + max[1]) / 2, 30],
+      up: [0, 0, 1],
+      fov: 50
+    });
+    await page.waitForFunction((n) => window.cfdtiles.stats().cancelled > n, before.cancelled, {timeout: 20000});
     const s = await ready(page);
     assert.ok(s.cancelled > before.cancelled);
     assert.equal(s.inFlight, 0);
@@ -195,7 +219,7 @@ describe('web client against cfdtiles-serve (headless Chromium)', { skip: why ||
   });
 
   it('a failing tile is retried with back-off, the rest is drawn, the UI says what is missing', async () => {
-    const { page } = await openApp('&retries=2&backoff=50&retryAfter=400');
+    const {page} = await openApp('&retries=2&backoff=50&retryAfter=400');
     await ready(page);
     // Look at the study area from close by, with one region's tiles failing with 503.
     const target = manifest.regions[Math.floor(manifest.regions.length / 2)];
@@ -205,15 +229,19 @@ describe('web client against cfdtiles-serve (headless Chromium)', { skip: why ||
       const m = route.request().url().match(TILE);
       if (failing && Number(m[2]) === target.id) {
         failures += 1;
-        await route.fulfill({ status: 503, contentType: 'application/json', body: '{"error":"unavailable","detail":"test fault"}' });
+        await route.fulfill(
+            {status: 503, contentType: 'application/json', body: '{"error":"unavailable","detail":"test fault"}'});
       } else {
         await route.continue();
       }
     });
     const b = target.bounds;
     const c = [0, 1, 2].map((a) => (b.min[a] + b.max[a]) / 2);
-    await page.evaluate((p) => window.cfdtiles.setCamera(p), { position: [c[0], c[1] - 120, c[2] + 20], target: c, up: [0, 0, 1], fov: 50 });
-    await page.waitForFunction((id) => window.cfdtiles.stats().missing.some((m) => m.key.region === id), target.id, { timeout: 30000 });
+    await page.evaluate(
+        (p) => window.cfdtiles.setCamera(p),
+        {position: [c[0], c[1] - 120, c[2] + 20], target: c, up: [0, 0, 1], fov: 50});
+    await page.waitForFunction(
+        (id) => window.cfdtiles.stats().missing.some((m) => m.key.region === id), target.id, {timeout: 30000});
     let s = await ready(page);
     assert.ok(s.drawn > 0, 'the other regions are drawn');
     assert.ok(s.retries > 0, 'the worker retried');
@@ -221,29 +249,30 @@ describe('web client against cfdtiles-serve (headless Chromium)', { skip: why ||
     assert.match(miss.error, /HTTP 503 \(unavailable: test fault\)/);
     assert.equal(miss.permanent, false);
     assert.ok(failures >= 3, `${failures} attempts (1 + 2 retries)`);
-    await page.waitForFunction(() => !document.querySelector('.cfd-missing').hidden, null, { timeout: 5000 });
+    await page.waitForFunction(() => !document.querySelector('.cfd-missing').hidden, null, {timeout: 5000});
     const text = await page.textContent('.cfd-missing');
     assert.match(text, new RegExp(`${target.id}/p/lod \\d: HTTP 503`));
     // The fault clears: after the back-off the tile is fetched again and drawn.
     failing = false;
-    await page.waitForFunction((id) => window.cfdtiles.stats().missing.every((m) => m.key.region !== id), target.id, { timeout: 30000 });
+    await page.waitForFunction(
+        (id) => window.cfdtiles.stats().missing.every((m) => m.key.region !== id), target.id, {timeout: 30000});
     s = await ready(page);
     assert.equal(s.missing.length, 0);
     await page.close();
   });
 
   it('a damaged manifest is refused with a message naming the property', async () => {
-    const page = await browser.newPage({ viewport: { width: W, height: H } });
+    const page = await browser.newPage({viewport: {width: W, height: H}});
     await page.route(/\/api\/datasets\/town$/, async (route) => {
       const res = await route.fetch();
       const j = await res.json();
       j.regions[3].bounds.min = [1, 2];
-      await route.fulfill({ response: res, json: j });
+      await route.fulfill({response: res, json: j});
     });
     await page.goto(`${server.url}?dataset=town`);
-    await page.waitForFunction(() => window.cfdtiles && window.cfdtiles.stats().error, null, { timeout: 30000 });
+    await page.waitForFunction(() => window.cfdtiles && window.cfdtiles.stats().error, null, {timeout: 30000});
     const s = await stats(page);
-    assert.equal(s.error, "dataset 'town': manifest.regions[3].bounds.min: expected 3 numbers");
+    assert.equal(s.error, 'dataset \'town\': manifest.regions[3].bounds.min: expected 3 numbers');
     assert.match(await page.textContent('.cfd-banner'), /manifest\.regions\[3\]\.bounds\.min: expected 3 numbers/);
     await assert.rejects(page.evaluate(() => window.cfdtiles.ready()), /expected 3 numbers/);
     await page.close();

@@ -7,11 +7,11 @@
 //   const ds = await makeDataset({name, synth: [...], regionSize, maxLod});   // {name, dir, cleanup}
 //   const server = await startServer({datasetDirs: {[ds.name]: ds.dir}});  // {url, accessLog(), close}
 //   const browser = await launchBrowser();          // playwright Browser; browser.close() when done
-import { spawn, spawnSync } from 'node:child_process';
+import {spawn, spawnSync} from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import {fileURLToPath} from 'node:url';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 export const WEB_DIR = path.resolve(here, '../..');
@@ -41,20 +41,22 @@ export function missingPrerequisites(binaries = ['cfdtiles-serve', 'cfdtiles-pre
   const missing = binaries.filter((b) => !fs.existsSync(bin(b)));
   if (missing.length) return `missing ${missing.join(', ')} in ${BIN_DIR} (build them, or set CFDTILES_BIN_DIR)`;
   if (!fs.existsSync(CHROMIUM)) return `no browser at ${CHROMIUM} (apt-get install chromium, or set CFDTILES_CHROMIUM)`;
-  if (!fs.existsSync(path.join(WEB_DIR, 'node_modules/playwright-core'))) return 'playwright-core not installed (npm ci in web/)';
+  if (!fs.existsSync(path.join(WEB_DIR, 'node_modules/playwright-core')))
+    return 'playwright-core not installed (npm ci in web/)';
   return null;
 }
 
 /** Headless Chromium with WebGL2. playwright gives it a fresh temporary profile. */
-export async function launchBrowser({ args = [] } = {}) {
-  const { chromium } = await import('playwright-core');
-  return chromium.launch({ executablePath: CHROMIUM, headless: true, args: [...CHROMIUM_ARGS, ...args] });
+export async function launchBrowser({args = []} = {}) {
+  const {chromium} = await import('playwright-core');
+  return chromium.launch({executablePath: CHROMIUM, headless: true, args: [...CHROMIUM_ARGS, ...args]});
 }
 
 function run(cmd, args, what) {
-  const r = spawnSync(cmd, args, { encoding: 'utf8', maxBuffer: 64 << 20 });
+  const r = spawnSync(cmd, args, {encoding: 'utf8', maxBuffer: 64 << 20});
   if (r.error) throw new Error(`${what}: ${r.error.message}`);
-  if (r.status !== 0) throw new Error(`${what} failed (exit ${r.status}): ${(r.stderr || r.stdout).trim().slice(-2000)}`);
+  if (r.status !== 0)
+    throw new Error(`${what} failed (exit ${r.status}): ${(r.stderr || r.stdout).trim().slice(-2000)}`);
   return r.stdout;
 }
 
@@ -64,13 +66,16 @@ function run(cmd, args, what) {
  *   build (extra `cfdtiles-preprocess build` args)
  * @returns {{name, dir, caseDir, root, cleanup()}}
  */
-export async function makeDataset({ name = 'ds', synth = ['--cells', '20,16,10'], regionSize = 50, maxLod = 3, build = [] } = {}) {
+export async function makeDataset(
+    {name = 'ds', synth = ['--cells', '20,16,10'], regionSize = 50, maxLod = 3, build = []} = {}) {
   const root = fs.mkdtempSync(path.join(os.tmpdir(), 'cfdtiles-web-'));
   const caseDir = path.join(root, 'case');
   const dir = path.join(root, name);
   run(bin('cfdtiles-synth'), [caseDir, '-q', ...synth], 'cfdtiles-synth');
-  run(bin('cfdtiles-preprocess'), ['build', caseDir, dir, '--region-size', String(regionSize), '--max-lod', String(maxLod), '--quiet', ...build], 'cfdtiles-preprocess build');
-  return { name, dir, caseDir, root, cleanup: () => fs.rmSync(root, { recursive: true, force: true }) };
+  run(bin('cfdtiles-preprocess'),
+      ['build', caseDir, dir, '--region-size', String(regionSize), '--max-lod', String(maxLod), '--quiet', ...build],
+      'cfdtiles-preprocess build');
+  return {name, dir, caseDir, root, cleanup: () => fs.rmSync(root, {recursive: true, force: true})};
 }
 
 /**
@@ -78,21 +83,27 @@ export async function makeDataset({ name = 'ds', synth = ['--cells', '20,16,10']
  * @param opts datasetDirs: {name: dir} (or an array of dirs), webDir (default web/), args (extra)
  * @returns {{url, accessLogPath, accessLog(): string[] (request targets), close(): Promise}}
  */
-export async function startServer({ datasetDirs, webDir = WEB_DIR, args = [], timeoutMs = 20000 }) {
+export async function startServer({datasetDirs, webDir = WEB_DIR, args = [], timeoutMs = 20000}) {
   const logDir = fs.mkdtempSync(path.join(os.tmpdir(), 'cfdtiles-serve-'));
   const accessLogPath = path.join(logDir, 'access.log');
-  const data = Array.isArray(datasetDirs)
-    ? datasetDirs.flatMap((d) => ['--data', d])
-    : Object.entries(datasetDirs).flatMap(([n, d]) => ['--data', `${n}=${d}`]);
-  const child = spawn(bin('cfdtiles-serve'), ['--bind', '127.0.0.1', '--port', '0', '--threads', '2', '--web', webDir, '--access-log', accessLogPath, ...data, ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
+  const data = Array.isArray(datasetDirs) ? datasetDirs.flatMap((d) => ['--data', d]) :
+                                            Object.entries(datasetDirs).flatMap(([n, d]) => ['--data', `${n}=${d}`]);
+  const child = spawn(
+      bin('cfdtiles-serve'),
+      [
+        '--bind', '127.0.0.1', '--port', '0', '--threads', '2', '--web', webDir, '--access-log', accessLogPath, ...data,
+        ...args
+      ],
+      {stdio: ['ignore', 'pipe', 'pipe']});
   let stderr = '';
   child.stderr.on('data', (d) => {
     stderr += d;
   });
-  const exited = new Promise((resolve) => child.once('exit', (code, signal) => resolve({ code, signal })));
+  const exited = new Promise((resolve) => child.once('exit', (code, signal) => resolve({code, signal})));
   const url = await new Promise((resolve, reject) => {
     let out = '';
-    const timer = setTimeout(() => reject(new Error(`cfdtiles-serve did not start in ${timeoutMs} ms: ${stderr}`)), timeoutMs);
+    const timer =
+        setTimeout(() => reject(new Error(`cfdtiles-serve did not start in ${timeoutMs} ms: ${stderr}`)), timeoutMs);
     child.stdout.on('data', (d) => {
       out += d;
       const m = out.match(/listening on (http:\/\/[^\s/]+\/)/);
@@ -101,7 +112,7 @@ export async function startServer({ datasetDirs, webDir = WEB_DIR, args = [], ti
         resolve(m[1]);
       }
     });
-    exited.then(({ code }) => {
+    exited.then(({code}) => {
       clearTimeout(timer);
       reject(new Error(`cfdtiles-serve exited (${code}) before listening: ${stderr.trim()}`));
     });
@@ -125,7 +136,7 @@ export async function startServer({ datasetDirs, webDir = WEB_DIR, args = [], ti
         await exited;
         clearTimeout(t);
       }
-      fs.rmSync(logDir, { recursive: true, force: true });
+      fs.rmSync(logDir, {recursive: true, force: true});
     },
   };
 }

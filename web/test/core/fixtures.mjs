@@ -1,6 +1,6 @@
 // Synthetic manifests for the unit tests and the benchmark: a full grid of cubic regions with
 // per-LoD value ranges from a caller-supplied function. They pass validateManifest().
-import { decodedBytes } from '../../src/core/tile-key.js';
+import {decodedBytes} from '../../src/core/tile-key.js';
 
 /**
  * @param opts dims [nx, ny, nz]; size: region edge; origin: study-area min corner;
@@ -20,15 +20,15 @@ export function makeManifest({
   const [nx, ny, nz] = dims;
   const names = kinds.map((k, n) => (k === 'vector' ? (n ? `U${n}` : 'U') : n ? `p${n}` : 'p'));
   const quantities = kinds.map((kind, n) => ({
-    name: names[n],
-    kind,
-    components: kind === 'vector' ? 3 : 1,
-    encoding: 'f32',
-    shuffle: true,
-    min: kind === 'vector' ? [-10, -10, -10, 0] : -1e9,
-    max: kind === 'vector' ? [10, 10, 10, 20] : 1e9,
-  }));
-  quantities.push({ name: '_flags', kind: 'flags', components: 1, encoding: 'u8', shuffle: false });
+                                 name: names[n],
+                                 kind,
+                                 components: kind === 'vector' ? 3 : 1,
+                                 encoding: 'f32',
+                                 shuffle: true,
+                                 min: kind === 'vector' ? [-10, -10, -10, 0] : -1e9,
+                                 max: kind === 'vector' ? [10, 10, 10, 20] : 1e9,
+                               }));
+  quantities.push({name: '_flags', kind: 'flags', components: 1, encoding: 'u8', shuffle: false});
   const L1 = maxLod + 1;
   const regions = [];
   const empty = [];
@@ -46,7 +46,7 @@ export function makeManifest({
           const bytes = [];
           for (let l = 0; l < L1; ++l) bytes.push(Math.ceil(decodedBytes(l, halo, q) / 3));
           if (q.kind === 'flags') {
-            tiles[q.name] = { bytes, inferred: bytes.map(() => 0) };
+            tiles[q.name] = {bytes, inferred: bytes.map(() => 0)};
             return;
           }
           const min = [];
@@ -61,12 +61,12 @@ export function makeManifest({
               max.push(b);
             }
           }
-          tiles[q.name] = { bytes, min, max };
+          tiles[q.name] = {bytes, min, max};
         });
         regions.push({
           id,
           index: [ix, iy, iz],
-          bounds: { min: lo, max: [lo[0] + size, lo[1] + size, lo[2] + size] },
+          bounds: {min: lo, max: [lo[0] + size, lo[1] + size, lo[2] + size]},
           cells: 10,
           tiles,
         });
@@ -77,16 +77,16 @@ export function makeManifest({
   return {
     format: 'cfdtiles-dataset',
     version: 1,
-    source: { path: '/synthetic', time: '0', cells: regions.length * 10, decomposed: false, input_bytes: 0 },
-    bounds: { min: [...origin], max },
+    source: {path: '/synthetic', time: '0', cells: regions.length * 10, decomposed: false, input_bytes: 0},
+    bounds: {min: [...origin], max},
     origin: origin.map((o, a) => (o + max[a]) / 2),
-    grid: { requested_size: size, dims: [nx, ny, nz], region_size: [size, size, size] },
+    grid: {requested_size: size, dims: [nx, ny, nz], region_size: [size, size, size]},
     max_lod: maxLod,
     halo,
     voxel_order: 'x-fastest',
     times: ['0'],
-    pack: { file: 'tiles.pack', bytes: 0 },
-    index: { file: 'tiles.idx', entries: 0, entry_bytes: 64 },
+    pack: {file: 'tiles.pack', bytes: 0},
+    index: {file: 'tiles.idx', entries: 0, entry_bytes: 64},
     quantities,
     regions,
     empty_regions: empty,

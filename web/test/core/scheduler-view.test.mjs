@@ -1,24 +1,26 @@
 // Beyond the thesis: frustum and value-range culling, priorities, the concurrency cap and
 // cancellation of requests no longer wanted.
-import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { makeManifest } from './fixtures.mjs';
-import { createSim, lookAt } from './sim-harness.mjs';
-import { boxInFrustum, frustumPlanes, pointInFrustum } from '../../src/core/frustum.js';
-import { prepareRegions, tilePasses } from '../../src/core/regions.js';
+import {test} from 'node:test';
+
+import {boxInFrustum, frustumPlanes, pointInFrustum} from '../../src/core/frustum.js';
+import {prepareRegions, tilePasses} from '../../src/core/regions.js';
+
+import {makeManifest} from './fixtures.mjs';
+import {createSim, lookAt} from './sim-harness.mjs';
 
 // 9 x 9 x 1 regions of 100 m; camera in the middle region, looking along +x.
-const grid = () => makeManifest({ dims: [9, 9, 1], maxLod: 3 });
+const grid = () => makeManifest({dims: [9, 9, 1], maxLod: 3});
 const mid = [450, 450, 50];
 const lookX = (sign = 1, opts) => lookAt(mid, [mid[0] + sign * 1000, mid[1], mid[2]], opts);
 const regionOf = (sim, id) => sim.regions.ids[sim.keys.regionIndex(id)];
 const ixOf = (sim, id) => regionOf(sim, id) % 9;
 
 test('frustum planes: points and boxes', () => {
-  const cam = lookAt([0, 0, 0], [10, 0, 0], { fov: 60, aspect: 1 });
+  const cam = lookAt([0, 0, 0], [10, 0, 0], {fov: 60, aspect: 1});
   const p = frustumPlanes(cam);
   assert.ok(pointInFrustum(p, [10, 0, 0]));
-  assert.ok(pointInFrustum(p, [10, 5.7, 0])); // tan 30 = 0.577
+  assert.ok(pointInFrustum(p, [10, 5.7, 0]));  // tan 30 = 0.577
   assert.ok(!pointInFrustum(p, [10, 5.8, 0]));
   assert.ok(!pointInFrustum(p, [-10, 0, 0]));
   assert.ok(boxInFrustum(p, [5, -1, -1], [6, 1, 1]));
@@ -30,12 +32,12 @@ test('frustum planes: points and boxes', () => {
 });
 
 test('frustum culling: the full strategy fetches nothing behind the camera; the thesis does', () => {
-  const full = createSim({ manifest: grid(), strategy: 'full', maxConcurrent: 1000 });
+  const full = createSim({manifest: grid(), strategy: 'full', maxConcurrent: 1000});
   const outF = full.step(lookX(1));
   assert.ok(outF.fetch.length > 0);
   for (const f of outF.fetch) assert.ok(ixOf(full, f.id) >= 4, `region ${regionOf(full, f.id)} is behind`);
   assert.ok(outF.counts.culledFrustum > 0);
-  const thesis = createSim({ manifest: grid(), strategy: 'thesis', maxConcurrent: 1000 });
+  const thesis = createSim({manifest: grid(), strategy: 'thesis', maxConcurrent: 1000});
   const outT = thesis.step(lookX(1));
   assert.ok(outT.fetch.some((f) => ixOf(thesis, f.id) < 4));
   // Everything drawn is in the view.
@@ -49,8 +51,8 @@ test('frustum culling: the full strategy fetches nothing behind the camera; the 
 });
 
 test('prefetch: regions just outside the view come after the visible ones', () => {
-  const sim = createSim({ manifest: grid(), strategy: 'full', maxConcurrent: 1000 });
-  const out = sim.step(lookX(1, { fov: 40, aspect: 1 }));
+  const sim = createSim({manifest: grid(), strategy: 'full', maxConcurrent: 1000});
+  const out = sim.step(lookX(1, {fov: 40, aspect: 1}));
   const cls = out.fetch.map((f) => f.cls);
   assert.ok(cls.includes(0) && cls.includes(1), 'both visible and prefetch requests');
   assert.deepEqual(cls, [...cls].sort((a, b) => a - b), 'visible before prefetch');
@@ -63,56 +65,56 @@ test('prefetch: regions just outside the view come after the visible ones', () =
     if (a.lod === b.lod) assert.ok(a.distance <= b.distance, 'near before far');
   }
   // margin 0: no prefetch at all
-  const strict = createSim({ manifest: grid(), strategy: 'full', maxConcurrent: 1000 });
+  const strict = createSim({manifest: grid(), strategy: 'full', maxConcurrent: 1000});
   strict.policy.prefetchMargin = 0;
-  assert.ok(strict.step(lookX(1, { fov: 40, aspect: 1 })).fetch.every((f) => f.cls === 0));
+  assert.ok(strict.step(lookX(1, {fov: 40, aspect: 1})).fetch.every((f) => f.cls === 0));
 });
 
 test('value-range culling: iso value and volume range against per-LoD min/max', () => {
   // Region ix has values [ix, ix + 1]. Halo 0: exact own ranges.
-  const m = makeManifest({ dims: [9, 9, 1], maxLod: 3, halo: 0 });
-  const sim = createSim({ manifest: m, strategy: 'full', maxConcurrent: 1000 });
-  const out = sim.step(lookX(1), { kind: 'iso', value: 6.5 });
+  const m = makeManifest({dims: [9, 9, 1], maxLod: 3, halo: 0});
+  const sim = createSim({manifest: m, strategy: 'full', maxConcurrent: 1000});
+  const out = sim.step(lookX(1), {kind: 'iso', value: 6.5});
   assert.ok(out.fetch.length > 0);
   for (const f of out.fetch) assert.equal(ixOf(sim, f.id), 6);
   assert.ok(out.counts.culledRange > 0);
-  const sim2 = createSim({ manifest: m, strategy: 'full', maxConcurrent: 1000 });
-  const out2 = sim2.step(lookX(1), { kind: 'range', min: 5.2, max: 6.1 });
+  const sim2 = createSim({manifest: m, strategy: 'full', maxConcurrent: 1000});
+  const out2 = sim2.step(lookX(1), {kind: 'range', min: 5.2, max: 6.1});
   assert.deepEqual([...new Set(out2.fetch.map((f) => ixOf(sim2, f.id)))].sort(), [5, 6]);
   // The thesis strategy does not cull by value.
-  const t = createSim({ manifest: m, strategy: 'thesis', maxConcurrent: 1000 });
-  assert.ok(t.step(lookX(1), { kind: 'iso', value: 6.5 }).fetch.some((f) => ixOf(t, f.id) !== 6));
+  const t = createSim({manifest: m, strategy: 'thesis', maxConcurrent: 1000});
+  assert.ok(t.step(lookX(1), {kind: 'iso', value: 6.5}).fetch.some((f) => ixOf(t, f.id) !== 6));
 });
 
 test('with a halo, the culling range includes the 26 neighbours (interpolation reaches into the halo)', () => {
-  const m = makeManifest({ dims: [9, 9, 1], maxLod: 3, halo: 1 });
+  const m = makeManifest({dims: [9, 9, 1], maxLod: 3, halo: 1});
   const R = prepareRegions(m);
   const L1 = 4;
   const idx = (ix, iy) => R.indexOfId.get(ix + iy * 9);
   // iso 6.5 lies in region ix=6 ([6,7]); ix=5 ([5,6]) and ix=7 ([7,8]) touch it through their halo.
-  assert.ok(tilePasses(R.ranges[0], L1, idx(6, 4), 2, { kind: 'iso', value: 6.5 }));
-  assert.ok(tilePasses(R.ranges[0], L1, idx(5, 4), 2, { kind: 'iso', value: 6.5 }));
-  assert.ok(tilePasses(R.ranges[0], L1, idx(7, 4), 2, { kind: 'iso', value: 6.5 }));
-  assert.ok(!tilePasses(R.ranges[0], L1, idx(4, 4), 2, { kind: 'iso', value: 6.5 }));
-  assert.ok(!tilePasses(R.ranges[0], L1, idx(8, 4), 2, { kind: 'iso', value: 6.5 }));
+  assert.ok(tilePasses(R.ranges[0], L1, idx(6, 4), 2, {kind: 'iso', value: 6.5}));
+  assert.ok(tilePasses(R.ranges[0], L1, idx(5, 4), 2, {kind: 'iso', value: 6.5}));
+  assert.ok(tilePasses(R.ranges[0], L1, idx(7, 4), 2, {kind: 'iso', value: 6.5}));
+  assert.ok(!tilePasses(R.ranges[0], L1, idx(4, 4), 2, {kind: 'iso', value: 6.5}));
+  assert.ok(!tilePasses(R.ranges[0], L1, idx(8, 4), 2, {kind: 'iso', value: 6.5}));
   // An empty neighbour adds nothing (its halo voxels are clamped copies of the region's own).
-  const holes = makeManifest({ dims: [9, 9, 1], maxLod: 3, halo: 1, skip: (id) => id % 9 === 5 });
+  const holes = makeManifest({dims: [9, 9, 1], maxLod: 3, halo: 1, skip: (id) => id % 9 === 5});
   const H = prepareRegions(holes);
-  assert.ok(!tilePasses(H.ranges[0], L1, H.indexOfId.get(4 + 4 * 9), 2, { kind: 'iso', value: 5.5 }));
+  assert.ok(!tilePasses(H.ranges[0], L1, H.indexOfId.get(4 + 4 * 9), 2, {kind: 'iso', value: 5.5}));
 });
 
 test('vector filters: a tile must meet every component interval', () => {
-  const m = makeManifest({ dims: [9, 1, 1], maxLod: 2, kinds: ['vector'], halo: 0 });
+  const m = makeManifest({dims: [9, 1, 1], maxLod: 2, kinds: ['vector'], halo: 0});
   const R = prepareRegions(m);
   // region ix: components in [ix, ix+1], magnitude in [0, 2(ix+1)]
-  assert.ok(tilePasses(R.ranges[0], 3, 3, 1, { kind: 'vector', x: [3.5, 9] }));
-  assert.ok(!tilePasses(R.ranges[0], 3, 3, 1, { kind: 'vector', x: [4.5, 9] }));
-  assert.ok(!tilePasses(R.ranges[0], 3, 3, 1, { kind: 'vector', x: [0, 9], mag: [9, 20] }));
-  assert.ok(tilePasses(R.ranges[0], 3, 3, 1, { kind: 'vector', mag: [7, 20] }));
+  assert.ok(tilePasses(R.ranges[0], 3, 3, 1, {kind: 'vector', x: [3.5, 9]}));
+  assert.ok(!tilePasses(R.ranges[0], 3, 3, 1, {kind: 'vector', x: [4.5, 9]}));
+  assert.ok(!tilePasses(R.ranges[0], 3, 3, 1, {kind: 'vector', x: [0, 9], mag: [9, 20]}));
+  assert.ok(tilePasses(R.ranges[0], 3, 3, 1, {kind: 'vector', mag: [7, 20]}));
 });
 
 test('concurrency cap: never more than maxConcurrent requests in flight', () => {
-  const sim = createSim({ manifest: grid(), strategy: 'full', maxConcurrent: 3, minLatency: 2, maxLatency: 6 });
+  const sim = createSim({manifest: grid(), strategy: 'full', maxConcurrent: 3, minLatency: 2, maxLatency: 6});
   for (let k = 0; k < 40; ++k) {
     const out = sim.step(lookX(1));
     assert.ok(sim.cache.inFlight <= 3, `in flight ${sim.cache.inFlight}`);
@@ -122,9 +124,9 @@ test('concurrency cap: never more than maxConcurrent requests in flight', () => 
 });
 
 test('cancellation: turning away, switching quantity, or flying off aborts requests no longer wanted', () => {
-  const slow = { strategy: 'full', maxConcurrent: 50, minLatency: 50, maxLatency: 50 };
+  const slow = {strategy: 'full', maxConcurrent: 50, minLatency: 50, maxLatency: 50};
   // Turn around.
-  let sim = createSim({ manifest: grid(), ...slow });
+  let sim = createSim({manifest: grid(), ...slow});
   const started = sim.step(lookX(1)).fetch.map((f) => f.id);
   assert.ok(started.length > 0);
   let out = sim.step(lookX(-1));
@@ -133,13 +135,13 @@ test('cancellation: turning away, switching quantity, or flying off aborts reque
   for (const id of out.cancel) assert.ok(ixOf(sim, id) > 4, 'only tiles now behind the camera');
   assert.equal(sim.cache.counters.cancelled, out.cancel.length);
   // A small turn inside the prefetch margin cancels nothing (no churn from camera jitter).
-  sim = createSim({ manifest: grid(), ...slow });
+  sim = createSim({manifest: grid(), ...slow});
   sim.step(lookX(1));
   out = sim.step(lookAt(mid, [mid[0] + 1000, mid[1] + 30, mid[2]]));
   assert.deepEqual(out.cancel, []);
   // Another quantity.
-  const two = makeManifest({ dims: [9, 9, 1], maxLod: 3, kinds: ['scalar', 'scalar'] });
-  sim = createSim({ manifest: two, ...slow });
+  const two = makeManifest({dims: [9, 9, 1], maxLod: 3, kinds: ['scalar', 'scalar']});
+  sim = createSim({manifest: two, ...slow});
   const first = sim.step(lookX(1)).fetch.length;
   assert.ok(first > 0);
   sim.quantity = 1;
@@ -147,7 +149,7 @@ test('cancellation: turning away, switching quantity, or flying off aborts reque
   assert.equal(out.cancel.length, first, 'all requests of the old quantity');
   assert.ok(out.fetch.every((f) => sim.keys.quantity(f.id) === 1));
   // Far away: past every unload distance.
-  sim = createSim({ manifest: grid(), ...slow });
+  sim = createSim({manifest: grid(), ...slow});
   sim.step(lookX(1));
   out = sim.step(lookAt([1e5, 450, 50], [2e5, 450, 50]));
   assert.ok(out.cancel.length > 0);
@@ -155,9 +157,9 @@ test('cancellation: turning away, switching quantity, or flying off aborts reque
 });
 
 test('companion flags tiles are fetched at the drawn LoD and reported on the draw entry', () => {
-  const m = makeManifest({ dims: [3, 3, 1], maxLod: 2 });
+  const m = makeManifest({dims: [3, 3, 1], maxLod: 2});
   const flagsQ = m.quantities.length - 1;
-  const sim = createSim({ manifest: m, strategy: 'full', companion: flagsQ, maxConcurrent: 100 });
+  const sim = createSim({manifest: m, strategy: 'full', companion: flagsQ, maxConcurrent: 100});
   const cam = lookAt([150, -150, 50], [150, 150, 50]);
   const out = sim.settle(cam);
   assert.ok(out.draw.length > 0);
@@ -168,12 +170,12 @@ test('companion flags tiles are fetched at the drawn LoD and reported on the dra
 });
 
 test('exact pyramid test: agrees with sampling, and rejects boxes the plane test lets through', async () => {
-  const { boxInPyramidExact, pyramidRays } = await import('../../src/core/frustum.js');
-  const { rng } = await import('./sim-harness.mjs');
+  const {boxInPyramidExact, pyramidRays} = await import('../../src/core/frustum.js');
+  const {rng} = await import('./sim-harness.mjs');
   const r = rng(7);
   let planeOnly = 0;
   for (let k = 0; k < 3000; ++k) {
-    const cam = lookAt([0, 0, 0], [r() - 0.5, r() - 0.5, r() - 0.5], { fov: 20 + r() * 80, aspect: 0.5 + r() * 1.5 });
+    const cam = lookAt([0, 0, 0], [r() - 0.5, r() - 0.5, r() - 0.5], {fov: 20 + r() * 80, aspect: 0.5 + r() * 1.5});
     const planes = frustumPlanes(cam);
     const rays = pyramidRays(cam);
     const lo = [(r() - 0.5) * 6, (r() - 0.5) * 6, (r() - 0.5) * 6];

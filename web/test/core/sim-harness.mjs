@@ -2,11 +2,11 @@
 // scheduler and the real TileCache: each admitted fetch completes after a (seeded) random number
 // of frames, then is uploaded at once with its estimated texture size times a factor. Used by the
 // scheduler tests (random camera paths, budgets, cancellation) and by bench/web.
-import { KeySpace } from '../../src/core/tile-key.js';
-import { prepareRegions } from '../../src/core/regions.js';
-import { TileCache } from '../../src/core/tile-cache.js';
-import { schedule } from '../../src/core/scheduler.js';
-import { defaultPolicy } from '../../src/core/policy.js';
+import {defaultPolicy} from '../../src/core/policy.js';
+import {prepareRegions} from '../../src/core/regions.js';
+import {schedule} from '../../src/core/scheduler.js';
+import {TileCache} from '../../src/core/tile-cache.js';
+import {KeySpace} from '../../src/core/tile-key.js';
 
 /** Small seeded PRNG (mulberry32) so random paths are reproducible. */
 export function rng(seed) {
@@ -20,7 +20,7 @@ export function rng(seed) {
   };
 }
 
-export function lookAt(position, target, { fov = 60, aspect = 1.5, up = [0, 0, 1] } = {}) {
+export function lookAt(position, target, {fov = 60, aspect = 1.5, up = [0, 0, 1]} = {}) {
   return {
     position,
     direction: [target[0] - position[0], target[1] - position[1], target[2] - position[2]],
@@ -36,7 +36,10 @@ export function createSim({
   companion = -1,
   strategy = 'full',
   policy = null,
-  budgets = { gpuBytes: Infinity, cpuBytes: Infinity },
+  budgets = {
+    gpuBytes: Infinity,
+    cpuBytes: Infinity
+  },
   maxConcurrent = 8,
   seed = 1,
   minLatency = 1,
@@ -46,17 +49,28 @@ export function createSim({
 }) {
   const regions = prepareRegions(manifest);
   const keys = new KeySpace(regions);
-  const cache = new TileCache(keys, { retryBaseMs: 3, retryMaxMs: 20 });
+  const cache = new TileCache(keys, {retryBaseMs: 3, retryMaxMs: 20});
   const kind = manifest.quantities[quantity].kind;
   const pol = policy ?? defaultPolicy(kind, manifest.max_lod, strategy);
   const random = rng(seed);
-  const flight = new Map(); // id -> frame at which it completes
+  const flight = new Map();  // id -> frame at which it completes
   const sim = {
-    regions, keys, cache, policy: pol, budgets, quantity, frame: 0,
-    bytesFetched: 0, requests: 0, cancelled: 0, peakGpu: 0, peakCpu: 0, last: null,
+    regions,
+    keys,
+    cache,
+    policy: pol,
+    budgets,
+    quantity,
+    frame: 0,
+    bytesFetched: 0,
+    requests: 0,
+    cancelled: 0,
+    peakGpu: 0,
+    peakCpu: 0,
+    last: null,
     fetchedIds: [],
-    scheduleMs: [], // wall time of each schedule() call (the benchmark reads it)
-    scheduleCpuMs: [], // CPU time of the same calls (robust on a busy machine)
+    scheduleMs: [],     // wall time of each schedule() call (the benchmark reads it)
+    scheduleCpuMs: [],  // CPU time of the same calls (robust on a busy machine)
   };
 
   const tileBytes = (id) => {
@@ -71,8 +85,17 @@ export function createSim({
     const t0 = performance.now();
     const c0 = process.cpuUsage();
     const out = schedule({
-      regions, keys, cache, camera, quantity: sim.quantity, companion, policy: sim.policy, filter,
-      budgets: sim.budgets, maxConcurrent, gpuFactor: manifest.quantities.map(() => gpuFactor),
+      regions,
+      keys,
+      cache,
+      camera,
+      quantity: sim.quantity,
+      companion,
+      policy: sim.policy,
+      filter,
+      budgets: sim.budgets,
+      maxConcurrent,
+      gpuFactor: manifest.quantities.map(() => gpuFactor),
     });
     sim.scheduleMs.push(performance.now() - t0);
     const c1 = process.cpuUsage(c0);
@@ -98,13 +121,13 @@ export function createSim({
       if (at > now) continue;
       flight.delete(id);
       if (random() < failRate) {
-        cache.fail(id, 'simulated 503', { now });
+        cache.fail(id, 'simulated 503', {now});
         continue;
       }
       const e = cache.get(id);
       // The cache only reads the array's size; no real array, so the simulation does not make
       // garbage that would show up as GC pauses in the scheduler timings.
-      cache.decoded(id, { data: { byteLength: e.estCpu } }, tileBytes(id));
+      cache.decoded(id, {data: {byteLength: e.estCpu}}, tileBytes(id));
       sim.bytesFetched += tileBytes(id);
       cache.uploaded(id, e.estGpu, now);
       sim.peakGpu = Math.max(sim.peakGpu, cache.gpuCommitted());
