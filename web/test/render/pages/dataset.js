@@ -3,7 +3,7 @@
 // reads everything from the query string:
 //   ds, quantity, mode (iso|volume|barbs), lod, iso, range=a,b, opacity, transfer,
 //   colormap, barbScale, barbColor, mag=a,b (barb magnitude filter),
-//   cam=x,y,z,tx,ty,tz (world), fov, w, h, label, jitter=0, nogeometry, readback
+//   cam=x,y,z,tx,ty,tz (world), fov, w, h, label, jitter=0, nogeometry, nolegend, readback
 // and sets window.viewDone = {stats, regions} (or viewError) when finished.
 // With readback the drawing buffer is kept and window.cfdRenderer exposed, so
 // tests can read pixels.
@@ -100,7 +100,7 @@ async function main() {
     max: range[1],
     colormap: params.colormap
   });
-  if (mode === 'barbs' && params.barbColor === 'xyz') legend.element.style.display = 'none';
+  if ((mode === 'barbs' && params.barbColor === 'xyz') || q.has('nolegend')) legend.element.style.display = 'none';
   const label = q.get('label');
   document.getElementById('label').textContent = label ? `${label} · LoD ${lod} · ${drawList.length} regions` : '';
   r.readPixels(0, 0, 1, 1);  // waits for the GPU, so a screenshot taken now shows the finished frame
