@@ -165,6 +165,9 @@ CaseSummary write_case(const Options& o) {
                       }});
     run_jobs(jobs, threads, false, ignored);
   }
+  if (progress)
+    std::fprintf(stderr, "cfdtiles-synth: numbered in %.1f s, writing\n",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   CaseSummary summary;
   summary.processors = nprocs > 1 ? nprocs : 0;
   for (const auto& m : meshes) {
