@@ -24,7 +24,7 @@ namespace cfdtiles::build {
 namespace {
 namespace fs = std::filesystem;
 
-struct Run {
+struct Outcome {
   int status = -1;
   std::string out, err;
   long peak_rss = 0;
@@ -32,7 +32,7 @@ struct Run {
 
 // Runs a program: argv[0] is an absolute path or the name of a program in CFDTILES_BIN_DIR.
 // on_start(pid) runs in the parent after the fork (used to send SIGINT).
-Run run(std::vector<std::string> argv, const fs::path& logs, const std::function<void(pid_t)>& on_start = {}) {
+Outcome run(std::vector<std::string> argv, const fs::path& logs, const std::function<void(pid_t)>& on_start = {}) {
   if (argv[0].front() != '/') argv[0] = std::string(CFDTILES_BIN_DIR) + "/" + argv[0];
   const fs::path out = logs / "stdout.txt", err = logs / "stderr.txt";
   const pid_t pid = ::fork();
@@ -51,7 +51,7 @@ Run run(std::vector<std::string> argv, const fs::path& logs, const std::function
   int status = 0;
   struct rusage ru {};
   ::wait4(pid, &status, 0, &ru);
-  Run r;
+  Outcome r;
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.out = testing::read_file(out);
   r.err = testing::read_file(err);
@@ -59,16 +59,26 @@ Run run(std::vector<std::string> argv, const fs::path& logs, const std::function
   return r;
 }
 
+// Byte equality of two files without dumping binary content into the failure message.
+::testing::AssertionResult same_file(const fs::path& a, const fs::path& b) {
+  const std::string x = testing::read_file(a), y = testing::read_file(b);
+  if (x == y) return ::testing::AssertionSuccess();
+  size_t i = 0;
+  while (i < x.size() && i < y.size() && x[i] == y[i]) ++i;
+  return ::testing::AssertionFailure() << a << " (" << x.size() << " B) and " << b << " (" << y.size()
+                                       << " B) differ from byte " << i;
+}
+
 class Cli : public ::testing::Test {
  protected:
   fs::path synth(const std::string& name, std::vector<std::string> args) {
     const fs::path dir = tmp.path() / name;
     args.insert(args.begin(), {"cfdtiles-synth", dir.string(), "--quiet"});
-    const Run r = run(args, tmp.path());
+    const Outcome r = run(args, tmp.path());
     EXPECT_EQ(r.status, 0) << r.err;
     return dir;
   }
-  Run build(const fs::path& c, const fs::path& out, std::vector<std::string> extra) {
+  Outcome build(const fs::path& c, const fs::path& out, std::vector<std::string> extra) {
     std::vector<std::string> args{"cfdtiles-preprocess", "build", c.string(), out.string(), "--quiet"};
     args.insert(args.end(), extra.begin(), extra.end());
     return run(args, tmp.path());
@@ -89,10 +99,10 @@ TEST_F(Cli, GoldenTileAndAnalyticValues) {
   // 4 x 4 x 2 cells of 1 m, regions of 2 m: each LoD-1 voxel holds exactly one cell centre.
   const fs::path c = synth("tiny", {"--cells", "4,4,2", "--size", "4,4,2", "--format", "ascii"});
   const fs::path out = tmp.path() / "ds";
-  const Run b = build(c, out, {"--region-size", "2", "--max-lod", "1", "--fields", "p,U"});
+  const Outcome b = build(c, out, {"--region-size", "2", "--max-lod", "1", "--fields", "p,U"});
   ASSERT_EQ(b.status, 0) << b.err;
   EXPECT_NE(b.out.find("reduction"), std::string::npos) << b.out;
-  const Run d =
+  const Outcome d =
       run({"cfdtiles-preprocess", "dump", out.string(), "--region", "0", "--quantity", "p", "--lod", "1"}, tmp.path());
   ASSERT_EQ(d.status, 0) << d.err;
   EXPECT_EQ(d.out, testing::read_file(std::string(CFDTILES_SOURCE_DIR) + "/tests/build/golden/synth_tiny_p_lod1.txt"));
@@ -139,38 +149,43 @@ TEST_F(Cli, SerialEqualsParallelAndDecomposedEqualsReconstructed) {
   auto dec_args = mesh;
   dec_args.insert(dec_args.end(), {"--decompose", "3"});
   const fs::path dec = synth("dec", dec_args);
-  const std::vector<std::string> opts{"--region-size", "40", "--max-lod", "3"};
+  // Study area off the mesh's round numbers: with the point bounds, many synth cell centres
+  // lie exactly on voxel boundaries, and the reader's centres of a processor piece may differ
+  // from the reconstructed ones in the last bit, which moves such a cell to the next voxel.
+  const std::vector<std::string> opts{
+      "--region-size", "40", "--max-lod", "3", "--bounds", "-0.37,-0.29,-0.13,200.41,160.23,100.17"};
   std::vector<fs::path> outs;
   for (const char* t : {"1", "2", "4"}) {
-    outs.push_back(tmp.path() / (std::string("t") + t));
+    outs.push_back(tmp.path() / std::string("t").append(t));
     auto o = opts;
     o.insert(o.end(), {"--threads", t});
-    const Run b = build(whole, outs.back(), o);
+    const Outcome b = build(whole, outs.back(), o);
     ASSERT_EQ(b.status, 0) << b.err;
   }
   for (size_t i = 1; i < outs.size(); ++i) {
-    EXPECT_EQ(testing::read_file(outs[0] / "tiles.pack"), testing::read_file(outs[i] / "tiles.pack"));
-    EXPECT_EQ(testing::read_file(outs[0] / "tiles.idx"), testing::read_file(outs[i] / "tiles.idx"));
+    EXPECT_TRUE(same_file(outs[0] / "tiles.pack", outs[i] / "tiles.pack"));
+    EXPECT_TRUE(same_file(outs[0] / "tiles.idx", outs[i] / "tiles.idx"));
+    EXPECT_TRUE(same_file(outs[0] / "geometry.glb", outs[i] / "geometry.glb"));
     EXPECT_EQ(without_build(outs[0]), without_build(outs[i]));
-    EXPECT_EQ(testing::read_file(outs[0] / "geometry.glb"), testing::read_file(outs[i] / "geometry.glb"));
   }
   const fs::path dout = tmp.path() / "dec-out";
-  const Run b = build(dec, dout, opts);
+  const Outcome b = build(dec, dout, opts);
   ASSERT_EQ(b.status, 0) << b.err;
   auto j = nlohmann::json::parse(testing::read_file(dout / "manifest.json"));
   EXPECT_TRUE(j["source"]["decomposed"].get<bool>());
-  EXPECT_EQ(testing::read_file(outs[0] / "tiles.pack"), testing::read_file(dout / "tiles.pack"));
-  EXPECT_EQ(testing::read_file(outs[0] / "tiles.idx"), testing::read_file(dout / "tiles.idx"));
+  EXPECT_TRUE(same_file(outs[0] / "tiles.pack", dout / "tiles.pack"));
+  EXPECT_TRUE(same_file(outs[0] / "tiles.idx", dout / "tiles.idx"));
   auto jw = nlohmann::json::parse(testing::read_file(outs[0] / "manifest.json"));
   EXPECT_EQ(jw["regions"], j["regions"]);
   EXPECT_EQ(jw["quantities"], j["quantities"]);
+  // The wall faces come in another order (per processor), so only the totals agree.
   EXPECT_EQ(jw["geometry"][0]["triangles"], j["geometry"][0]["triangles"]);
 }
 
 TEST_F(Cli, BadArgumentsAndDataLeaveNoDataset) {
   const fs::path c = synth("case", {"--cells", "8,8,4", "--nan-cells", "3"});
   const fs::path out = tmp.path() / "ds";
-  Run r = build(c, out, {"--region-size", "0", "--max-lod", "1"});
+  Outcome r = build(c, out, {"--region-size", "0", "--max-lod", "1"});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--region-size"), std::string::npos) << r.err;
   r = build(c, out, {"--region-size", "abc", "--max-lod", "1"});
@@ -204,7 +219,7 @@ TEST_F(Cli, BadArgumentsAndDataLeaveNoDataset) {
 TEST_F(Cli, SigintRemovesTheTemporaryDataset) {
   const fs::path c = synth("big", {"--target-cells", "400000"});
   const fs::path out = tmp.path() / "ds";
-  const Run r = run(
+  const Outcome r = run(
       {"cfdtiles-preprocess", "build", c.string(), out.string(), "--region-size", "20", "--max-lod", "5", "--quiet"},
       tmp.path(), [&](pid_t pid) {
         // Wait until the build has created its temporary dataset, then interrupt.
@@ -222,10 +237,10 @@ TEST_F(Cli, SigintRemovesTheTemporaryDataset) {
 TEST_F(Cli, RealWindAroundBuildings) {
   const fs::path tar = fs::path(CFDTILES_TESTDATA) / "windAroundBuildings.tar.zst";
   if (!fs::exists(tar)) GTEST_SKIP() << "no test data at " << tar;
-  const Run x = run({"/usr/bin/tar", "--zstd", "-xf", tar.string(), "-C", tmp.path().string()}, tmp.path());
+  const Outcome x = run({"/usr/bin/tar", "--zstd", "-xf", tar.string(), "-C", tmp.path().string()}, tmp.path());
   ASSERT_EQ(x.status, 0) << x.err;
   const fs::path out = tmp.path() / "wind";
-  const Run b =
+  const Outcome b =
       build(tmp.path() / "windAroundBuildings", out, {"--region-size", "50", "--max-lod", "4", "--fields", "p,U"});
   ASSERT_EQ(b.status, 0) << b.err;
   std::string error;

@@ -48,8 +48,9 @@ void expect_failure(const CellSource& src, const BuildOptions& o, const std::str
   } catch (const E& e) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
   }
-  if (fs::is_directory(o.out.parent_path()))
+  if (fs::is_directory(o.out.parent_path())) {
     EXPECT_EQ(testing::count_prefixed(o.out.parent_path(), o.out.filename().string() + ".tmp"), 0);
+  }
 }
 
 class Errors : public ::testing::Test {
