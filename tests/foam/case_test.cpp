@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <glm/geometric.hpp>
+#include <iterator>
 
 #include "case_writer.hpp"
 #include "test_files.hpp"
@@ -222,6 +224,64 @@ TEST(CaseLayout, PatchFacesStreamThePatchPolygons) {
   Bounds b = c.point_bounds();
   EXPECT_EQ(b.min, glm::dvec3(0.0));
   EXPECT_EQ(b.max, glm::dvec3(2.0));
+}
+
+}  // namespace
+}  // namespace cfdtiles::foam
+
+namespace cfdtiles::foam {
+namespace {
+
+// Reads everything a preprocessor would; returns normally or throws FoamError.
+void read_everything(const std::filesystem::path& dir) {
+  Case c = Case::open(dir);
+  for (size_t i = 0; i < c.piece_count(); ++i) {
+    const Piece& p = c.piece(i);
+    auto s = p.centres();
+    std::vector<glm::dvec3> cc;
+    while (s->next(cc, 1000)) {
+    }
+    for (const auto& f : p.fields("1")) {
+      auto fs = p.field("1", f.name);
+      std::vector<double> v;
+      while (fs->next(v, 1000)) {
+      }
+    }
+  }
+}
+
+TEST(Corruption, TruncatedOrFlippedFilesGiveFoamErrorsOnly) {
+  auto mesh = testing::hex_block(3, 3, 2);
+  for (bool binary : {false, true}) {
+    TempDir dir;
+    Variant v;
+    v.binary = binary;
+    testing::write_case(dir.path(), mesh, v);
+    ASSERT_NO_THROW(read_everything(dir.path()));
+    for (const char* name : {"constant/polyMesh/points", "constant/polyMesh/faces", "constant/polyMesh/owner",
+                             "constant/polyMesh/neighbour", "constant/polyMesh/boundary", "1/p", "1/U"}) {
+      auto path = dir / name;
+      std::string original;
+      {
+        std::ifstream in(path, std::ios::binary);
+        original.assign(std::istreambuf_iterator<char>(in), {});
+      }
+      int errors = 0;
+      for (int k = 1; k <= 24; ++k) {
+        size_t at = original.size() * static_cast<size_t>(k) / 25;
+        std::string bad = k % 2 ? original.substr(0, at) : original;
+        if (k % 2 == 0) bad[at] = static_cast<char>(bad[at] ^ 0x5a);
+        testing::write_file(path, bad);
+        try {
+          read_everything(dir.path());
+        } catch (const FoamError&) {
+          ++errors;
+        }
+      }
+      testing::write_file(path, original);
+      EXPECT_GT(errors, 6) << name << (binary ? " binary" : " ascii");  // every truncation at least
+    }
+  }
 }
 
 }  // namespace

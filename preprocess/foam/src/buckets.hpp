@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "huge_pages.hpp"
 #include "point_store.hpp"
 
 namespace cfdtiles::foam {
@@ -36,14 +37,14 @@ class Buckets {
     return static_cast<uint32_t>(cell - static_cast<int64_t>(r) * per_range_);
   }
   void add(size_t r, const Rec& rec) {
-    std::vector<Rec>& v = recs_[r];
+    HugeVector<Rec>& v = recs_[r];
     v.push_back(rec);
     if (!files_.empty() && v.size() >= buffer_recs_) flush(r);
   }
 
   // All records of range r, in the order they were added; the range's memory is released.
-  std::vector<Rec> take(size_t r) {
-    std::vector<Rec> out;
+  HugeVector<Rec> take(size_t r) {
+    HugeVector<Rec> out;
     if (files_.empty()) {
       out.swap(recs_[r]);
       return out;
@@ -57,7 +58,7 @@ class Buckets {
 
  private:
   void flush(size_t r) {
-    std::vector<Rec>& v = recs_[r];
+    HugeVector<Rec>& v = recs_[r];
     if (!v.empty()) files_[r]->append(v.data(), v.size() * sizeof(Rec));
     v.clear();
   }
@@ -65,7 +66,7 @@ class Buckets {
   int64_t n_cells_;
   int64_t per_range_;
   size_t buffer_recs_ = 0;
-  std::vector<std::vector<Rec>> recs_;
+  std::vector<HugeVector<Rec>> recs_;
   std::vector<std::unique_ptr<TempFile>> files_;
 };
 

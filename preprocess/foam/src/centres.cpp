@@ -1,6 +1,7 @@
 #include "centres.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "buckets.hpp"
@@ -67,6 +68,9 @@ int64_t cells_per_range(const MeshInfo& mesh, uint64_t budget, double rec_bytes,
   if (rec_bytes * records + kPerCell * cells <= 0.9 * static_cast<double>(budget)) return mesh.n_cells;
   double per_cell = 1.5 * rec_bytes * records / cells + kPerCell;
   double per_range = static_cast<double>(budget / 2) / per_cell;
+  // At most kMaxRanges temp files: a budget far too small for the mesh is exceeded instead.
+  constexpr double kMaxRanges = 1024;
+  per_range = std::max(per_range, std::ceil(cells / kMaxRanges));
   return std::clamp<int64_t>(static_cast<int64_t>(per_range), 16, int64_t{1} << 31);
 }
 
@@ -159,8 +163,8 @@ class CentreStreamImpl : public CentreStream {
   void finalize_openfoam(size_t r) {
     range_first_ = faces_->begin(r);
     size_t n = static_cast<size_t>(faces_->end(r) - range_first_);
-    std::vector<FaceRec> recs = faces_->take(r);
-    std::vector<glm::dvec3> cest(n, glm::dvec3(0.0));
+    HugeVector<FaceRec> recs = faces_->take(r);
+    HugeVector<glm::dvec3> cest(n, glm::dvec3(0.0));
     std::vector<int32_t> count(n, 0);
     for (const FaceRec& f : recs) {
       if (f.own != kNoCell) {
@@ -176,7 +180,7 @@ class CentreStreamImpl : public CentreStream {
       if (count[c] == 0) fail_empty_cell(range_first_ + static_cast<int64_t>(c));
       cest[c] /= static_cast<double>(count[c]);
     }
-    std::vector<PyramidSum> sums(n);
+    HugeVector<PyramidSum> sums(n);
     for (const FaceRec& f : recs) {
       if (f.own != kNoCell) sums[f.own].add(f.centre, f.area, cest[f.own]);
       if (f.nei != kNoCell) sums[f.nei].add(f.centre, -f.area, cest[f.nei]);
@@ -189,7 +193,7 @@ class CentreStreamImpl : public CentreStream {
   void finalize_vertex_average(size_t r) {
     range_first_ = point_recs_->begin(r);
     size_t n = static_cast<size_t>(point_recs_->end(r) - range_first_);
-    std::vector<PointRec> recs = point_recs_->take(r);
+    HugeVector<PointRec> recs = point_recs_->take(r);
     std::sort(recs.begin(), recs.end(), [](const PointRec& a, const PointRec& b) {
       return a.cell != b.cell ? a.cell < b.cell : a.point < b.point;
     });
@@ -215,7 +219,7 @@ class CentreStreamImpl : public CentreStream {
   std::unique_ptr<Buckets<FaceRec>> faces_;
   std::unique_ptr<Buckets<PointRec>> point_recs_;
   size_t next_range_ = 0;
-  std::vector<glm::dvec3> range_;
+  HugeVector<glm::dvec3> range_;
   int64_t range_first_ = 0;
   size_t pos_ = 0;
   int64_t first_ = 0;

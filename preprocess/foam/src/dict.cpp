@@ -8,7 +8,8 @@
 namespace cfdtiles::foam {
 namespace {
 
-constexpr int kMaxIncludeDepth = 16;
+constexpr int kMaxIncludeDepth = 16;         // #include inside #include ...
+constexpr int kMaxNesting = 64;              // sub-dictionaries and includes together (bounds the recursion)
 constexpr size_t kMaxValueTokens = 1 << 20;  // a dictionary value this long is not a header
 
 WarningHandler& handler() {
@@ -194,7 +195,8 @@ DictEnd parse_entries(Scanner& sc, Dict& into, const char* stop_key, int depth) 
       sc.next();
       entry.dict = std::make_unique<Dict>();
       entry.dict->parent = &into;
-      if (parse_entries(sc, *entry.dict, nullptr, depth) != DictEnd::close_brace)
+      if (depth >= kMaxNesting) sc.fail("dictionaries nested at most 64 deep");
+      if (parse_entries(sc, *entry.dict, nullptr, depth + 1) != DictEnd::close_brace)
         sc.fail("'}' closing the dictionary '" + entry.key + "' (line " + std::to_string(t.line) + ")");
     } else {
       read_value(sc, into, entry.value);

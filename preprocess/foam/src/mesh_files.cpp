@@ -265,6 +265,11 @@ MeshInfo read_mesh_info(const std::filesystem::path& mesh_dir) {
   if (m.n_internal_faces > m.n_faces)
     throw FoamError(neighbour_path.string() + ": expected at most " + std::to_string(m.n_faces) +
                     " neighbour labels (the number of faces), found " + std::to_string(m.n_internal_faces));
+  // Every cell has at least 4 faces and every face at most 2 cells.
+  if (m.n_cells > m.n_faces / 2 + 1)
+    throw FoamError(owner_path.string() + ": the note says nCells:" + std::to_string(m.n_cells) +
+                    ", expected at most " + std::to_string(m.n_faces / 2 + 1) + " for " + std::to_string(m.n_faces) +
+                    " faces");
   if (m.n_cells == 0 && m.n_faces > 0)
     m.n_cells = std::max(max_label_plus_one(owner_path, "owner"), max_label_plus_one(neighbour_path, "neighbour"));
   auto boundary_path = find_file(mesh_dir, "boundary");
