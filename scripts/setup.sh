@@ -29,7 +29,8 @@ command -v node >/dev/null || pkgs+=(nodejs)
 command -v npm >/dev/null || pkgs+=(npm)
 # What the test suite also drives: a real browser, nginx and curl on loopback, clang for fuzzers.
 if [ "$test_deps" = 1 ]; then
-  pkgs+=(chromium curl nginx-light wrk clang libclang-rt-14-dev python3 procps)
+  # openfoam: its checkMesh validates the generated cases (tests skip that check without it).
+  pkgs+=(chromium curl nginx-light wrk clang libclang-rt-14-dev python3 procps openfoam)
 fi
 
 missing=()
