@@ -49,6 +49,25 @@ export function formatTicks(values) {
   return values.map((v) => (v === 0 ? '0' : v.toFixed(decimals)));
 }
 
+const SUPERSCRIPT = {
+  '-': '⁻',
+  '0': '⁰',
+  '1': '¹',
+  '2': '²',
+  '3': '³',
+  '4': '⁴',
+  '5': '⁵',
+  '6': '⁶',
+  '7': '⁷',
+  '8': '⁸',
+  '9': '⁹'
+};
+
+/** Manifest units ("m^2 s^-2") written with superscripts ("m² s⁻²"). */
+export function prettyUnits(units) {
+  return String(units).replace(/\^(-?\d+)/g, (_, e) => [...e].map((c) => SUPERSCRIPT[c]).join(''));
+}
+
 /**
  * Creates the legend inside `parent`. update({name, units, min, max, colormap,
  * nanColor, ticks}) redraws it. Returns {element, update, dispose}.
@@ -79,7 +98,7 @@ export function createLegend(parent, doc = parent.ownerDocument) {
     const sig = JSON.stringify([name, units, min, max, colormap, nanColor, n]);
     if (sig === last) return;  // callers may update every frame; redraw only on change
     last = sig;
-    title.textContent = units ? `${name} [${units}]` : name;
+    title.textContent = units ? `${name} [${prettyUnits(units)}]` : name;
     const ctx = bar.getContext('2d');
     if (ctx) {
       for (let x = 0; x < bar.width; ++x) {

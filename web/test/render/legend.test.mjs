@@ -1,7 +1,7 @@
 import assert from 'node:assert/strict';
 import {describe, it} from 'node:test';
 
-import {formatTicks, legendTicks} from '../../src/render/legend.js';
+import {formatTicks, legendTicks, prettyUnits} from '../../src/render/legend.js';
 
 describe('legendTicks', () => {
   it('gives 1-2-5 steps inside the range, close to the asked count', () => {
@@ -41,5 +41,15 @@ describe('formatTicks', () => {
   it('switches to exponents for very large and very small values', () => {
     assert.deepEqual(formatTicks([2e6, 4e6]), ['2e+6', '4e+6']);
     assert.deepEqual(formatTicks([1e-7, 1.5e-7]), ['1.0e-7', '1.5e-7']);
+  });
+});
+
+describe('prettyUnits', () => {
+  it('writes exponents as superscripts', () => {
+    assert.equal(prettyUnits('m^2 s^-2'), 'm\u00b2 s\u207b\u00b2');
+    assert.equal(prettyUnits('kg m^-3'), 'kg m\u207b\u00b3');
+    assert.equal(prettyUnits('m s^-1'), 'm s\u207b\u00b9');
+    assert.equal(prettyUnits('K'), 'K');
+    assert.equal(prettyUnits(''), '');
   });
 });

@@ -137,7 +137,7 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
   it('draws a legend with field name, units, nice ticks and the NaN swatch', async () => {
     const l =
         await ev(() => harness.legend({name: 'p', units: 'm^2 s^-2', min: -12.3, max: 45.6, colormap: 'coolwarm'}));
-    assert.equal(l.title, 'p [m^2 s^-2]');
+    assert.equal(l.title, 'p [m\u00b2 s\u207b\u00b2]');
     assert.deepEqual(l.ticks, ['-10', '0', '10', '20', '30', '40']);
     assert.match(l.nan, /NaN/);
   });
