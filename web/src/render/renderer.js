@@ -60,6 +60,14 @@ export function createRenderer(canvas, opts = {}) {
     preserveDrawingBuffer: !!opts.preserveDrawingBuffer,
   });
   if (!gl) throw new Error('WebGL2 not available');
+  // A lost context (GPU reset, driver update, too many contexts) invalidates every GPU object;
+  // render() then does nothing and stats().contextLost tells the app to recreate the renderer.
+  let contextLost = false;
+  const onLost = (e) => {
+    e.preventDefault();
+    contextLost = true;
+  };
+  canvas.addEventListener('webglcontextlost', onLost);
   const manifest = opts.manifest || {};
   const origin = manifest.origin || [0, 0, 0];
   const floatLinear = !!gl.getExtension('OES_texture_float_linear');
@@ -350,6 +358,7 @@ export function createRenderer(canvas, opts = {}) {
       return {ok: true, triangles: res.triangles};
     },
     render(view, drawList, params) {
+      if (contextLost) return;
       frame = {drawCalls: 0, barbs: 0};
       const p = resolveParams(params || {});
       const w = Math.max(1, Math.round(view.width)), h = Math.max(1, Math.round(view.height));
@@ -382,6 +391,7 @@ export function createRenderer(canvas, opts = {}) {
         drawCalls: frame.drawCalls,
         barbs: frame.barbs,
         textureFormat: useFloat32 ? 'r32f' : 'r16f',
+        contextLost,
         floatLinear,
       };
     },
@@ -393,6 +403,7 @@ export function createRenderer(canvas, opts = {}) {
       return out;
     },
     dispose() {
+      canvas.removeEventListener('webglcontextlost', onLost);
       store.dispose();
       if (geometry) geometry.dispose();
       if (target) target.dispose();

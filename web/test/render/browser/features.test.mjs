@@ -165,6 +165,18 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
     assert.equal(out[7].slice, null);
   });
 
+  it('a lost context makes render() a no-op and is reported', async () => {
+    await ev(() => harness.setup());
+    await ev(({b}) => harness.upload({region: 0, quantity: 'c', lod: 2}, 2, 1, b, '0.5'), {b: cube});
+    if (!(await ev(() => harness.loseContext()))) return;  // no WEBGL_lose_context: nothing to test
+    const s = await ev(
+        ({v, b}) => harness.render(
+            v, [{region: 0, lod: 2, quantity: 'c', bounds: b}], {mode: 'volume', quantity: 'c', range: [0, 1]}),
+        {v: front(6), b: cube});
+    assert.equal(s.contextLost, true);
+    assert.equal(s.drawCalls, 0);
+  });
+
   it('no page errors were logged', () => {
     assert.deepEqual(errors, []);
   });

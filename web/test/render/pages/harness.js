@@ -99,6 +99,15 @@ window.harness = {
   },
   colormap: (name, t) => sampleColormap(name, t),
   stats: () => renderer.stats(),
+  // Loses the WebGL context as a GPU reset would; resolves after the event.
+  loseContext() {
+    const ext = canvas.getContext('webgl2').getExtension('WEBGL_lose_context');
+    if (!ext) return Promise.resolve(false);
+    return new Promise((ok) => {
+      canvas.addEventListener('webglcontextlost', () => setTimeout(() => ok(true), 0), {once: true});
+      ext.loseContext();
+    });
+  },
   // Builds the renderer's panel folder in a real lil-gui against an app-like
   // state holder, sets controllers by name (as a user would) and returns the
   // resulting params after each step.
