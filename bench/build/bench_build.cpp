@@ -30,7 +30,8 @@ namespace {
 
 struct Child {
   int status = -1;
-  double seconds = 0;
+  double seconds = 0;      // wall
+  double cpu_seconds = 0;  // user + system: meaningful even when other jobs share the cores
   long peak_rss = 0;
 };
 
@@ -55,6 +56,8 @@ Child run(std::vector<std::string> argv, const fs::path& log) {
   c.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   c.peak_rss = ru.ru_maxrss * 1024L;
+  c.cpu_seconds = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                  static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
   return c;
 }
 
@@ -111,10 +114,10 @@ int main(int argc, char** argv) {
     }
   }
   fs::create_directories(work);
-  std::printf("%-28s %9s %8s | %7s %7s %7s %7s | %8s %8s %7s | %9s %9s\n", "case", "cells", "total s", "read", "bin",
-              "lod", "write", "end-to-end", "in MB", "out MB", "out/in", "peak RSS");
-  std::printf("%-28s %9s %8s | %7s %7s %7s %7s | %8s %8s %7s | %9s\n", "", "", "", "Mc/s", "Mc/s", "Mc/s", "Mc/s",
-              "Mc/s", "", "", "", "MiB");
+  const char* head = "%-30s %9s %8s | %7s %7s %7s %7s | %10s %8s | %8s %8s %7s | %9s\n";
+  std::printf(head, "case", "cells", "wall s", "read", "bin", "lod", "write", "end-to-end", "per CPU-s", "in MB",
+              "out MB", "out/in", "peak RSS");
+  std::printf(head, "", "", "", "Mc/s", "Mc/s", "Mc/s", "Mc/s", "Mc/s", "Mc/CPU-s", "", "", "", "MiB");
   struct Case {
     std::string name;
     fs::path dir;
@@ -160,15 +163,17 @@ int main(int argc, char** argv) {
     const double cells = m["source"]["cells"].get<double>();
     const auto& s = m["build"]["seconds"];
     const double in = m["source"]["input_bytes"].get<double>(), outb = m["build"]["output_bytes"].get<double>();
-    std::printf("%-28s %9.0f %8.2f | %7.2f %7.2f %7.2f %7.2f | %8.2f %8.1f %8.1f %7.3f | %9.1f\n", c.name.c_str(),
-                cells, b.seconds, mcps(cells, s["read"]), mcps(cells, s["bin"]), mcps(cells, s["lod"]),
-                mcps(cells, s["write"]), mcps(cells, b.seconds), in / 1e6, outb / 1e6, in > 0 ? outb / in : 0,
-                b.peak_rss / 1048576.0);
+    std::printf("%-30s %9.0f %8.2f | %7.2f %7.2f %7.2f %7.2f | %10.2f %8.2f | %8.1f %8.1f %7.3f | %9.1f\n",
+                c.name.c_str(), cells, b.seconds, mcps(cells, s["read"]), mcps(cells, s["bin"]), mcps(cells, s["lod"]),
+                mcps(cells, s["write"]), mcps(cells, b.seconds), mcps(cells, b.cpu_seconds), in / 1e6, outb / 1e6,
+                in > 0 ? outb / in : 0, b.peak_rss / 1048576.0);
     std::fflush(stdout);
     if (!keep) fs::remove_all(out);
   }
   std::printf(
       "\nphase rates are cells / phase seconds (manifest build.seconds); end-to-end includes process start,\n"
-      "point bounds, geometry and manifest. Goals: >= 2 Mc/s end to end (binary), peak RSS <= 512 MiB.\n");
+      "point bounds, geometry and manifest; per CPU-s = cells / (user + system seconds) of the build process,\n"
+      "the figure to trust when other jobs share the cores. Goals: >= 2 Mc/s end to end (binary), peak RSS\n"
+      "<= 512 MiB, RSS flat from 1 M to 8 M cells.\n");
   return failures == 0 ? 0 : 1;
 }

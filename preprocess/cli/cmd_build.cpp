@@ -113,7 +113,7 @@ int run(std::span<const std::string> argv) {
   const foam::Case c = foam::Case::open(a.positionals()[0]);
   const std::string time = c.resolve_time(a.get("time"));
   const auto fields = select_fields(c, time, a.get_list("fields"));
-  SourceInfo info = describe_source(c, time, fields);
+  const SourceInfo info = describe_source(c, time, fields, !o.bounds.has_value());
   FoamCellSource cells(c, time, fields,
                        centres == "vertex" ? foam::CentreMethod::vertex_average : foam::CentreMethod::openfoam,
                        o.temp_dir);

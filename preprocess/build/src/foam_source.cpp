@@ -133,7 +133,8 @@ void FoamWallSource::for_each_face(const std::function<void(size_t, std::span<co
   }
 }
 
-SourceInfo describe_source(const foam::Case& c, const std::string& time, const std::vector<foam::FieldInfo>& fields) {
+SourceInfo describe_source(const foam::Case& c, const std::string& time, const std::vector<foam::FieldInfo>& fields,
+                           bool point_bounds) {
   SourceInfo info;
   info.path = fs::absolute(c.dir()).lexically_normal().string();
   info.time = time;
@@ -149,6 +150,7 @@ SourceInfo describe_source(const foam::Case& c, const std::string& time, const s
       if (!ec) info.input_bytes += size;
     }
   }
+  if (!point_bounds) return info;
   const foam::Bounds b = c.point_bounds();
   if (b.empty()) throw std::runtime_error(c.dir().string() + ": the mesh has no points");
   info.point_bounds = Box{b.min, b.max};

@@ -48,7 +48,9 @@ class FoamWallSource : public GeometrySource {
 };
 
 // Path, time, layout, input bytes (polyMesh files + the chosen fields' files of every piece)
-// and the point bounds (streams the points once).
-SourceInfo describe_source(const foam::Case& c, const std::string& time, const std::vector<foam::FieldInfo>& fields);
+// and, with point_bounds, the bounding box of the points (streams the points once; not
+// needed when the study area is given).
+SourceInfo describe_source(const foam::Case& c, const std::string& time, const std::vector<foam::FieldInfo>& fields,
+                           bool point_bounds);
 
 }  // namespace cfdtiles::build
