@@ -327,7 +327,15 @@ export async function startApp(
       syncPanel();
     },
     setParams(obj) {
-      const {maxConcurrent: mc, ...rest} = obj || {};
+      const {maxConcurrent: mc, quantity, mode, iso, range, ...rest} = obj || {};
+      // The fields the loader depends on go through their checked setters.
+      if (quantity !== undefined) api.setQuantity(quantity);
+      if (mode !== undefined) api.setMode(mode);
+      if (iso !== undefined) api.setIso(iso);
+      if (range !== undefined) {
+        if (!Array.isArray(range) || range.length !== 2) throw new Error('range: expected [a, b]');
+        api.setRange(range[0], range[1]);
+      }
       if (mc !== undefined) {
         if (!(Number.isInteger(mc) && mc >= 1)) throw new Error('maxConcurrent: expected an integer >= 1');
         maxConcurrent = mc;

@@ -410,7 +410,7 @@ export function schedule(input) {
   // Cache pass: unload rule, cancellation, and the eviction candidates for the budget.
   const evict = [];
   const cancel = [];
-  const candidates = [];  // {id, cls, lastUsed, gpu, cpu}
+  const candidates = [];  // {id, cls, needed, lastUsed, gpu, cpu}
   const drawnFlags = new Set();
   for (const e of draw)
     if (e.flags) drawnFlags.add(keys.id(e.regionIndex, comp, e.lod));
@@ -453,9 +453,13 @@ export function schedule(input) {
       cls = 0;
     else if ((S.vis[i] & 1) === 0)
       cls = 1;
-    candidates.push({id: e.id, cls, lastUsed: e.lastUsed, gpu, cpu});
+    // A tile the policy would request right now if it were missing is never evicted to make room
+    // for another fetch (it would be fetched again at once: thrashing under a tight budget); only
+    // a lowered budget frees it.
+    const needed = ours && (full ? (S.vis[i] & 1) !== 0 && e.lod === S.tf[i] : e.lod <= S.tl[i]);
+    candidates.push({id: e.id, cls, needed, lastUsed: e.lastUsed, gpu, cpu});
   }
-  candidates.sort((a, b) => a.cls - b.cls || a.lastUsed - b.lastUsed);
+  candidates.sort((a, b) => a.needed - b.needed || a.cls - b.cls || a.lastUsed - b.lastUsed);
 
   let gpuFree = input.budgets.gpuBytes - cache.gpuCommitted() + gpuFreed;
   let cpuFree = input.budgets.cpuBytes - cache.cpuCommitted() + cpuFreed;
@@ -529,7 +533,7 @@ export function schedule(input) {
     let g = gpuFree;
     let c = cpuFree;
     let j = next;
-    while ((g < e.gpu || c < e.cpu) && j < candidates.length && candidates[j].cls <= maxCls) {
+    while ((g < e.gpu || c < e.cpu) && j < candidates.length && !candidates[j].needed && candidates[j].cls <= maxCls) {
       g += candidates[j].gpu;
       c += candidates[j].cpu;
       j += 1;

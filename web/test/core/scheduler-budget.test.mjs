@@ -166,3 +166,18 @@ test('visiting only the grid cells near the camera gives the same answer as scan
     }
   }
 });
+
+test('a tight budget settles instead of thrashing (wanted tiles are not evicted for other fetches)', () => {
+  for (const strategy of ['full', 'thesis']) {
+    const sim = createSim({manifest, strategy, budgets: {gpuBytes: 200000, cpuBytes: 200000}, maxConcurrent: 8});
+    const cam = lookAt([520, 480, 150], [600, 600, 120]);
+    const out = sim.settle(cam, null, 300);
+    assert.equal(out.complete, true, `${strategy}: settles`);
+    const evicted = sim.cache.counters.evicted;
+    const requests = sim.requests;
+    for (let k = 0; k < 20; ++k) sim.step(cam);
+    assert.equal(sim.requests, requests, `${strategy}: no more requests once settled`);
+    assert.equal(sim.cache.counters.evicted, evicted, `${strategy}: no more evictions`);
+    assert.ok(sim.cache.gpuCommitted() <= 200000);
+  }
+});
