@@ -26,7 +26,7 @@ measure() {
     echo "== $name: build --encoding $enc (m=$m, LoD 0..$lod)" >&2
     /usr/bin/time -f "   %e s, peak RSS %M kB" \
       "$bin/cfdtiles-preprocess" build "$case_dir" "$out/ds-$enc" --region-size "$m" --max-lod "$lod" \
-      --encoding "$enc" --force > "$out/build-$enc.log" 2>&1 || { cat "$out/build-$enc.log" >&2; exit 1; }
+      --encoding "$enc" --fields p,U --force --quiet > "$out/build-$enc.log" 2>&1 || { cat "$out/build-$enc.log" >&2; exit 1; }
     tail -n 1 "$out/build-$enc.log" >&2
     datasets+=("$out/ds-$enc")
   done

@@ -84,6 +84,13 @@ std::string pct(double v) {
   return b;
 }
 
+// "|U|" inside a Markdown table cell must not end the cell.
+std::string md(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
 std::string si(double v) {
   char b[32];
   const char* unit[] = {"", "k", "M", "G", "T"};
@@ -121,8 +128,10 @@ int main(int argc, char** argv) {
               << " runs of decode_tile over every value tile of the LoD, one thread.\n\n";
     std::cout
         << "| LoD | encoding | tiles | stored bytes | decode ms | decode MB/s (float out) | GPU R16F | GPU R32F |";
-    for (const auto& m : metrics)
-      std::cout << " " << m << " NRMSE (dense) |" << (base ? " " + m + " added vs f32 |" : "");
+    for (const auto& m : metrics) {
+      std::cout << " " << md(m) << " NRMSE (dense) |";
+      if (base) std::cout << " " << md(m) << " added vs f32 |";
+    }
     std::cout << "\n|---:|---|---:|---:|---:|---:|---:|---:|";
     for (size_t i = 0; i < metrics.size(); ++i) std::cout << "---:|" << (base ? "---:|" : "");
     std::cout << "\n";

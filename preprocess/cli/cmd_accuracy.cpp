@@ -26,7 +26,7 @@ const char* kUsage =
     "  --svg FILE         write the plot: NRMSE and bytes against LoD, one line per dataset\n"
     "  --time T           time directory (default: the one the first dataset was built from)\n"
     "  --rel-eps X        relative error leaves out cells with |value| < X * range (default 1e-6)\n"
-    "  --cache SIZE       byte cap of the decoded-tile LRU (default 512M)\n"
+    "  --cache SIZE       byte cap of the decoded-tile LRU, all datasets together (default 512M)\n"
     "  --centres M        openfoam | vertex: must match the build's --centres (default openfoam)\n";
 
 void write_file(const std::string& path, const std::string& text) {

@@ -222,3 +222,27 @@ TEST(ExtremeCases, PitzDailyFromTestdata) {
               accuracy_entry(r, "p", lod - 1, "nearest")["nrmse"].get<double>() * (1 + 1e-9))
         << "LoD " << lod;
 }
+
+TEST(AccuracyTool, BadDatasetIsAClearError) {
+  TempDir tmp("bad");
+  BlockCase bc;
+  bc.cells = {2, 2, 2};
+  write_block_case(tmp / "case", bc, {{"p", [](int i, int, int) { return 1.0 * i; }}});
+  std::filesystem::create_directories(tmp / "empty");
+  ToolResult r =
+      run_tool("cfdtiles-preprocess", "accuracy " + shell_quote(tmp / "case") + " " + shell_quote(tmp / "empty"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("manifest.json"), std::string::npos) << r.output;
+
+  // A dataset whose quantity the case does not have.
+  const ToolResult b = build_dataset(tmp / "case", tmp / "ds", "--region-size 1 --max-lod 1");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  BlockCase other = bc;
+  write_block_case(tmp / "other", other, {{"T", [](int, int, int) { return 300.0; }}});
+  r = run_tool("cfdtiles-preprocess", "accuracy " + shell_quote(tmp / "other") + " " + shell_quote(tmp / "ds"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("'p'"), std::string::npos) << r.output;
+
+  r = run_tool("cfdtiles-preprocess", "accuracy " + shell_quote(tmp / "case"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // usage
+}

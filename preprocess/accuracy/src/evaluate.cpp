@@ -263,7 +263,9 @@ Report evaluate(const std::filesystem::path& case_dir, const std::vector<std::fi
   const auto t0 = std::chrono::steady_clock::now();
   if (dataset_dirs.empty()) throw std::invalid_argument("no dataset given");
   std::vector<std::unique_ptr<DatasetState>> datasets;
-  for (const auto& d : dataset_dirs) datasets.push_back(open_dataset(d, opt.cache_bytes));
+  // The byte cap is for all datasets together.
+  const uint64_t cap_each = opt.cache_bytes / dataset_dirs.size();
+  for (const auto& d : dataset_dirs) datasets.push_back(open_dataset(d, cap_each));
 
   const foam::Case cs = foam::Case::open(case_dir);
   Report report;
