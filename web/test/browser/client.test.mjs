@@ -187,10 +187,14 @@ describe('web client against cfdtiles-serve (headless Chromium)', {skip: why || 
   it('cancels requests for tiles no longer wanted when the camera turns away', async () => {
     const {page, log} = await openApp('&budget=64');
     await ready(page);
-    // Hold tile responses so that requests are still in flight when the camera moves.
+    // Hold tile responses until the camera has turned, so requests are surely still in flight.
+    let release;
+    const released = new Promise((r) => {
+      release = r;
+    });
     await page.route(TILE, async (route) => {
-      await new Promise((r) => setTimeout(r, 1500));
-      await route.continue().catch(() => {});
+      await released;
+      await route.continue().catch(() => {});  // aborted meanwhile: nothing to continue
     });
     const {min, max} = manifest.bounds;
     await page.evaluate((p) => window.cfdtiles.setCamera(p), {
@@ -208,6 +212,7 @@ describe('web client against cfdtiles-serve (headless Chromium)', {skip: why || 
       fov: 50
     });
     await page.waitForFunction((n) => window.cfdtiles.stats().cancelled > n, before.cancelled, {timeout: 20000});
+    release();
     const s = await ready(page);
     assert.ok(s.cancelled > before.cancelled);
     assert.equal(s.inFlight, 0);
