@@ -31,9 +31,12 @@ export function lodFromShape(edge, halo) {
  * Ray-march step length in world units: stepsPerVoxel samples per voxel of
  * the drawn LoD along the region's smallest voxel edge, so the step count
  * follows the voxels crossed rather than a fixed number (the thesis' 1024).
+ * Coarse LoDs (fewer than 8 voxels per edge) are still sampled as if they had
+ * 8: their trilinear field varies within a voxel, and a transfer function
+ * sampled once per 35 m voxel turns into jitter noise.
  */
 export function stepLength(boundsMin, boundsMax, lod, stepsPerVoxel) {
-  const n = 2 ** lod;
+  const n = Math.max(2 ** lod, 8);
   const voxel =
       Math.min((boundsMax[0] - boundsMin[0]) / n, (boundsMax[1] - boundsMin[1]) / n, (boundsMax[2] - boundsMin[2]) / n);
   return voxel / Math.max(1e-3, stepsPerVoxel);

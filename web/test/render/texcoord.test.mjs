@@ -57,6 +57,8 @@ describe('halo texture coordinates', () => {
   it('step length follows the voxel size of the drawn LoD', () => {
     assert.equal(stepLength([0, 0, 0], [64, 32, 64], 5, 2), 0.5);
     assert.equal(stepLength([0, 0, 0], [64, 32, 64], 3, 2), 2);
-    assert.equal(stepLength([0, 0, 0], [64, 64, 64], 0, 1), 64);
+    // Coarse LoDs are sampled at least 8 x stepsPerVoxel times per edge.
+    assert.equal(stepLength([0, 0, 0], [64, 64, 64], 0, 1), 8);
+    assert.equal(stepLength([0, 0, 0], [64, 64, 64], 2, 2), 4);
   });
 });
