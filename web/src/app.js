@@ -402,6 +402,14 @@ export async function startApp(
   } catch {
     legend = null;  // the legend is optional
   }
+  if (renderMod) {
+    // The renderer's own controls (barb filters, slice, transfer function, ray quality).
+    try {
+      addPanelControls((await import('./render/panel-controls.js')).renderControls);
+    } catch (e) {
+      showError(`renderer controls unavailable: ${e.message}`);
+    }
+  }
   try {
     const colormaps = renderMod ? Object.keys((await import('./render/colormaps.js')).COLORMAPS) : ['viridis'];
     panelInstance = createPanel(api, {colormaps, container: panelContainer});
