@@ -1,0 +1,185 @@
+// A dataset read straight from a static HTTP host (nginx, an object store, a CDN) with no
+// cfdtiles-serve: manifest.json and tiles.idx are fetched whole, then each tile is one Range
+// request into tiles.pack (docs/dataset-format.md). Same interface as createServerSource
+// (source.js), so the loader, the decode worker and the scheduler do not change:
+//   listDatasets()          -> [{name}]  the datasets given to createStaticSource
+//   loadManifest(name)      -> manifest JSON; also loads and checks the dataset's tiles.idx
+//   tileRequest(name, key)  -> {url: pack URL, range: [first, last], meta: {shape, encoding, shuffle, min, max}}
+//   geometryUrl(name, manifest) -> URL of the GLB named by the manifest, or null
+//
+// The index is parsed here (not in the worker) because tileRequest is synchronous: the scheduler
+// asks for requests while it plans a frame. Its checks follow cfdtiles::PackReader's, except the
+// XXH64 of the entries, which is not recomputed: the entries are cross-checked against the
+// manifest instead (count, pack size, every key present), and the decoder refuses a frame whose
+// content size differs from the shape the manifest implies.
+
+const HEADER_BYTES = 64;
+const ENTRY_BYTES = 64;
+const MAX_LOD = 9;
+export const ENCODING_NAMES = ['f32', 'f16', 'q16', 'q8', 'u8'];
+const ELEMENT_BYTES = [4, 2, 2, 1, 1];
+
+async function fetchOk(url, what, signal) {
+  let res;
+  try {
+    res = await fetch(url, {signal});
+  } catch (e) {
+    throw new Error(`${what}: network error (${e.message})`);
+  }
+  if (!res.ok) throw new Error(`${what}: HTTP ${res.status}`);
+  return res;
+}
+
+const magic = (view, at) => String.fromCharCode(...new Uint8Array(view.buffer, view.byteOffset + at, 8));
+
+/**
+ * Parses tiles.idx bytes (header + entries). Returns {ok: true, entries: [...], packBytes} or
+ * {ok: false, error}; never throws on bad bytes.
+ * entry: {region, quantity (index), lod, encoding (name), time, shuffle, offset, stored, raw, xxh64 (hex), min, max}
+ */
+export function parseIndex(bytes) {
+  const buf = bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes);
+  if (buf.length < HEADER_BYTES) return {ok: false, error: `${buf.length} bytes, shorter than the 64-byte header`};
+  const v = new DataView(buf.buffer, buf.byteOffset, buf.byteLength);
+  if (magic(v, 0) !== 'CFDTIDX1') return {ok: false, error: 'bad magic (expected CFDTIDX1)'};
+  if (v.getUint32(8, true) !== 1) return {ok: false, error: `format version ${v.getUint32(8, true)}, expected 1`};
+  if (v.getUint32(12, true) !== ENTRY_BYTES) return {ok: false, error: `entry size ${v.getUint32(12, true)}, expected 64`};
+  const count = Number(v.getBigUint64(16, true));
+  const packBytes = Number(v.getBigUint64(24, true));
+  for (let i = 40; i < 64; ++i)
+    if (buf[i] !== 0) return {ok: false, error: `reserved header byte ${i} is not 0`};
+  if (buf.length !== HEADER_BYTES + ENTRY_BYTES * count)
+    return {ok: false, error: `${buf.length} bytes, expected ${HEADER_BYTES + ENTRY_BYTES * count} for ${count} entries`};
+  const entries = new Array(count);
+  let prev = null;
+  for (let k = 0; k < count; ++k) {
+    const o = HEADER_BYTES + ENTRY_BYTES * k;
+    const e = {
+      region: v.getUint32(o, true),
+      quantity: v.getUint16(o + 4, true),
+      lod: v.getUint8(o + 6),
+      encodingId: v.getUint8(o + 7),
+      time: v.getUint32(o + 8, true),
+      flags: v.getUint32(o + 12, true),
+      offset: Number(v.getBigUint64(o + 16, true)),
+      stored: Number(v.getBigUint64(o + 24, true)),
+      raw: Number(v.getBigUint64(o + 32, true)),
+      xxh64: v.getBigUint64(o + 40, true).toString(16).padStart(16, '0'),  // the server's ETag
+      min: v.getFloat64(o + 48, true),
+      max: v.getFloat64(o + 56, true),
+    };
+    const bad = (why) => ({ok: false, error: `entry ${k} (region ${e.region}, quantity ${e.quantity}, lod ${e.lod}): ${why}`});
+    if (e.encodingId >= ENCODING_NAMES.length) return bad(`unknown encoding id ${e.encodingId}`);
+    if (e.lod > MAX_LOD) return bad(`lod > ${MAX_LOD}`);
+    if (e.flags & ~1) return bad(`unknown flag bits 0x${e.flags.toString(16)}`);
+    if (e.stored === 0 || e.offset < HEADER_BYTES || e.offset + e.stored > packBytes)
+      return bad(`frame [${e.offset}, +${e.stored}) outside the pack's [64, ${packBytes})`);
+    if (e.raw % ELEMENT_BYTES[e.encodingId] !== 0) return bad(`raw size ${e.raw} is not whole elements`);
+    if (!(e.min <= e.max)) return bad(`min ${e.min} > max ${e.max}`);
+    if (prev) {
+      const order = [e.time - prev.time, e.region - prev.region, e.quantity - prev.quantity, e.lod - prev.lod];
+      const first = order.find((d) => d !== 0);
+      if (!(first > 0)) return bad('keys do not ascend strictly');
+    }
+    e.encoding = ENCODING_NAMES[e.encodingId];
+    e.shuffle = (e.flags & 1) === 1;
+    entries[k] = e;
+    prev = e;
+  }
+  return {ok: true, entries, packBytes};
+}
+
+/** Index entries of time 0 by "region/quantityIndex/lod", checked against the manifest. */
+function tableFor(manifest, parsed, where) {
+  const fail = (why) => {
+    throw new Error(`${where}: ${why}`);
+  };
+  if (manifest.index && parsed.entries.length !== manifest.index.entries)
+    fail(`${parsed.entries.length} entries, manifest index.entries says ${manifest.index.entries}`);
+  if (manifest.pack && parsed.packBytes !== manifest.pack.bytes)
+    fail(`pack size ${parsed.packBytes}, manifest pack.bytes says ${manifest.pack.bytes}`);
+  const quantities = manifest.quantities || [];
+  const table = new Map();
+  for (const e of parsed.entries) {
+    if (e.quantity >= quantities.length) fail(`entry quantity ${e.quantity}, manifest has ${quantities.length}`);
+    if (e.time === 0) table.set(`${e.region}/${e.quantity}/${e.lod}`, e);
+  }
+  return table;
+}
+
+const fileName = (f, fallback) => (typeof f === 'string' && f && !f.includes('/') && !f.includes('..') ? f : fallback);
+
+/**
+ * @param datasets a dataset directory URL, or a list of them, or {name: url}; a URL's last path
+ *   segment is its name. Relative URLs resolve against the page.
+ */
+export function createStaticSource(datasets) {
+  const pageBase = typeof location !== 'undefined' ? location.href : undefined;
+  const list = typeof datasets === 'string' ? [datasets] : datasets;
+  const dirs = new Map();  // name -> dataset directory URL, ending in '/'
+  const add = (name, url) => {
+    const u = new URL(url.endsWith('/') ? url : `${url}/`, pageBase).href;
+    dirs.set(name ?? decodeURIComponent(new URL(u).pathname.split('/').filter(Boolean).pop() ?? 'dataset'), u);
+  };
+  if (Array.isArray(list))
+    for (const url of list) add(null, url);
+  else
+    for (const [name, url] of Object.entries(list)) add(name, url);
+  const open = new Map();  // name -> {manifest, packUrl, table}
+
+  const dirOf = (name) => {
+    const d = dirs.get(name);
+    if (!d) throw new Error(`no static dataset named '${name}'`);
+    return d;
+  };
+
+  return {
+    kind: 'static',
+    async listDatasets() {
+      return [...dirs.keys()].map((name) => ({name}));
+    },
+    async loadManifest(name, signal) {
+      const dir = dirOf(name);
+      const what = `dataset '${name}' manifest`;
+      const res = await fetchOk(new URL('manifest.json', dir).href, what, signal);
+      const text = await res.text();
+      let manifest;
+      try {
+        manifest = JSON.parse(text);
+      } catch (e) {
+        throw new Error(`${what}: not JSON (${e.message})`);
+      }
+      if (!manifest || typeof manifest !== 'object') throw new Error(`${what}: not a JSON object`);
+      const idxName = fileName(manifest.index && manifest.index.file, 'tiles.idx');
+      const packName = fileName(manifest.pack && manifest.pack.file, 'tiles.pack');
+      const idxWhat = `dataset '${name}' ${idxName}`;
+      const idx = await fetchOk(new URL(idxName, dir).href, idxWhat, signal);
+      const parsed = parseIndex(new Uint8Array(await idx.arrayBuffer()));
+      if (!parsed.ok) throw new Error(`${idxWhat}: ${parsed.error}`);
+      open.set(name, {manifest, packUrl: new URL(packName, dir).href, table: tableFor(manifest, parsed, idxWhat)});
+      return manifest;
+    },
+    tileRequest(name, key) {
+      const ds = open.get(name);
+      if (!ds) throw new Error(`dataset '${name}': tileRequest before loadManifest`);
+      const qi = ds.manifest.quantities.findIndex((q) => q.name === key.quantity);
+      const e = qi >= 0 ? ds.table.get(`${key.region}/${qi}/${key.lod}`) : undefined;
+      // A key the index lacks still gets a request (an empty range the worker reports as a bad
+      // tile) so that the loader's failure path, not an exception in the frame loop, handles it.
+      if (!e) return {url: `${ds.packUrl}#missing-${key.region}-${key.quantity}-${key.lod}`, range: [0, 0]};
+      const q = ds.manifest.quantities[qi];
+      const n = (1 << key.lod) + 2 * (ds.manifest.halo ?? 0);
+      const components = q.kind === 'flags' ? 1 : q.components;
+      return {
+        url: ds.packUrl,
+        range: [e.offset, e.offset + e.stored - 1],
+        meta: {shape: [n, n, n, components], encoding: e.encoding, shuffle: e.shuffle, min: e.min, max: e.max},
+      };
+    },
+    geometryUrl(name, manifest) {
+      const m = manifest ?? open.get(name)?.manifest;
+      const g = m && Array.isArray(m.geometry) && m.geometry[0];
+      return g ? new URL(fileName(g.file, 'geometry.glb'), dirOf(name)).href : null;
+    },
+  };
+}
