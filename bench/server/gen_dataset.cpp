@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
         gmin = std::min(gmin, tp.min);
         gmax = std::max(gmax, tp.max);
         for (const auto& [q, t] : {std::pair{"p", &tp}, std::pair{"_flags", &tf}}) {
-          const std::string path = "/api/datasets/bench/tiles/" + std::to_string(id) + "/" + q + "/" + std::to_string(lod);
+          const std::string path =
+              "/api/datasets/bench/tiles/" + std::to_string(id) + "/" + q + "/" + std::to_string(lod);
           const fs::path file = out / "static" / path.substr(1);
           fs::create_directories(file.parent_path());
           std::ofstream(file, std::ios::binary)

@@ -20,7 +20,10 @@ constexpr auto kDrainTimeout = std::chrono::seconds(2);
 }  // namespace
 
 Session::Session(tcp::socket&& socket, Shared& shared, bool counted)
-    : stream_(std::move(socket)), buffer_(kReadBufferLimit), shared_(shared), counted_(counted) {
+    : stream_(std::move(socket)),
+      buffer_(std::max(kReadBufferLimit, shared.config.max_header_bytes + 4096)),
+      shared_(shared),
+      counted_(counted) {
   if (counted_) shared_.ctx.metrics.connection_opened();
 }
 

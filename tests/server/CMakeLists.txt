@@ -8,7 +8,8 @@ target_compile_definitions(cfdtiles_server_testkit PRIVATE CFDTILES_BIN_DIR="${C
 cfdtiles_add_gtest(server_unit_tests http_util_test.cpp handler_test.cpp catalog_test.cpp cache_config_test.cpp)
 target_link_libraries(server_unit_tests PRIVATE cfdtiles_server cfdtiles_server_testkit)
 
-cfdtiles_add_gtest(server_http_tests http_api_test.cpp http_hardening_test.cpp http_lifecycle_test.cpp)
+cfdtiles_add_gtest(server_http_tests http_api_test.cpp http_e2e_test.cpp http_hardening_test.cpp
+                   http_lifecycle_test.cpp)
 target_link_libraries(server_http_tests PRIVATE cfdtiles_server_testkit)
 add_dependencies(server_http_tests cfdtiles-serve)
 

@@ -12,6 +12,8 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# has PATTERN: stdin contains PATTERN (reads all of stdin, so curl never gets SIGPIPE under pipefail)
+has() { grep -c -e "$1" >/dev/null; }
 
 "$writer" "$tmp/wind"
 "$serve" --data "$tmp/wind" --port 0 >"$tmp/out" 2>"$tmp/err" &
@@ -23,9 +25,9 @@ echo "server at $base"
 
 # --- the examples (with localhost:8080 replaced by $base) ---
 # List the datasets served
-curl -s "$base/api/datasets" | grep -q '"name": "wind"' || fail "dataset list"
+curl -s "$base/api/datasets" | has '"name": "wind"' || fail "dataset list"
 # The manifest (revalidate with its ETag: 304 when unchanged)
-curl -s "$base/api/datasets/wind" | grep -q '"format": "cfdtiles-dataset"' || fail "manifest"
+curl -s "$base/api/datasets/wind" | has '"format": "cfdtiles-dataset"' || fail "manifest"
 etag=$(curl -sI "$base/api/datasets/wind" | tr -d '\r' | sed -n 's/^[Ee][Tt]ag: //p')
 code=$(curl -s -o /dev/null -w '%{http_code}' -H "If-None-Match: $etag" "$base/api/datasets/wind")
 [[ $code == 304 ]] || fail "If-None-Match gave $code"
@@ -38,14 +40,14 @@ fi
 n=$(curl -s "$base/api/datasets/wind/tiles/0/p/2?format=raw" | wc -c)
 [[ $n == 864 ]] || fail "raw tile gave $n bytes"
 # Only the headers (shape, dtype, encoding, min/max)
-curl -sI "$base/api/datasets/wind/tiles/0/U/2" | grep -qi '^X-Tile-Shape: 6,6,6,3' || fail "HEAD X-Tile-Shape"
+curl -sI "$base/api/datasets/wind/tiles/0/U/2" | has '^X-Tile-Shape: 6,6,6,3' || fail "HEAD X-Tile-Shape"
 # A byte range of the geometry (the GLB magic)
 [[ $(curl -s -r 0-3 "$base/api/datasets/wind/geometry") == glTF ]] || fail "Range on geometry"
 # Liveness and Prometheus metrics
 [[ $(curl -s "$base/healthz") == ok ]] || fail "healthz"
-curl -s "$base/metrics" | grep -q '^cfdtiles_requests_total{route="tile",status="200"}' || fail "metrics"
+curl -s "$base/metrics" | has '^cfdtiles_requests_total{route="tile",status="200"}' || fail "metrics"
 # Errors are JSON
-curl -s "$base/api/datasets/wind/tiles/x/p/0" | grep -q '"error": "Bad Request"' || fail "JSON error"
+curl -s "$base/api/datasets/wind/tiles/x/p/0" | has '"error": "Bad Request"' || fail "JSON error"
 
 kill -TERM "$pid"
 wait "$pid" || fail "exit status $? after SIGTERM"

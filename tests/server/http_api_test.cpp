@@ -1,7 +1,9 @@
 // Every endpoint of the real server over loopback: bodies, headers, 304, HEAD, Range,
 // JSON errors, CORS, keep-alive and pipelining.
+#include <chrono>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "cfdtiles/codec.hpp"
 #include "serve_fixture.hpp"
@@ -125,9 +127,17 @@ TEST_F(HttpApi, IndexPackHealthMetricsStatic) {
   auto health = http_get(port(), "/healthz");
   ASSERT_TRUE(health);
   EXPECT_EQ(health->body, "ok\n");
-  auto metrics = http_get(port(), "/metrics");
-  ASSERT_TRUE(metrics);
-  EXPECT_NE(metrics->body.find("cfdtiles_requests_total{route=\"healthz\",status=\"200\"}"), std::string::npos);
+  // A request is counted once its last byte is written, which may be just after the client
+  // has it: poll briefly.
+  const std::string counted = "cfdtiles_requests_total{route=\"healthz\",status=\"200\"}";
+  std::optional<HttpResponse> metrics;
+  for (int i = 0; i < 100; ++i) {
+    metrics = http_get(port(), "/metrics");
+    ASSERT_TRUE(metrics);
+    if (metrics->body.find(counted) != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_NE(metrics->body.find(counted), std::string::npos) << metrics->body;
   // At least this connection is open (others may still be closing).
   const size_t open_at = metrics->body.find("\ncfdtiles_open_connections ");
   ASSERT_NE(open_at, std::string::npos) << metrics->body;
