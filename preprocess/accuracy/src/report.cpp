@@ -171,28 +171,39 @@ std::string report_markdown(const Report& r) {
 }
 
 std::string report_svg(const Report& r) {
-  Panel err{"NRMSE against LoD (trilinear, all cells; dashed: nearest)", "LoD", "NRMSE", true, {}};
-  Panel bytes{"Stored value-tile bytes against LoD", "LoD", "bytes", true, {}};
-  int colour = 0;
-  for (const auto& d : r.datasets) {
-    const std::string enc = encoding_label(d);
-    for (size_t mi = 0; mi < d.metrics.size(); ++mi) {
-      if (d.metrics[mi].kind == "vector") continue;  // the magnitude line says enough in a plot
-      Series tri{d.metrics[mi].name + " " + enc, {}, colour, false};
-      Series near{d.metrics[mi].name + " " + enc + " nearest", {}, colour, true};
-      for (size_t lod = 0; lod < d.results[mi].size(); ++lod) {
-        tri.points.emplace_back(lod, d.results[mi][lod][kTrilinear][kAll].nrmse);
-        near.points.emplace_back(lod, d.results[mi][lod][kNearest][kAll].nrmse);
+  // One error panel per scalar / magnitude metric, then the bytes panel; a dataset keeps its
+  // colour in every panel, so each line is one encoding.
+  std::vector<Panel> panels;
+  if (r.datasets.empty()) return svg_plot(panels);
+  for (const Metric& metric : r.datasets[0].metrics) {
+    if (metric.kind == "vector") continue;  // the magnitude says enough in a plot
+    Panel err{"NRMSE of " + metric.name + " against LoD (solid: trilinear, dashed: nearest)", "LoD", "NRMSE", true, {}};
+    for (size_t di = 0; di < r.datasets.size(); ++di) {
+      const DatasetReport& d = r.datasets[di];
+      for (size_t mi = 0; mi < d.metrics.size(); ++mi) {
+        if (d.metrics[mi].name != metric.name) continue;
+        const std::string enc = encoding_label(d);
+        Series tri{enc + " trilinear", {}, static_cast<int>(di), false};
+        Series near{enc + " nearest", {}, static_cast<int>(di), true};
+        for (size_t lod = 0; lod < d.results[mi].size(); ++lod) {
+          tri.points.emplace_back(lod, d.results[mi][lod][kTrilinear][kAll].nrmse);
+          near.points.emplace_back(lod, d.results[mi][lod][kNearest][kAll].nrmse);
+        }
+        err.series.push_back(std::move(tri));
+        err.series.push_back(std::move(near));
       }
-      err.series.push_back(std::move(tri));
-      err.series.push_back(std::move(near));
-      ++colour;
     }
-    Series b{enc, {}, colour++, false};
+    panels.push_back(std::move(err));
+  }
+  Panel bytes{"Stored value-tile bytes against LoD", "LoD", "bytes", true, {}};
+  for (size_t di = 0; di < r.datasets.size(); ++di) {
+    const DatasetReport& d = r.datasets[di];
+    Series b{encoding_label(d), {}, static_cast<int>(di), false};
     for (int lod = 0; lod <= d.max_lod; ++lod) b.points.emplace_back(lod, static_cast<double>(value_bytes(d, lod)));
     bytes.series.push_back(std::move(b));
   }
-  return svg_plot({err, bytes});
+  panels.push_back(std::move(bytes));
+  return svg_plot(panels);
 }
 
 }  // namespace cfdtiles::accuracy
