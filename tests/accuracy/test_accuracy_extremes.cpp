@@ -111,6 +111,14 @@ TEST_F(Extremes, SixtyFourBitLabelsAndFloatScalars) {
   expect_same_accuracy(r, *ref_, "U");
 }
 
+TEST_F(Extremes, DecomposedCaseMatchesTheReference) {
+  // Three processor pieces, each streamed in its own cell order: every cell still compared once.
+  const json r = analytic_accuracy(*tmp_, "decomposed", "--size 200,160,100 --decompose 3", 100);
+  expect_complete(r, 20 * 16 * 10);
+  expect_same_accuracy(r, *ref_, "p");
+  expect_same_accuracy(r, *ref_, "U");
+}
+
 TEST_F(Extremes, RegionLargerThanTheDomainGivesOneRegion) {
   const auto c = *tmp_ / "big-m-case";
   const auto out = *tmp_ / "big-m-ds";
