@@ -16,8 +16,8 @@
 namespace cfdtiles::accuracy {
 
 struct Options {
-  std::optional<std::string> time;  // default: the time the (first) dataset was built from
-  double rel_eps = 1e-6;            // mean_rel leaves out cells with |old| < rel_eps * field range
+  std::optional<std::string> time;      // default: the time the (first) dataset was built from
+  double rel_eps = 1e-6;                // mean_rel leaves out cells with |old| < rel_eps * field range
   uint64_t cache_bytes = 512ull << 20;  // decoded tiles kept, all datasets together
   size_t chunk_cells = size_t{1} << 16;
   foam::CentreMethod centres = foam::CentreMethod::openfoam;  // must match the build
