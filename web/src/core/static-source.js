@@ -43,13 +43,17 @@ export function parseIndex(bytes) {
   const v = new DataView(buf.buffer, buf.byteOffset, buf.byteLength);
   if (magic(v, 0) !== 'CFDTIDX1') return {ok: false, error: 'bad magic (expected CFDTIDX1)'};
   if (v.getUint32(8, true) !== 1) return {ok: false, error: `format version ${v.getUint32(8, true)}, expected 1`};
-  if (v.getUint32(12, true) !== ENTRY_BYTES) return {ok: false, error: `entry size ${v.getUint32(12, true)}, expected 64`};
+  if (v.getUint32(12, true) !== ENTRY_BYTES)
+    return {ok: false, error: `entry size ${v.getUint32(12, true)}, expected 64`};
   const count = Number(v.getBigUint64(16, true));
   const packBytes = Number(v.getBigUint64(24, true));
   for (let i = 40; i < 64; ++i)
     if (buf[i] !== 0) return {ok: false, error: `reserved header byte ${i} is not 0`};
   if (buf.length !== HEADER_BYTES + ENTRY_BYTES * count)
-    return {ok: false, error: `${buf.length} bytes, expected ${HEADER_BYTES + ENTRY_BYTES * count} for ${count} entries`};
+    return {
+      ok: false,
+      error: `${buf.length} bytes, expected ${HEADER_BYTES + ENTRY_BYTES * count} for ${count} entries`
+    };
   const entries = new Array(count);
   let prev = null;
   for (let k = 0; k < count; ++k) {
@@ -68,7 +72,8 @@ export function parseIndex(bytes) {
       min: v.getFloat64(o + 48, true),
       max: v.getFloat64(o + 56, true),
     };
-    const bad = (why) => ({ok: false, error: `entry ${k} (region ${e.region}, quantity ${e.quantity}, lod ${e.lod}): ${why}`});
+    const bad = (why) =>
+        ({ok: false, error: `entry ${k} (region ${e.region}, quantity ${e.quantity}, lod ${e.lod}): ${why}`});
     if (e.encodingId >= ENCODING_NAMES.length) return bad(`unknown encoding id ${e.encodingId}`);
     if (e.lod > MAX_LOD) return bad(`lod > ${MAX_LOD}`);
     if (e.flags & ~1) return bad(`unknown flag bits 0x${e.flags.toString(16)}`);

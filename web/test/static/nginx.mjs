@@ -63,7 +63,8 @@ function waitListening(port, child, timeoutMs) {
       });
       c.once('error', () => {
         c.destroy();
-        if (Date.now() - t0 > timeoutMs) return reject(new Error(`nginx not listening on ${port} after ${timeoutMs} ms`));
+        if (Date.now() - t0 > timeoutMs)
+          return reject(new Error(`nginx not listening on ${port} after ${timeoutMs} ms`));
         setTimeout(attempt, 50);
       });
     };
@@ -101,8 +102,13 @@ http {
   include ${prefix}/site.conf;
 }
 `);
-    const child = spawn(NGINX, ['-p', prefix, '-e', `${prefix}/error.log`, '-c', `${prefix}/nginx.conf`, '-g', `daemon off; pid ${prefix}/nginx.pid;`],
-                        {stdio: ['ignore', 'ignore', 'pipe']});
+    const child = spawn(
+        NGINX,
+        [
+          '-p', prefix, '-e', `${prefix}/error.log`, '-c', `${prefix}/nginx.conf`, '-g',
+          `daemon off; pid ${prefix}/nginx.pid;`
+        ],
+        {stdio: ['ignore', 'ignore', 'pipe']});
     let stderr = '';
     child.stderr.on('data', (d) => {
       stderr += d;

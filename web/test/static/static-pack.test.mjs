@@ -25,8 +25,10 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
   let manifest;
 
   before(async () => {
-    ds = await makeDataset({name: 'town', synth: ['--cells', '20,16,10', '--buildings', '2'], regionSize: 50, maxLod: 2});
-    nginx = await startNginx('static-pack.conf', {'/srv/cfdtiles/web': WEB_DIR, '/srv/cfdtiles/datasets/': `${ds.root}/`});
+    ds = await makeDataset(
+        {name: 'town', synth: ['--cells', '20,16,10', '--buildings', '2'], regionSize: 50, maxLod: 2});
+    nginx =
+        await startNginx('static-pack.conf', {'/srv/cfdtiles/web': WEB_DIR, '/srv/cfdtiles/datasets/': `${ds.root}/`});
     base = `${nginx.url}datasets/town/`;
     index = parseIndex(fs.readFileSync(path.join(ds.dir, 'tiles.idx')));
     assert.ok(index.ok, index.error);
@@ -90,11 +92,25 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
     assert.deepEqual(Buffer.from(await idx.arrayBuffer()), fs.readFileSync(path.join(ds.dir, 'tiles.idx')));
   });
 
+  it('serves the web client, its ES modules as JavaScript', async () => {
+    const page = await fetch(`${nginx.url}index.html`);
+    assert.equal(page.status, 200);
+    assert.match(page.headers.get('content-type'), /^text\/html/);
+    for (const m of ['src/core/static-source.js', 'node_modules/fzstd/esm/index.mjs']) {
+      const r = await fetch(`${nginx.url}${m}`);
+      assert.equal(r.status, 200, m);
+      assert.match(r.headers.get('content-type'), /javascript/, m);
+    }
+  });
+
   it('answers a CORS preflight for Range from another origin', async () => {
     const r = await fetch(`${base}tiles.pack`, {
       method: 'OPTIONS',
-      headers: {Origin: 'http://viewer.example', 'Access-Control-Request-Method': 'GET',
-                'Access-Control-Request-Headers': 'range'},
+      headers: {
+        Origin: 'http://viewer.example',
+        'Access-Control-Request-Method': 'GET',
+        'Access-Control-Request-Headers': 'range'
+      },
     });
     assert.equal(r.status, 204);
     assert.equal(r.headers.get('access-control-allow-origin'), '*');
@@ -111,8 +127,13 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
       assert.equal(req.url, `${base}tiles.pack`);
       assert.deepEqual(req.range, [e.offset, e.offset + e.stored - 1]);
       const n = (1 << e.lod) + 2 * manifest.halo;
-      assert.deepEqual(req.meta, {shape: [n, n, n, q.kind === 'flags' ? 1 : q.components], encoding: e.encoding,
-                                  shuffle: e.shuffle, min: e.min, max: e.max});
+      assert.deepEqual(req.meta, {
+        shape: [n, n, n, q.kind === 'flags' ? 1 : q.components],
+        encoding: e.encoding,
+        shuffle: e.shuffle,
+        min: e.min,
+        max: e.max
+      });
       const res = await fetch(req.url, {headers: {Range: `bytes=${req.range[0]}-${req.range[1]}`}});
       assert.equal(res.status, 206);
       assert.equal(res.headers.get('content-range'), `bytes ${e.offset}-${e.offset + e.stored - 1}/${pack.length}`);
@@ -134,7 +155,8 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
     fs.mkdirSync(bad);
     fs.copyFileSync(path.join(ds.dir, 'manifest.json'), path.join(bad, 'manifest.json'));
     fs.writeFileSync(path.join(bad, 'tiles.idx'), fs.readFileSync(path.join(ds.dir, 'tiles.idx')).subarray(0, 100));
-    await assert.rejects(createStaticSource(`${nginx.url}datasets/bad/`).loadManifest('bad'),
-                         /dataset 'bad' tiles.idx: 100 bytes, expected/);
+    await assert.rejects(
+        createStaticSource(`${nginx.url}datasets/bad/`).loadManifest('bad'),
+        /dataset 'bad' tiles.idx: 100 bytes, expected/);
   });
 });
