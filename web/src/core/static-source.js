@@ -10,8 +10,8 @@
 // The index is parsed here (not in the worker) because tileRequest is synchronous: the scheduler
 // asks for requests while it plans a frame. Its checks follow cfdtiles::PackReader's, except the
 // XXH64 of the entries, which is not recomputed: the entries are cross-checked against the
-// manifest instead (count, pack size, every key present), and the decoder refuses a frame whose
-// content size differs from the shape the manifest implies.
+// manifest instead (count, pack size, every tile present with the manifest's frame size), and the
+// decoder refuses a frame whose content size differs from the shape the manifest implies.
 
 const HEADER_BYTES = 64;
 const ENTRY_BYTES = 64;
@@ -108,6 +108,19 @@ function tableFor(manifest, parsed, where) {
   for (const e of parsed.entries) {
     if (e.quantity >= quantities.length) fail(`entry quantity ${e.quantity}, manifest has ${quantities.length}`);
     if (e.time === 0) table.set(`${e.region}/${e.quantity}/${e.lod}`, e);
+  }
+  // Every tile the manifest lists is in the index with the manifest's frame size: this stands in
+  // for the entries' XXH64, which is not recomputed here (BigInt arithmetic over a large index
+  // would stall the page).
+  for (const r of manifest.regions || []) {
+    quantities.forEach((q, qi) => {
+      const bytes = (r.tiles && r.tiles[q.name] && r.tiles[q.name].bytes) || [];
+      bytes.forEach((b, lod) => {
+        const e = table.get(`${r.id}/${qi}/${lod}`);
+        if (!e) fail(`no entry for region ${r.id}, quantity ${q.name}, lod ${lod}`);
+        if (e.stored !== b) fail(`region ${r.id} ${q.name} lod ${lod}: ${e.stored} bytes, manifest says ${b}`);
+      });
+    });
   }
   return table;
 }

@@ -158,5 +158,13 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
     await assert.rejects(
         createStaticSource(`${nginx.url}datasets/bad/`).loadManifest('bad'),
         /dataset 'bad' tiles.idx: 100 bytes, expected/);
+    // An index that parses but disagrees with the manifest (one tile's size changed).
+    const m = JSON.parse(fs.readFileSync(path.join(ds.dir, 'manifest.json'), 'utf8'));
+    m.regions[0].tiles.p.bytes[1] += 1;
+    fs.writeFileSync(path.join(bad, 'manifest.json'), JSON.stringify(m));
+    fs.copyFileSync(path.join(ds.dir, 'tiles.idx'), path.join(bad, 'tiles.idx'));
+    await assert.rejects(
+        createStaticSource(`${nginx.url}datasets/bad/`).loadManifest('bad'),
+        new RegExp(`tiles.idx: region ${m.regions[0].id} p lod 1: \\d+ bytes, manifest says`));
   });
 });
