@@ -74,6 +74,7 @@ nlohmann::json build_stats(const BuildResult& r, const BuildOptions& o) {
           {"output_bytes", r.output_bytes},
           {"reduction_percent", r.reduction_percent()},
           {"peak_rss_bytes", r.peak_rss},
+          {"peak_rss_bytes_after", {{"bin", r.peak_rss_bin}, {"tiles", r.peak_rss_tiles}}},
           {"memory_budget", o.memory_budget},
           {"threads", {{"read", r.read_threads}, {"lod", r.lod_threads}}},
           {"bucket_bytes", r.bucket_bytes},
@@ -120,6 +121,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   r.bucket_bytes = bins.bucket_bytes;
   r.seconds_read = bins.read_seconds;
   r.seconds_bin = bins.bin_seconds;
+  r.peak_rss_bin = peak_rss_bytes();
   if (!o.skip_invalid && bins.cells_skipped > 0) {
     std::string what;
     for (size_t q = 0; q < qs.size(); ++q)
@@ -157,6 +159,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   r.seconds_lod = parts_seconds + tiles.lod_seconds;
   r.seconds_write = tiles.write_seconds;
   store.reset();
+  r.peak_rss_tiles = peak_rss_bytes();
 
   Manifest m;
   // Geometry: wall patches.

@@ -15,6 +15,7 @@ namespace cfdtiles::build {
 namespace {
 // zstd contexts, assembly buffers and allocator slack per worker.
 constexpr uint64_t kWorkerOverhead = 4ull << 20;
+constexpr uint64_t kMaxBucketBuffers = 32ull << 20;
 }  // namespace
 
 MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo) {
@@ -22,7 +23,9 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
   threads = std::max(1, threads);
   p.read_threads = static_cast<int>(std::clamp<size_t>(pieces, 1, static_cast<size_t>(threads)));
   p.reader_budget = budget / 4 / static_cast<uint64_t>(p.read_threads);
-  p.bucket_buffer = budget / 4 / static_cast<uint64_t>(p.read_threads);
+  // Bucket buffers only need to make writes large; more does not speed anything up but would
+  // make RSS grow with the case until the budget is reached (the goal is a flat RSS).
+  p.bucket_buffer = std::min<uint64_t>(budget / 4, kMaxBucketBuffers) / static_cast<uint64_t>(p.read_threads);
   // A read chunk costs centres (24 B) + values (8 B per slot), held a few times over.
   const uint64_t cell_bytes = 3 * (24 + 8 * static_cast<uint64_t>(slots));
   p.chunk_cells = static_cast<size_t>(std::clamp<uint64_t>(budget / 64 / cell_bytes, 1024, 65536));

@@ -25,7 +25,9 @@ struct BuildResult {
   double seconds_read = 0, seconds_bin = 0, seconds_lod = 0, seconds_write = 0, seconds_geometry = 0, seconds_total = 0;
   int read_threads = 1, lod_threads = 1;
   int64_t regions_per_part = 1;
-  uint64_t peak_rss = 0;
+  uint64_t peak_rss = 0;        // at the end
+  uint64_t peak_rss_bin = 0;    // after pass 1 (reader + bucket buffers)
+  uint64_t peak_rss_tiles = 0;  // after the tile passes
   double reduction_percent() const {
     return input_bytes > 0 ? 100.0 * (1.0 - static_cast<double>(output_bytes) / static_cast<double>(input_bytes)) : 0;
   }

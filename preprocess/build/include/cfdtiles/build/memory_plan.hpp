@@ -1,7 +1,7 @@
 #pragma once
 // How the build spends --memory-budget, decided before any data is read:
-//   pass 1 (read + bin): a quarter for the readers' own buffers, a quarter for the bucket
-//   write buffers, split over the pieces read at the same time;
+//   pass 1 (read + bin): a quarter for the readers' own buffers, a quarter (at most 32 MiB)
+//   for the bucket write buffers, split over the pieces read at the same time;
 //   pass 2 (LoD, halo, encode): half for the workers; each holds the accumulators and the
 //   encoded tiles of one partition (a run of consecutive regions) plus one region's
 //   pyramid and halo buffers. The partition size follows from that; if even one region does
