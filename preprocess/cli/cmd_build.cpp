@@ -36,7 +36,9 @@ const char* kUsage =
     "  --memory-budget SIZE  peak memory of the build's own buffers (default 512M)\n"
     "  --threads N           worker threads (default: hardware threads); output is identical\n"
     "  --encoding E          f32 (default, exact means), f16, q16, q8\n"
-    "  --no-shuffle          no byte shuffle before zstd\n"
+    "  --shuffle             byte-shuffle values before zstd (off by default: on real\n"
+    "                        tiles it made packs ~20% larger, windAroundBuildings f32/q16);\n"
+    "  --no-shuffle          the default, stated explicitly\n"
     "  --zstd-level K        1..22 (default 3)\n"
     "  --halo 0|1            one-voxel halo copied from neighbouring regions (default 1)\n"
     "  --centres openfoam|vertex  cell centre definition (default openfoam)\n"
@@ -81,7 +83,7 @@ BuildOptions parse_options(const Args& a) {
     if (!enc || *enc == Encoding::u8) throw UsageError("option --encoding: '" + *e + "' is not f32, f16, q16 or q8");
     o.encoding = *enc;
   }
-  o.shuffle = !a.flag("no-shuffle");
+  o.shuffle = a.flag("shuffle") && !a.flag("no-shuffle");
   o.zstd_level = static_cast<int>(a.get_int("zstd-level").value_or(3));
   if (o.zstd_level < 1 || o.zstd_level > 22) throw UsageError("option --zstd-level: must be 1..22");
   const int64_t threads = a.get_int("threads").value_or(0);
@@ -100,7 +102,7 @@ int run(std::span<const std::string> argv) {
   Args a(argv,
          {"region-size", "max-lod", "fields", "time", "memory-budget", "threads", "encoding", "halo", "zstd-level",
           "bounds", "centres", "temp-dir"},
-         {"no-shuffle", "force", "skip-invalid", "quiet"});
+         {"shuffle", "no-shuffle", "force", "skip-invalid", "quiet"});
   if (a.positionals().size() != 2) throw UsageError("expected CASE and OUT");
   BuildOptions o = parse_options(a);
   const std::string centres = a.get_or("centres", "openfoam");

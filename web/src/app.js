@@ -31,6 +31,7 @@ import {Camera} from './core/camera.js';
 import {validateManifest, viewableQuantities} from './core/manifest.js';
 import {Session} from './core/session.js';
 import {createServerSource} from './core/source.js';
+import {createStaticSource} from './core/static-source.js';
 import {attachControls} from './ui/controls.js';
 import {createOverlay} from './ui/overlay.js';
 import {createPanel} from './ui/panel.js';
@@ -57,8 +58,10 @@ function paramsFor(q, previous) {
 }
 
 export async function startApp(
-    {canvas, overlayRoot, panelContainer = null, source = createServerSource(''), query = location.search}) {
+    {canvas, overlayRoot, panelContainer = null, source = null, query = location.search}) {
   const args = new URLSearchParams(query);
+  // ?static=URL reads a dataset folder straight from a static host (Range requests into tiles.pack).
+  source = source ?? (args.has('static') ? createStaticSource(args.get('static')) : createServerSource(''));
   const num = (name, fallback) => {
     const v = Number(args.get(name));
     return args.has(name) && Number.isFinite(v) && v >= 0 ? v : fallback;

@@ -18,7 +18,7 @@ struct BuildOptions {
   int halo = 1;               // 0 or 1
   std::optional<Box> bounds;  // study area; default: the source's point bounds
   Encoding encoding = Encoding::f32;
-  bool shuffle = true;
+  bool shuffle = false;  // measured: shuffled real tiles compress worse
   int zstd_level = 3;
   int threads = 0;  // 0: hardware threads
   uint64_t memory_budget = 512ull << 20;

@@ -17,7 +17,7 @@ namespace cfdtiles::build {
 struct TileSettings {
   std::vector<std::string> names;  // per value quantity (for error messages)
   Encoding encoding = Encoding::f32;
-  bool shuffle = true;
+  bool shuffle = false;  // measured: shuffled real tiles compress worse
   int zstd_level = 3;
   int halo = 1;
 };
