@@ -5,7 +5,6 @@
 #include <boost/beast/core/bind_handler.hpp>
 #include <boost/beast/http/error.hpp>
 #include <boost/beast/http/read.hpp>
-#include <boost/beast/http/write.hpp>
 #include <cstring>
 
 namespace cfdtiles::server {
@@ -104,30 +103,83 @@ void Session::on_read(beast::error_code ec, size_t) {
   send(std::move(reply));
 }
 
+namespace {
+// "HTTP/1.1 200 OK\r\n" + "Name: value\r\n"... + "\r\n"
+void serialize_head(const Response& res, std::string& out) {
+  out.clear();
+  out.append(res.version() == 10 ? "HTTP/1.0 " : "HTTP/1.1 ");
+  out.append(std::to_string(res.result_int())).push_back(' ');
+  out.append(http::obsolete_reason(res.result())).append("\r\n");
+  for (const auto& f : res) out.append(f.name_string()).append(": ").append(f.value()).append("\r\n");
+  out.append("\r\n");
+}
+constexpr size_t kFileChunk = 64 * 1024;
+}  // namespace
+
 void Session::send(Reply reply) {
   route_ = reply.route;
   close_after_ = reply.close || shared_.stopping.load();
   if (close_after_) reply.res.keep_alive(false);
   res_.emplace(std::move(reply.res));
-  body_bytes_ = res_->body().size;
-  serializer_.emplace(*res_);
+  const ServeBody::value_type& body = res_->body();
+  body_bytes_ = body.size;
+  serialize_head(*res_, head_);
+  head_sent_ = segment_sent_ = 0;
+  file_done_ = 0;
+  segment_ = body.file ? nullptr : body.data;
+  segment_size_ = body.file ? 0 : static_cast<size_t>(body.size);
+  if (body.file && !next_file_chunk()) {
+    fail(beast::error_code(EIO, beast::system_category()), "read body");
+    stream_.close();
+    return;
+  }
   write_some();
 }
 
-void Session::write_some() {
-  // A deadline per write: a client must keep reading, but a big pack range may take long.
-  stream_.expires_after(shared_.timeout());
-  http::async_write_some(stream_, *serializer_, beast::bind_front_handler(&Session::on_write, shared_from_this()));
+bool Session::next_file_chunk() {
+  const ServeBody::value_type& body = res_->body();
+  segment_sent_ = segment_size_ = 0;
+  if (file_done_ >= body.size) return true;
+  if (!chunk_) chunk_ = std::make_unique<uint8_t[]>(kFileChunk);
+  const uint64_t want = std::min<uint64_t>(kFileChunk, body.size - file_done_);
+  const ssize_t got = ::pread(body.file->fd(), chunk_.get(), want, static_cast<off_t>(body.offset + file_done_));
+  // The file shrank or failed after the headers were promised: nothing honest is left to
+  // send, so the connection is dropped (the client sees a short body).
+  if (got <= 0) return false;
+  file_done_ += static_cast<uint64_t>(got);
+  segment_ = chunk_.get();
+  segment_size_ = static_cast<size_t>(got);
+  return true;
 }
 
-void Session::on_write(beast::error_code ec, size_t) {
+void Session::write_some() {
+  if (head_sent_ == head_.size() && segment_sent_ == segment_size_) {
+    const ServeBody::value_type& body = res_->body();
+    if (!body.file || file_done_ >= body.size) return finish_response();
+    if (!next_file_chunk()) {
+      fail(beast::error_code(EIO, beast::system_category()), "read body");
+      stream_.close();
+      return;
+    }
+  }
+  const std::array<net::const_buffer, 2> buffers = {
+      net::const_buffer(head_.data() + head_sent_, head_.size() - head_sent_),
+      net::const_buffer(segment_ + segment_sent_, segment_size_ - segment_sent_)};
+  // A deadline per write: a client must keep reading, but a big pack range may take long.
+  stream_.expires_after(shared_.timeout());
+  stream_.async_write_some(buffers, beast::bind_front_handler(&Session::on_write, shared_from_this()));
+}
+
+void Session::on_write(beast::error_code ec, size_t bytes) {
   if (ec) {
     fail(ec, "write");
     stream_.close();
     return;
   }
-  if (!serializer_->is_done()) return write_some();
-  finish_response();
+  const size_t from_head = std::min(bytes, head_.size() - head_sent_);
+  head_sent_ += from_head;
+  segment_sent_ += bytes - from_head;
+  write_some();
 }
 
 void Session::finish_response() {
@@ -137,7 +189,6 @@ void Session::finish_response() {
   shared_.ctx.metrics.record(route_, status, body_bytes_, static_cast<double>(micros) * 1e-6);
   if (shared_.log)
     shared_.log->write(method_.empty() ? "-" : method_, target_.empty() ? "-" : target_, status, body_bytes_, micros);
-  serializer_.reset();
   res_.reset();
   method_.clear();
   target_.clear();

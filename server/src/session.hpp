@@ -8,7 +8,6 @@
 #include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/http/empty_body.hpp>
 #include <boost/beast/http/parser.hpp>
-#include <boost/beast/http/serializer.hpp>
 #include <memory>
 #include <optional>
 
@@ -31,6 +30,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void send(Reply reply);
   void write_some();
   void on_write(beast::error_code ec, size_t bytes);
+  bool next_file_chunk();  // refills segment_ from the file body; false on a short read
   void finish_response();
   void linger_close();  // half-close, drain what the client still sends, then close
   void on_drain(beast::error_code ec, size_t bytes);
@@ -44,7 +44,15 @@ class Session : public std::enable_shared_from_this<Session> {
   bool close_after_ = false;
   std::optional<boost::beast::http::request_parser<boost::beast::http::empty_body>> parser_;
   std::optional<Response> res_;
-  std::optional<boost::beast::http::response_serializer<ServeBody>> serializer_;
+  // The response goes out as its header text, then the body in memory segments: the whole
+  // body when it is in memory, else successive 64 KiB chunks pread from its file. (Writing
+  // it ourselves as two buffers costs far less than Beast's generic serializer.)
+  std::string head_;
+  size_t head_sent_ = 0;
+  const uint8_t* segment_ = nullptr;
+  size_t segment_size_ = 0, segment_sent_ = 0;
+  uint64_t file_done_ = 0;
+  std::unique_ptr<uint8_t[]> chunk_;
   Route route_ = Route::error;
   uint64_t body_bytes_ = 0;
   std::chrono::steady_clock::time_point started_;

@@ -1,19 +1,13 @@
 #pragma once
-// ServeBody: the one Beast body type of every response. It holds either bytes in memory
-// (shared with the tile cache, so a cached tile is sent without a copy) or a slice of an
-// open file that is streamed with pread in 64 KiB chunks (the pack, geometry, static files),
+// ServeBody: the one body type of every response. It holds either bytes in memory (shared
+// with the tile cache, so a cached tile is sent without a copy) or a slice of an open file
+// that the session streams with pread in 64 KiB chunks (the pack, geometry, static files),
 // so a Range request over a huge pack never loads the pack into memory.
-#include <sys/types.h>
 #include <unistd.h>
 
-#include <boost/asio/buffer.hpp>
-#include <boost/beast/core/error.hpp>
-#include <boost/beast/http/message.hpp>
-#include <boost/optional.hpp>
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -77,43 +71,8 @@ struct ServeBody {
     void clear() { *this = value_type{}; }
   };
 
-  static std::uint64_t size(const value_type& v) { return v.size; }
-
-  class writer {
-   public:
-    using const_buffers_type = boost::asio::const_buffer;
-
-    template <bool isRequest, class Fields>
-    writer(const boost::beast::http::header<isRequest, Fields>&, const value_type& b) : body_(b) {}
-
-    void init(boost::beast::error_code& ec) { ec = {}; }
-
-    boost::optional<std::pair<const_buffers_type, bool>> get(boost::beast::error_code& ec) {
-      ec = {};
-      if (done_ >= body_.size) return boost::none;
-      if (!body_.file) {
-        done_ = body_.size;
-        return {{const_buffers_type(body_.data, body_.size), false}};
-      }
-      if (!chunk_) chunk_ = std::make_unique<uint8_t[]>(kChunk);
-      const uint64_t want = std::min<uint64_t>(kChunk, body_.size - done_);
-      const ssize_t got = ::pread(body_.file->fd(), chunk_.get(), want, static_cast<off_t>(body_.offset + done_));
-      if (got <= 0) {
-        // The file shrank or failed after the headers went out: the only honest thing left
-        // is to abort the connection (the client sees a short body).
-        ec = std::make_error_code(std::errc::io_error);
-        return boost::none;
-      }
-      done_ += static_cast<uint64_t>(got);
-      return {{const_buffers_type(chunk_.get(), static_cast<size_t>(got)), done_ < body_.size}};
-    }
-
-   private:
-    static constexpr uint64_t kChunk = 64 * 1024;
-    const value_type& body_;
-    uint64_t done_ = 0;
-    std::unique_ptr<uint8_t[]> chunk_;
-  };
+  // No reader or writer: responses are serialised by the session (session.cpp), which sends
+  // memory as is and streams file slices in 64 KiB pread chunks.
 };
 
 }  // namespace cfdtiles::server
