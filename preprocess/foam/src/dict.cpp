@@ -1,7 +1,6 @@
 #include "dict.hpp"
 
 #include <iostream>
-#include <mutex>
 
 #include "cfdtiles/foam/case.hpp"
 
