@@ -17,8 +17,12 @@ void fail(const beast::error_code& ec, const char* what) {
   std::cerr << "cfdtiles-serve: " << what << ": " << ec.message() << "\n";
 }
 
-Listener::Listener(net::io_context& ioc, Shared& shared)
-    : ioc_(ioc), shared_(shared), strand_(net::make_strand(ioc)), acceptor_(strand_), backoff_(strand_) {}
+Listener::Listener(std::vector<net::io_context*> workers, Shared& shared)
+    : workers_(std::move(workers)),
+      shared_(shared),
+      strand_(net::make_strand(*workers_.front())),
+      acceptor_(strand_),
+      backoff_(strand_) {}
 
 bool Listener::open(const tcp::endpoint& ep, std::string& error) {
   beast::error_code ec;
@@ -49,8 +53,8 @@ void Listener::stop() {
 
 void Listener::do_accept() {
   if (!acceptor_.is_open()) return;
-  // Each connection gets its own strand: its handlers never run concurrently.
-  acceptor_.async_accept(net::make_strand(ioc_), beast::bind_front_handler(&Listener::on_accept, shared_from_this()));
+  net::io_context& worker = *workers_[next_worker_++ % workers_.size()];
+  acceptor_.async_accept(worker, beast::bind_front_handler(&Listener::on_accept, shared_from_this()));
 }
 
 void Listener::on_accept(beast::error_code ec, tcp::socket socket) {

@@ -1,6 +1,7 @@
 // cfdtiles-serve: load and check the datasets, listen, serve until SIGINT/SIGTERM.
 #include <signal.h>
 
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/address.hpp>
 #include <boost/asio/signal_set.hpp>
@@ -53,8 +54,18 @@ int serve(const srv::Config& cfg) {
   srv::Shared shared(cfg, srv::Context{*catalog, cache, metrics, web ? &*web : nullptr}, log.get());
 
   const int threads = cfg.threads > 0 ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
-  net::io_context ioc(threads);
-  auto listener = std::make_shared<srv::Listener>(ioc, shared);
+  // One io_context per thread, each run by that thread alone (concurrency hint 1 lets Asio
+  // skip its internal locking); the work guards keep idle ones running.
+  std::vector<std::unique_ptr<net::io_context>> workers;
+  std::vector<net::io_context*> worker_ptrs;
+  std::vector<net::executor_work_guard<net::io_context::executor_type>> guards;
+  for (int i = 0; i < threads; ++i) {
+    workers.push_back(std::make_unique<net::io_context>(1));
+    worker_ptrs.push_back(workers.back().get());
+    guards.push_back(net::make_work_guard(*workers.back()));
+  }
+  net::io_context& ioc = *workers.front();
+  auto listener = std::make_shared<srv::Listener>(worker_ptrs, shared);
   if (!listener->open(srv::tcp::endpoint(address, cfg.port), error)) {
     std::cerr << "cfdtiles-serve: " << error << "\n";
     return 1;
@@ -68,7 +79,7 @@ int serve(const srv::Config& cfg) {
   std::chrono::steady_clock::time_point deadline;
   std::function<void()> poll = [&] {
     if (metrics.open_connections() <= 0 || std::chrono::steady_clock::now() >= deadline) {
-      ioc.stop();
+      for (auto& w : workers) w->stop();
       return;
     }
     drain.expires_after(std::chrono::milliseconds(20));
@@ -90,7 +101,7 @@ int serve(const srv::Config& cfg) {
   std::fflush(stdout);
 
   std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back([&ioc] { ioc.run(); });
+  for (int i = 1; i < threads; ++i) pool.emplace_back([w = workers[i].get()] { w->run(); });
   ioc.run();
   for (auto& t : pool) t.join();
   return 0;
