@@ -1,6 +1,6 @@
 // The dataset endpoints under /api/datasets (DESIGN.md "HTTP API", dataset-format.md "HTTP").
 #include <bit>
-#include <cstdio>
+#include <charconv>
 #include <cstring>
 
 #include "cfdtiles/grid.hpp"
@@ -33,10 +33,11 @@ Reply bad_request(const Request& req, std::string detail) {
   return error_reply(http::status::bad_request, detail, req.version(), false);
 }
 
+// Shortest text that reads back as exactly `v` (and much cheaper than printf's %.17g).
 std::string number(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 // Stored frame → what ?format=raw sends: float32 values, or the bytes themselves for u8.
