@@ -1,0 +1,5 @@
+# Fault injection against the real binaries: kill -9 of the builder, a full disk, damaged
+# datasets at server start and after it, clients vanishing mid-response.
+cfdtiles_add_gtest(faults_tests process.cpp build_faults_test.cpp serve_faults_test.cpp)
+target_link_libraries(faults_tests PRIVATE cfdtiles_server cfdtiles_server_testkit)
+add_dependencies(faults_tests cfdtiles-serve cfdtiles-preprocess cfdtiles-synth)
