@@ -2,7 +2,8 @@
 # cfdtiles-serve vs nginx on the same tile bytes, same random URL mix, same run.
 # usage: bench/server/run.sh [BUILD_DIR]     (needs bench_server_dataset and cfdtiles-serve built)
 # env: DURATION (s, default 10), CONNECTIONS (64), THREADS (server threads = nginx workers, 2),
-#      WRK_THREADS (2), REGIONS (regions per axis, 8 -> 8x8x4 regions x 2 quantities x 5 LoDs = 2560 tiles)
+#      WRK_THREADS (2), REGIONS (regions per axis, 8 -> 8x8x4 regions x 2 quantities x 5 LoDs = 2560 tiles),
+#      ROUNDS (3: each server measured this many times, alternating which goes first; medians compared)
 # Prints req/s, p50 and p99 latency for both and the ratios (goal: req/s >= 1.0x nginx, p99 <= 1.5x).
 set -euo pipefail
 build=${1:-build}
@@ -13,6 +14,7 @@ conns=${CONNECTIONS:-64}
 threads=${THREADS:-2}
 wrk_threads=${WRK_THREADS:-2}
 regions=${REGIONS:-8}
+rounds=${ROUNDS:-3}
 for tool in wrk nginx curl python3; do
   command -v $tool >/dev/null || { echo "run.sh: $tool not found" >&2; exit 1; }
 done
@@ -99,11 +101,26 @@ measure() {  # name url -> "rps p50 p99"
   echo "$rps $p50 $p99"
 }
 
-echo "tiles: $tiles, wrk -t$wrk_threads -c$conns -d${duration}s, cfdtiles-serve --threads $threads, nginx worker_processes $threads, $(nproc) CPUs"
-read -r s_rps s_p50 s_p99 < <(measure cfdtiles-serve "$serve_url")
-read -r n_rps n_p50 n_p99 < <(measure nginx "$nginx_url")
-printf '%-16s %12s %10s %10s\n' server req/s p50_ms p99_ms
-printf '%-16s %12.0f %10.3f %10.3f\n' cfdtiles-serve "$s_rps" "$s_p50" "$s_p99"
-printf '%-16s %12.0f %10.3f %10.3f\n' nginx "$n_rps" "$n_p50" "$n_p99"
+echo "tiles: $tiles, wrk -t$wrk_threads -c$conns -d${duration}s x $rounds rounds (order alternates)," \
+  "cfdtiles-serve --threads $threads, nginx worker_processes $threads, $(nproc) CPUs, load $(cut -d' ' -f1 /proc/loadavg)"
+printf '%-6s %-16s %12s %10s %10s\n' round server req/s p50_ms p99_ms
+: >"$tmp/serve.txt"
+: >"$tmp/nginx.txt"
+for ((r = 1; r <= rounds; r++)); do
+  if ((r % 2)); then order="serve nginx"; else order="nginx serve"; fi
+  for who in $order; do
+    if [[ $who == serve ]]; then url=$serve_url name=cfdtiles-serve; else url=$nginx_url name=nginx; fi
+    read -r rps p50 p99 < <(measure "$name" "$url")
+    echo "$rps $p50 $p99" >>"$tmp/$who.txt"
+    printf '%-6s %-16s %12.0f %10.3f %10.3f\n' "$r" "$name" "$rps" "$p50" "$p99"
+  done
+done
+# Median over the rounds, per column (the machine may be shared: one bad round should not decide).
+median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+col() { awk -v c="$2" '{ print $c }' "$tmp/$1.txt" | median; }
+s_rps=$(col serve 1) s_p50=$(col serve 2) s_p99=$(col serve 3)
+n_rps=$(col nginx 1) n_p50=$(col nginx 2) n_p99=$(col nginx 3)
+printf '%-6s %-16s %12.0f %10.3f %10.3f\n' median cfdtiles-serve "$s_rps" "$s_p50" "$s_p99"
+printf '%-6s %-16s %12.0f %10.3f %10.3f\n' median nginx "$n_rps" "$n_p50" "$n_p99"
 awk -v a="$s_rps" -v b="$n_rps" -v c="$s_p50" -v d="$n_p50" -v e="$s_p99" -v f="$n_p99" 'BEGIN {
-  printf "ratio serve/nginx: req/s %.2fx (goal >= 1.0), p50 %.2fx, p99 %.2fx (goal <= 1.5)\n", a / b, c / d, e / f }'
+  printf "ratio serve/nginx (medians): req/s %.2fx (goal >= 1.0), p50 %.2fx, p99 %.2fx (goal <= 1.5)\n", a / b, c / d, e / f }'
