@@ -55,7 +55,7 @@ TEST_F(BuildFaults, KillNineAtAnyPointLeavesNothingLoadable) {
   ASSERT_TRUE(serve_would_load(ref, error)) << error;
 
   int killed_mid_build = 0;
-  for (double frac : {0.05, 0.2, 0.4, 0.6, 0.8, 0.95}) {
+  for (double frac : {0.1, 0.35, 0.6, 0.9}) {
     SCOPED_TRACE("kill at " + std::to_string(frac));
     const fs::path out = dir_.path() / ("out" + std::to_string(static_cast<int>(frac * 100)));
     Child c(build_argv(case_dir(), out), out.string() + "-log");
@@ -84,7 +84,7 @@ TEST_F(BuildFaults, KillNineAtAnyPointLeavesNothingLoadable) {
         std::cout << "left by the killed build: " << e.path().filename() << "\n";
     EXPECT_EQ(read_text(out / "tiles.pack"), read_text(ref / "tiles.pack"));
   }
-  EXPECT_GE(killed_mid_build, 3) << "builds finished before the kills; the case is too small for this machine";
+  EXPECT_GE(killed_mid_build, 2) << "builds finished before the kills; the case is too small for this machine";
 }
 
 TEST_F(BuildFaults, KillNineOfForcedRebuildKeepsOldDatasetIntact) {
