@@ -29,8 +29,9 @@ for t in "${targets[@]}"; do
   cp tests/fuzz/corpus/"$t"/* "$work/corpus/"
   echo "== $t for ${seconds}s"
   rc=0
-  "$build/bin/$t" "$work/corpus" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+  CFDTILES_FUZZ_SCRATCH="$work/scratch" "$build/bin/$t" "$work/corpus" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
     -print_final_stats=1 -artifact_prefix="$work/artifacts/" >"$work/log" 2>&1 || rc=$?
+  rm -rf "$work/scratch"
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$work/log" | tail -1 | cut -d' ' -f2)
   if [ "$rc" -ne 0 ] || grep -qE 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error:' "$work/log"; then

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -32,11 +33,17 @@ class Bytes {
   size_t n_;
 };
 
-// /dev/shm (tmpfs, no disk wear) when it exists; one directory per fuzzing process.
+// $CFDTILES_FUZZ_SCRATCH (scripts/fuzz.sh sets and removes it), else /dev/shm (tmpfs, no disk
+// wear) when it exists; one directory per fuzzing process. libFuzzer leaves without running
+// atexit handlers, so the caller cleans up.
 inline const std::filesystem::path& scratch_dir() {
   static const std::filesystem::path dir = [] {
-    std::filesystem::path base =
-        std::filesystem::exists("/dev/shm") ? "/dev/shm" : std::filesystem::temp_directory_path();
+    const char* env = std::getenv("CFDTILES_FUZZ_SCRATCH");
+    std::filesystem::path base = std::filesystem::temp_directory_path();
+    if (env && *env)
+      base = env;
+    else if (std::filesystem::exists("/dev/shm"))
+      base = "/dev/shm";
     auto d = base / ("cfdtiles-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     return d;
