@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cfdtiles/text_format.hpp"
 #include "args.hpp"
 #include "cfdtiles/grid.hpp"
 #include "command.hpp"
@@ -71,18 +72,6 @@ Box case_bounds(const std::string& dir) {
 std::string num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-std::string human_bytes(double b) {
-  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB"};
-  int u = 0;
-  while (b >= 1024 && u < 5) {
-    b /= 1024;
-    ++u;
-  }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.2f %s", b, units[u]);
   return buf;
 }
 
@@ -175,10 +164,10 @@ int run(std::span<const std::string> argv) {
                   static_cast<long long>(r.edge), static_cast<long long>(r.voxels),
                   static_cast<unsigned long long>(r.value_bytes), static_cast<unsigned long long>(r.flags_bytes),
                   static_cast<unsigned long long>(r.tiles), static_cast<unsigned long long>(r.total_bytes),
-                  human_bytes(static_cast<double>(r.total_bytes)).c_str());
+                  human_bytes(static_cast<double>(r.total_bytes), 2).c_str());
     o << line;
   }
-  o << "\nall LoDs     " << total << " bytes (" << human_bytes(static_cast<double>(total))
+  o << "\nall LoDs     " << total << " bytes (" << human_bytes(static_cast<double>(total), 2)
     << ") raw, at most; zstd and empty regions make the dataset smaller\n";
   std::cout << o.str();
   return 0;

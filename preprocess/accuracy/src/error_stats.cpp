@@ -4,17 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "cfdtiles/numeric.hpp"
+
 namespace cfdtiles::accuracy {
 
-void CompensatedSum::add(double x) {
-  const double t = sum_ + x;
-  // Neumaier: keep the low-order part of whichever operand was smaller.
-  if (std::fabs(sum_) >= std::fabs(x))
-    comp_ += (sum_ - t) + x;
-  else
-    comp_ += (x - t) + sum_;
-  sum_ = t;
-}
+void CompensatedSum::add(double x) { neumaier_add(sum_, comp_, x); }
 
 void CompensatedSum::add(const CompensatedSum& o) {
   add(o.sum_);

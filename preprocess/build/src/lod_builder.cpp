@@ -4,21 +4,9 @@
 #include <limits>
 #include <stdexcept>
 
+#include "cfdtiles/numeric.hpp"
+
 namespace cfdtiles::build {
-namespace {
-
-// Neumaier's improvement of Kahan summation: s + c carries the sum to about one ulp of the
-// exact value whatever the order of the terms.
-inline void neumaier_add(double& s, double& c, double x) {
-  const double t = s + x;
-  if (std::fabs(s) >= std::fabs(x))
-    c += (s - t) + x;
-  else
-    c += (x - t) + s;
-  s = t;
-}
-
-}  // namespace
 
 ValueLayout::ValueLayout(std::vector<int> comps) : components(std::move(comps)) {
   for (int c : components) {

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <string>
 
+#include "cfdtiles/text_format.hpp"
+
 namespace cfdtiles::build {
 
 class Progress {
@@ -27,7 +29,7 @@ class Progress {
 
 // "1.23 M", "456 k" for rates and counts; "12.3 MiB" for bytes; "1m 05s" for durations.
 std::string human_count(double v);
-std::string human_bytes(double bytes);
+using cfdtiles::human_bytes;  // shared/include/cfdtiles/text_format.hpp
 std::string human_seconds(double s);
 
 }  // namespace cfdtiles::build
