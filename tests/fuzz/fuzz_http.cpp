@@ -1,14 +1,15 @@
 // Raw bytes as they would arrive on a connection -> Beast's request parser (header limit as
-// cfdtiles-serve sets it) -> the pure handler on a real dataset -> the serialised response.
+// cfdtiles-serve sets it) -> the pure handler on a real dataset -> the response bytes, read as
+// the session sends them.
 // No sockets: this is exactly what the session does with a request, minus the I/O. Up to 8
 // pipelined requests per input, each answered before the next is parsed.
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/http/empty_body.hpp>
 #include <boost/beast/http/parser.hpp>
-#include <boost/beast/http/write.hpp>
 #include <cstdlib>
 #include <optional>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "cfdtiles/server/handler.hpp"
 #include "dataset_fixture.hpp"
@@ -49,6 +50,25 @@ World& world() {
   return *w;
 }
 
+// What the session sends: header lines, then the body from memory or pread in 64 KiB chunks
+// from the file slice (which must lie inside the file).
+void serialise(const Response& res) {
+  std::string out;
+  for (const auto& f : res) out.append(f.name_string()).append(": ").append(f.value()).append("\r\n");
+  const auto& b = res.body();
+  if (!b.file) {
+    if (b.size) out.append(reinterpret_cast<const char*>(b.data), b.size);
+    return;
+  }
+  std::vector<char> chunk(64 * 1024);
+  for (uint64_t done = 0; done < b.size;) {
+    const uint64_t want = std::min<uint64_t>(chunk.size(), b.size - done);
+    const ssize_t got = ::pread(b.file->fd(), chunk.data(), want, static_cast<off_t>(b.offset + done));
+    if (got <= 0) std::abort();  // a slice past the end of its file
+    done += static_cast<uint64_t>(got);
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -74,9 +94,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     Reply reply = handle(parser.get(), ctx);
     const int status = reply.res.result_int();
     if (status < 200 || status > 599) std::abort();
-    // Serialise it as the session would (file bodies are pread from the pack/geometry).
-    std::ostringstream os;
-    os << reply.res;
+    serialise(reply.res);
     if (reply.close || !parser.is_done()) return 0;
   }
   return 0;
