@@ -77,11 +77,11 @@ TEST_F(BuildFaults, KillNineAtAnyPointLeavesNothingLoadable) {
     ASSERT_EQ(run(build_argv(case_dir(), out, {"--force"}), out.string() + "-rerun"), 0)
         << read_text(out.string() + "-rerun.err");
     EXPECT_TRUE(serve_would_load(out, error)) << error;
-    // A kill -9 cannot clean up its OUT.tmp-<pid> scratch; report what is left (not an error:
-    // nothing loads it, and the next build uses its own).
+    // A kill -9 cannot clean up its OUT.tmp-<pid> scratch itself; the rerun removes it (its
+    // process is gone), so no gigabytes of scratch are left behind.
     for (const auto& e : fs::directory_iterator(dir_.path()))
-      if (e.path().filename().string().rfind(out.filename().string() + ".tmp", 0) == 0)
-        std::cout << "left by the killed build: " << e.path().filename() << "\n";
+      EXPECT_NE(e.path().filename().string().rfind(out.filename().string() + ".tmp", 0), 0u)
+          << "left by the killed build and not reclaimed by the rerun: " << e.path().filename();
     EXPECT_EQ(read_text(out / "tiles.pack"), read_text(ref / "tiles.pack"));
   }
   EXPECT_GE(killed_mid_build, 2) << "builds finished before the kills; the case is too small for this machine";

@@ -3,7 +3,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <signal.h>
+
 #include <cerrno>
+#include <charconv>
 #include <span>
 #include <stdexcept>
 #include <system_error>
@@ -33,6 +36,27 @@ void fsync_dir(const fs::path& dir) {
   ::close(fd);
 }
 
+// A build killed with SIGKILL cannot clean up: its OUT.tmp-<pid> (or OUT.old-<pid>) stays
+// beside OUT, possibly holding gigabytes of scratch. The next build of the same OUT removes
+// those whose process no longer exists (same host assumed, as for the pid in the name).
+void remove_orphans(const fs::path& out) {
+  std::error_code ec;
+  const std::string stem = out.filename().string();
+  for (const auto& entry : fs::directory_iterator(out.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    for (const char* tag : {".tmp-", ".old-"}) {
+      const std::string prefix = stem + tag;
+      if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+      long pid = 0;
+      const char* b = name.data() + prefix.size();
+      const char* e = name.data() + name.size();
+      auto [p, err] = std::from_chars(b, e, pid);
+      if (err != std::errc() || p != e || pid <= 0) continue;
+      if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+    }
+  }
+}
+
 }  // namespace
 
 DatasetWriter::DatasetWriter(const fs::path& out, bool force) : out_(normalised(out)), force_(force) {
@@ -43,6 +67,7 @@ DatasetWriter::DatasetWriter(const fs::path& out, bool force) : out_(normalised(
       throw std::runtime_error("refusing to replace " + out_.string() +
                                ": it is not a cfdtiles dataset (no manifest.json) and not an empty directory");
   }
+  remove_orphans(out_);
   temp_ = out_;
   temp_ += ".tmp-" + std::to_string(::getpid());
   fs::remove_all(temp_, ec);  // a leftover of a crashed run with a recycled pid
