@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Run every test: the README's test command, and what .ci/run calls.
 #   scripts/test.sh            installs what is missing, builds, runs the whole suite
-# Environment: CFDTILES_JOBS (default nproc), CFDTILES_SANITIZE=1 adds the ASan+UBSan build.
+# Environment: CFDTILES_JOBS (default nproc); CFDTILES_SANITIZE=0 skips the ASan+UBSan build of
+# the C++ suite; CFDTILES_FUZZ_SECONDS=N runs each libFuzzer target N s (default 15, 0 skips).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${CFDTILES_JOBS:-$(nproc)}
@@ -15,7 +16,13 @@ if [ -f web/package.json ]; then
   (cd web && CFDTILES_BIN_DIR="$PWD/../build/bin" npm test)
 fi
 
-if [ "${CFDTILES_SANITIZE:-0}" = 1 ]; then
+fuzz_seconds=${CFDTILES_FUZZ_SECONDS:-15}
+if [ "$fuzz_seconds" != 0 ]; then
+  echo "== libFuzzer targets (${fuzz_seconds} s each; clang, ASan+UBSan)"
+  bash scripts/fuzz.sh "$fuzz_seconds"
+fi
+
+if [ "${CFDTILES_SANITIZE:-1}" = 1 ]; then
   echo "== ASan+UBSan build of the whole C++ suite"
   cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCFDTILES_SANITIZE=ON -DCFDTILES_BUILD_BENCH=OFF
   cmake --build build-asan -j "$jobs"
