@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
     auto c = cfdtiles::foam::Case::open(argv[1]);
     std::string t = c.resolve_time(time);
     double t_open = seconds_since(t0);
+    long rss_open = peak_rss_mib();
     int64_t cells = 0;
     double checksum = 0;
     auto t1 = std::chrono::steady_clock::now();
@@ -63,6 +64,7 @@ int main(int argc, char** argv) {
       }
     }
     double t_centres = seconds_since(t1);
+    long rss_centres = peak_rss_mib();
     auto t2 = std::chrono::steady_clock::now();
     std::vector<double> values;
     size_t n_fields = 0;
@@ -78,8 +80,9 @@ int main(int argc, char** argv) {
     double total = seconds_since(t0);
     std::printf("case        %s (%zu piece(s), time %s, %zu fields)\n", argv[1], c.piece_count(), t.c_str(), n_fields);
     std::printf("cells       %lld\n", static_cast<long long>(cells));
-    std::printf("open        %.3f s\n", t_open);
-    std::printf("centres     %.3f s  (%.2f M cells/s)\n", t_centres, cells / t_centres / 1e6);
+    std::printf("open        %.3f s  (peak RSS so far %ld MiB)\n", t_open, rss_open);
+    std::printf("centres     %.3f s  (%.2f M cells/s; peak RSS so far %ld MiB)\n", t_centres, cells / t_centres / 1e6,
+                rss_centres);
     std::printf("fields      %.3f s\n", t_fields);
     std::printf("total       %.3f s  (%.2f M cells/s incl. fields)\n", total, cells / total / 1e6);
     std::printf("peak RSS    %ld MiB  (budget %llu MiB)\n", peak_rss_mib(),

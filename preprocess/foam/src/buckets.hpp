@@ -21,7 +21,10 @@ class Buckets {
     recs_.resize(ranges);
     if (ranges > 1) {
       buffer_recs_ = std::max<size_t>(1024, static_cast<size_t>(buffer_bytes / sizeof(Rec) / ranges));
-      for (size_t r = 0; r < ranges; ++r) files_.push_back(std::make_unique<TempFile>(temp_dir));
+      for (size_t r = 0; r < ranges; ++r) {
+        files_.push_back(std::make_unique<TempFile>(temp_dir));
+        recs_[r].reserve(buffer_recs_);  // full size now: growing ~100 buffers in turn fragments the heap
+      }
     }
   }
   // Expected records in all (for one in-memory range: reserved up front, no regrowth).
@@ -40,6 +43,16 @@ class Buckets {
     HugeVector<Rec>& v = recs_[r];
     v.push_back(rec);
     if (!files_.empty() && v.size() >= buffer_recs_) flush(r);
+  }
+
+  // Ends adding: flushes every write buffer and gives its memory back (with several ranges the
+  // buffers would otherwise stay allocated, and resident, while the ranges are read back).
+  void seal() {
+    if (files_.empty()) return;
+    for (size_t r = 0; r < recs_.size(); ++r) {
+      flush(r);
+      HugeVector<Rec>().swap(recs_[r]);
+    }
   }
 
   // All records of range r, in the order they were added; the range's memory is released.

@@ -58,16 +58,28 @@ void face_pass(const std::filesystem::path& mesh_dir, const MeshInfo& mesh, Emit
   neighbour.list().finish();
 }
 
+// Read buffers of the files open during the face pass (faces, maybe a second cursor on them,
+// owner, neighbour; 1 MiB each) and the face chunk arrays: not available to records.
+constexpr uint64_t kIoReserve = 6ull << 20;
+
+// Memory the records may use: the budget less the points held in memory and the read buffers,
+// never less than a quarter of the budget (a budget that small is exceeded by the buffers).
+uint64_t record_budget(uint64_t budget, uint64_t point_bytes) {
+  uint64_t fixed = point_bytes + kIoReserve;
+  return fixed < budget * 3 / 4 ? budget - fixed : budget / 4;
+}
+
 // Cells per range. `records` is the expected number of records in all with one range. When
-// they fit 90% of the budget there is one range (no write buffers needed); otherwise ranges
-// take half the budget each (1.5x margin for uneven cells), the write buffers the other half.
-int64_t cells_per_range(const MeshInfo& mesh, uint64_t budget, double rec_bytes, double records) {
+// they fit 90% of `avail` there is one range (no write buffers needed). Otherwise the face
+// pass holds write buffers of avail/2 and the ranges, read back one at a time after the
+// buffers are released, take 80% of avail each (with a 1.5x margin for uneven cells).
+int64_t cells_per_range(const MeshInfo& mesh, uint64_t avail, double rec_bytes, double records) {
   if (mesh.n_cells == 0) return 1;
   constexpr double kPerCell = 60.0;  // the finalize arrays: cEst, count, pyramid sums
   double cells = static_cast<double>(mesh.n_cells);
-  if (rec_bytes * records + kPerCell * cells <= 0.9 * static_cast<double>(budget)) return mesh.n_cells;
+  if (rec_bytes * records + kPerCell * cells <= 0.9 * static_cast<double>(avail)) return mesh.n_cells;
   double per_cell = 1.5 * rec_bytes * records / cells + kPerCell;
-  double per_range = static_cast<double>(budget / 2) / per_cell;
+  double per_range = 0.8 * static_cast<double>(avail) / per_cell;
   // At most kMaxRanges temp files: a budget far too small for the mesh is exceeded instead.
   constexpr double kMaxRanges = 1024;
   per_range = std::max(per_range, std::ceil(cells / kMaxRanges));
@@ -97,7 +109,7 @@ class CentreStreamImpl : public CentreStream {
   int64_t first_cell() const override { return first_; }
 
  private:
-  size_t range_count() const { return faces_ ? faces_->ranges() : points_ ? point_recs_->ranges() : 0; }
+  size_t range_count() const { return faces_ ? faces_->ranges() : point_recs_ ? point_recs_->ranges() : 0; }
 
   void start() {
     started_ = true;
@@ -106,13 +118,15 @@ class CentreStreamImpl : public CentreStream {
     if (static_cast<int64_t>(points_->size()) != mesh_.n_points)
       throw FoamError(mesh_dir_.string() + ": the points file changed while reading");
     const glm::dvec3* pts = points_->data();
-    uint64_t buffers = opt_.memory_budget / 2;
+    const uint64_t avail = record_budget(opt_.memory_budget, points_->resident_bytes());
+    const uint64_t buffers = avail / 2;
     if (opt_.centres == CentreMethod::openfoam) {
       auto faces = static_cast<double>(mesh_.n_faces);
-      faces_ = std::make_unique<Buckets<FaceRec>>(
-          mesh_.n_cells, cells_per_range(mesh_, opt_.memory_budget, sizeof(FaceRec), faces), buffers, opt_.temp_dir);
+      faces_ = std::make_unique<Buckets<FaceRec>>(mesh_.n_cells, cells_per_range(mesh_, avail, sizeof(FaceRec), faces),
+                                                  buffers, opt_.temp_dir);
       if (faces_->ranges() == 1) faces_->reserve(static_cast<uint64_t>(mesh_.n_faces));
       face_pass(mesh_dir_, mesh_, [&](int64_t, int64_t own, int64_t nei, const int64_t* f, size_t n) {
+        points_->touch(f, n);
         FaceRec r;
         face_centre_area(pts, f, n, r.centre, r.area);
         size_t ro = faces_->range_of(own);
@@ -131,11 +145,14 @@ class CentreStreamImpl : public CentreStream {
         }
         faces_->add(ro, r);
       });
+      faces_->seal();
+      points_.reset();  // the records hold all that the ranges need
     } else {
       auto records = 2.0 * 4.0 * static_cast<double>(mesh_.n_faces);  // ~4 points a face, 2 sides
       point_recs_ = std::make_unique<Buckets<PointRec>>(
-          mesh_.n_cells, cells_per_range(mesh_, opt_.memory_budget, sizeof(PointRec), records), buffers, opt_.temp_dir);
+          mesh_.n_cells, cells_per_range(mesh_, avail, sizeof(PointRec), records), buffers, opt_.temp_dir);
       face_pass(mesh_dir_, mesh_, [&](int64_t, int64_t own, int64_t nei, const int64_t* f, size_t n) {
+        points_->touch(f, n);
         size_t ro = point_recs_->range_of(own);
         size_t rn = nei >= 0 ? point_recs_->range_of(nei) : 0;
         for (size_t i = 0; i < n; ++i) {
@@ -143,6 +160,8 @@ class CentreStreamImpl : public CentreStream {
           if (nei >= 0) point_recs_->add(rn, PointRec{point_recs_->local(nei, rn), 0, f[i]});
         }
       });
+      point_recs_->seal();
+      points_->release_pages();
     }
   }
 
@@ -161,6 +180,7 @@ class CentreStreamImpl : public CentreStream {
   }
 
   void finalize_openfoam(size_t r) {
+    range_ = {};  // the previous range was handed out: not part of this one's peak
     range_first_ = faces_->begin(r);
     size_t n = static_cast<size_t>(faces_->end(r) - range_first_);
     HugeVector<FaceRec> recs = faces_->take(r);
@@ -191,6 +211,7 @@ class CentreStreamImpl : public CentreStream {
   }
 
   void finalize_vertex_average(size_t r) {
+    range_ = {};
     range_first_ = point_recs_->begin(r);
     size_t n = static_cast<size_t>(point_recs_->end(r) - range_first_);
     HugeVector<PointRec> recs = point_recs_->take(r);
@@ -202,6 +223,7 @@ class CentreStreamImpl : public CentreStream {
     const glm::dvec3* pts = points_->data();
     for (size_t i = 0; i < recs.size(); ++i) {
       if (i > 0 && recs[i].cell == recs[i - 1].cell && recs[i].point == recs[i - 1].point) continue;
+      points_->touch(&recs[i].point, 1);
       range_[recs[i].cell] += pts[recs[i].point];
       ++count[recs[i].cell];
     }
@@ -209,6 +231,7 @@ class CentreStreamImpl : public CentreStream {
       if (count[c] == 0) fail_empty_cell(range_first_ + static_cast<int64_t>(c));
       range_[c] /= static_cast<double>(count[c]);
     }
+    points_->release_pages();
   }
 
   std::filesystem::path mesh_dir_;

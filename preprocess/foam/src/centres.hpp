@@ -8,7 +8,7 @@
 // cEst (the mean of the face centres) and then the pyramid-weighted centre of every cell.
 //
 // Memory bound: points (24 B each; spilled to an mmapped temp file beyond budget/4) + one
-// chunk of each input file (4 MiB scanner buffers) + the records of one cell range (56 B per
+// chunk of each input file (1 MiB scanner buffers) + the records of one cell range (56 B per
 // face side; ranges are sized so that they fit in half the budget, with a 1.5x margin for
 // uneven faces per cell) + bucket write buffers (half the budget in all). A mesh whose records
 // fit in one range keeps them in memory; larger ones spill every range to a temp file.

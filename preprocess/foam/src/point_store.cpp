@@ -4,6 +4,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <string>
@@ -82,17 +83,38 @@ PointStore::PointStore(const std::filesystem::path& points_file, uint64_t memory
   }
   list.finish();
   if (bytes == 0) return;
-  map_ = ::mmap(nullptr, bytes, PROT_READ, MAP_SHARED, spill.fd(), 0);
+  // The map starts one page past a 2 MiB boundary: the page cache holds the file in large
+  // folios, and a fault on a PMD-aligned mapping maps a whole 2 MiB folio at once, which would
+  // make RSS jump by 2 MiB per touched block. Off alignment, a fault maps at most the kernel's
+  // fault-around window (64 KiB), which is what touch() counts.
+  constexpr size_t kPmd = size_t{2} << 20, kSmall = 4096;
+  reserve_bytes_ = bytes + kPmd + kSmall;
+  reserve_ = ::mmap(nullptr, reserve_bytes_, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (reserve_ == MAP_FAILED) {
+    reserve_ = nullptr;
+    throw FoamError("cannot reserve address space for the points spill file: " + std::string(std::strerror(errno)));
+  }
+  uintptr_t at = (reinterpret_cast<uintptr_t>(reserve_) + kPmd - 1) / kPmd * kPmd + kSmall;
+  map_ = ::mmap(reinterpret_cast<void*>(at), bytes, PROT_READ, MAP_SHARED | MAP_FIXED, spill.fd(), 0);
   if (map_ == MAP_FAILED) {
     map_ = nullptr;
     throw FoamError("cannot mmap the points spill file: " + std::string(std::strerror(errno)));
   }
   map_bytes_ = bytes;
+  touched_.assign((bytes / kBlock + 64) / 64, 0);
+  page_cap_ = std::max<uint64_t>(memory_budget / 8 / kBlock, 8);
   data_ = static_cast<const glm::dvec3*>(map_);
 }
 
+void PointStore::release_pages() {
+  if (!map_) return;
+  ::madvise(map_, map_bytes_, MADV_DONTNEED);
+  std::fill(touched_.begin(), touched_.end(), 0);
+  pages_ = 0;
+}
+
 PointStore::~PointStore() {
-  if (map_) ::munmap(map_, map_bytes_);
+  if (reserve_) ::munmap(reserve_, reserve_bytes_);  // covers map_
 }
 
 }  // namespace cfdtiles::foam

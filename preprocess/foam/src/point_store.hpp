@@ -2,7 +2,12 @@
 // Spill storage for the centre computation: anonymous temp files (unlinked at creation, so
 // nothing is left behind even on a crash) and the point store, which keeps the points of one
 // piece as contiguous doubles either in memory (when they fit a quarter of the memory budget)
-// or in a temp file that is mmapped read-only, so the kernel pages it in and out as needed.
+// or in a temp file that is mmapped read-only. Pages of the map that were touched count in RSS
+// until they are dropped, so users report the labels they use with touch(): once the pages
+// touched since the last drop exceed budget/8 they are all dropped (MADV_DONTNEED), which keeps
+// RSS bounded even for boundary faces, whose points lie all over the file. Pages are counted in
+// aligned 64 KiB blocks: a read fault maps the cached pages around it too (the kernel's
+// fault_around_bytes, 64 KiB by default), so counting 4 KiB pages undercounts up to 16x.
 #include <cstdint>
 #include <filesystem>
 #include <glm/vec3.hpp>
@@ -37,9 +42,33 @@ class PointStore {
   const glm::dvec3* data() const { return data_; }
   size_t size() const { return n_; }
   bool mapped() const { return map_ != nullptr; }
+  // Bytes of process memory the points may hold: all of them in memory, else twice the page
+  // cap (a point may straddle two pages; only the first is counted).
+  uint64_t resident_bytes() const { return mapped() ? 2 * page_cap_ * kBlock : memory_.size() * sizeof(glm::dvec3); }
+  // Counts the map pages that labels[0..n) lie on; drops them all once over the cap.
+  void touch(const int64_t* labels, size_t n) {
+    if (!map_) return;
+    for (size_t i = 0; i < n; ++i) {
+      uint64_t page = static_cast<uint64_t>(labels[i]) * sizeof(glm::dvec3) / kBlock;
+      uint64_t bit = uint64_t{1} << (page & 63);
+      uint64_t& word = touched_[page >> 6];
+      if (word & bit) continue;
+      word |= bit;
+      if (++pages_ > page_cap_) release_pages();
+    }
+  }
+  // Drops the touched pages of the map from this process (they stay in the page cache, so a
+  // later access is a minor fault); no-op when in memory.
+  void release_pages();
 
  private:
+  static constexpr uint64_t kBlock = 64 << 10;
   std::vector<glm::dvec3> memory_;
+  std::vector<uint64_t> touched_;  // one bit per block of the map
+  uint64_t pages_ = 0;             // bits set in touched_ (blocks)
+  uint64_t page_cap_ = 0;
+  void* reserve_ = nullptr;  // address space the map lies in (see the constructor)
+  size_t reserve_bytes_ = 0;
   void* map_ = nullptr;
   size_t map_bytes_ = 0;
   const glm::dvec3* data_ = nullptr;

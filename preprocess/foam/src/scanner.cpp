@@ -262,8 +262,21 @@ double Scanner::read_double(const char* what) {
 
 void Scanner::read_raw(void* dst, size_t n, const char* what) {
   char* out = static_cast<char*>(dst);
+  // Large payloads go straight from the file into dst once the buffer is drained: no copy
+  // through the buffer (binary points/faces/owner are most of the bytes of a case).
+  constexpr size_t kDirect = 64u << 10;
   while (n > 0) {
     size_t have = static_cast<size_t>(end_ - cur_);
+    if (have == 0 && n >= kDirect && !eof_) {
+      base_offset_ += static_cast<uint64_t>(cur_ - buf_.get());
+      cur_ = end_ = buf_.get();
+      size_t got = read_some(out, n);
+      if (got == 0) eof_ = true;
+      base_offset_ += got;
+      out += got;
+      n -= got;
+      continue;
+    }
     if (have == 0) {
       have = ensure(std::min(n, cap_));
       if (have == 0) fail_binary(std::to_string(n) + " more bytes of binary " + what + " (the file is truncated)");

@@ -1,6 +1,6 @@
 #pragma once
 // Scanner: a buffered, chunked reader over one OpenFOAM file (plain or gzip, detected by the
-// magic bytes) with a small tokenizer on top. It keeps one chunk (4 MiB by default) in memory,
+// magic bytes) with a small tokenizer on top. It keeps one chunk (1 MiB by default) in memory,
 // counts lines while it skips whitespace and comments, and knows the absolute byte offset of
 // the cursor, so every error can name the file and the line (text) or byte offset (binary).
 //
@@ -27,7 +27,7 @@ struct Token {
 
 class Scanner {
  public:
-  explicit Scanner(const std::filesystem::path& path, size_t chunk_bytes = 4u << 20);
+  explicit Scanner(const std::filesystem::path& path, size_t chunk_bytes = 1u << 20);
   ~Scanner();
   Scanner(const Scanner&) = delete;
   Scanner& operator=(const Scanner&) = delete;

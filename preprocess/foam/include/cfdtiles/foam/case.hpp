@@ -94,7 +94,8 @@ class PatchFaceStream {
 };
 
 // Memory bound of centres() (the only step that needs more than a chunk): the points of the
-// piece (24 B each, in memory up to budget/4, beyond that in an mmapped temp file), one 4 MiB
+// piece (24 B each, in memory up to budget/4, beyond that in an mmapped temp file of which at
+// most ~budget/4 is resident), one 1 MiB
 // read buffer per open file, and per-face records (56 B: face centre, area vector, the two
 // cells) grouped by cell range. When all records plus ~60 B per cell fit 90% of the budget
 // they stay in memory as one range; otherwise cell ranges are sized to half the budget and
