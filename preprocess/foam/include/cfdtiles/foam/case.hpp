@@ -98,8 +98,8 @@ class PatchFaceStream {
 // most ~budget/4 is resident), one 1 MiB
 // read buffer per open file, and per-face records (56 B: face centre, area vector, the two
 // cells) grouped by cell range. When all records plus ~60 B per cell fit 90% of the budget
-// they stay in memory as one range; otherwise cell ranges are sized to half the budget and
-// their records spill to anonymous temp files in temp_dir, which are read back one range at
+// they stay in memory as one range; otherwise cell ranges are sized to 80% of what the budget
+// leaves for face records after points and read buffers (centres.cpp), and their records spill to anonymous temp files in temp_dir, which are read back one range at
 // a time (so disk use is ~56 B per face). Fields and patch faces are streamed in chunks.
 struct ReadOptions {
   // Memory the reader may use for its own buffers (cell-centre computation spills to temp
