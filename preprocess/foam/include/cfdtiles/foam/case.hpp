@@ -95,12 +95,12 @@ class PatchFaceStream {
 
 // Memory bound of centres() (the only step that needs more than a chunk): the points of the
 // piece (24 B each, in memory up to budget/4, beyond that in an mmapped temp file of which at
-// most ~budget/4 is resident), one 1 MiB
-// read buffer per open file, and per-face records (56 B: face centre, area vector, the two
-// cells) grouped by cell range. When all records plus ~60 B per cell fit 90% of the budget
-// they stay in memory as one range; otherwise cell ranges are sized to 80% of what the budget
-// leaves for face records after points and read buffers (centres.cpp), and their records spill to anonymous temp files in temp_dir, which are read back one range at
-// a time (so disk use is ~56 B per face). Fields and patch faces are streamed in chunks.
+// most ~budget/8 stays resident), one 1 MiB read buffer per open file, and per-face records
+// (56 B: face centre, area vector, the two cells) grouped by cell range. When all records plus
+// ~60 B per cell fit 90% of the budget they stay in memory as one range; otherwise cell ranges
+// are sized to 80% of what the budget leaves for records after points and read buffers
+// (centres.cpp), and their records spill to anonymous temp files in temp_dir, read back one
+// range at a time (disk use ~56 B per face). Fields and patch faces are streamed in chunks.
 struct ReadOptions {
   // Memory the reader may use for its own buffers (cell-centre computation spills to temp
   // files beyond it). Default 256 MiB.
