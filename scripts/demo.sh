@@ -3,7 +3,8 @@
 # buildings, analytic wind and pressure), inspect it, preprocess it into LoD tiles, serve it and
 # print the URL to open.
 #   scripts/demo.sh [--port 8080] [--bind 127.0.0.1] [--check]
-#   --check: serve, fetch the dataset list, a manifest and a tile once, then stop (used by tests).
+#   --check: serve on a free port, fetch the dataset list, the manifest, a tile, the geometry and
+#   the client page once, then stop (scripts/test.sh runs it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 port=8080
@@ -19,8 +20,9 @@ while [ $# -gt 0 ]; do
   shift
 done
 
-bash scripts/setup.sh --build-dir build
-bin=build/bin
+build_dir=${CFDTILES_BUILD_DIR:-build}
+bash scripts/setup.sh --build-dir "$build_dir"
+bin=$build_dir/bin
 sample=sample
 mkdir -p "$sample"
 
@@ -44,8 +46,14 @@ if [ "$check" = 1 ]; then
   for _ in $(seq 50); do grep -q "listening on" "$log" && break; sleep 0.1; done
   url=$(grep -o 'http://[^ ]*' "$log" | head -1)
   curl -fsS "${url}api/datasets" > /dev/null
-  curl -fsS "${url}api/datasets/city" > /dev/null
-  curl -fsS "${url}" > /dev/null
+  manifest=$(curl -fsS "${url}api/datasets/city")
+  region=$(printf '%s' "$manifest" | grep -o '"id": *[0-9]*' | head -1 | grep -o '[0-9]*$')
+  tile_bytes=$(curl -fsS "${url}api/datasets/city/tiles/$region/p/2?format=raw" | wc -c)
+  # LoD 2 with a one-voxel halo: 6^3 float32 values.
+  [ "$tile_bytes" = $((6 * 6 * 6 * 4)) ] || { echo "demo check: tile $region/p/2 has $tile_bytes bytes" >&2; exit 1; }
+  [ "$(curl -fsS -r 0-3 "${url}api/datasets/city/geometry")" = glTF ]
+  page=$(curl -fsS "${url}")
+  case "$page" in *"<html"*|*"<HTML"*) ;; *) echo "demo check: no web client at $url" >&2; exit 1 ;; esac
   echo "demo check ok: $url"
   exit 0
 fi

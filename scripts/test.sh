@@ -16,6 +16,9 @@ if [ -f web/package.json ]; then
   (cd web && CFDTILES_BIN_DIR="$PWD/../build/bin" npm test)
 fi
 
+echo "== the README's main command, end to end (scripts/demo.sh --check)"
+bash scripts/demo.sh --check
+
 fuzz_seconds=${CFDTILES_FUZZ_SECONDS:-15}
 if [ "$fuzz_seconds" != 0 ]; then
   echo "== libFuzzer targets (${fuzz_seconds} s each; clang, ASan+UBSan)"
