@@ -207,7 +207,20 @@ TEST_F(Errors, FullDiskIsAClearErrorAndLeavesNothing) {
   EXPECT_EQ(testing::count_prefixed(tmp.path(), "ds.tmp"), 0);
 }
 
+// AddressSanitizer's shadow memory and quarantine inflate RSS several times over, so a peak-RSS
+// bound says nothing about the build's own buffers in a sanitizer build.
+#if defined(__SANITIZE_ADDRESS__)
+#define CFDTILES_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CFDTILES_ASAN 1
+#endif
+#endif
+
 TEST_F(Errors, PeakMemoryStaysInsideTheBudgetWhenBucketsAreLarger) {
+#ifdef CFDTILES_ASAN
+  GTEST_SKIP() << "peak RSS is not meaningful under AddressSanitizer (the Release suite checks it)";
+#endif
   // 1.8 M cells x 42-byte records = 76 MB of buckets through a 64 MiB budget.
   const auto [status, rss] = in_child([&] {
     GeneratedSource gen(1800000);
