@@ -119,6 +119,21 @@ TEST_F(BuildFaults, KillNineOfForcedRebuildKeepsOldDatasetIntact) {
   EXPECT_GE(killed_mid_build, 2) << "the rebuilds finished before the kills";
 }
 
+// A --force swap killed between its two renames (file systems without RENAME_EXCHANGE) leaves
+// only OUT.old-<pid>: the next build of OUT puts the old dataset back before anything else.
+TEST_F(BuildFaults, OldDatasetOfAHalfDoneSwapIsRestored) {
+  const fs::path out = dir_.path() / "out";
+  ASSERT_EQ(run(build_argv(case_dir(), out), dir_.path() / "first"), 0);
+  const std::string manifest = read_text(out / "manifest.json");
+  const fs::path old = dir_.path() / "out.old-99999999";  // above any pid_max: no such process
+  fs::rename(out, old);
+  EXPECT_NE(run(build_argv(case_dir(), out), dir_.path() / "second"), 0);  // OUT is back: needs --force
+  EXPECT_EQ(read_text(out / "manifest.json"), manifest);
+  EXPECT_FALSE(fs::exists(old));
+  std::string error;
+  EXPECT_TRUE(serve_would_load(out, error)) << error;
+}
+
 // A 2 MiB tmpfs as the output: the build runs out of space while writing.
 TEST_F(BuildFaults, FullDiskGivesClearErrorAndNoDataset) {
   const fs::path mnt = dir_.path() / "small";

@@ -1,6 +1,7 @@
 #include "cfdtiles/build/dataset_writer.hpp"
 
 #include <fcntl.h>
+#include <stdio.h>  // renameat2, RENAME_EXCHANGE (glibc >= 2.28)
 #include <unistd.h>
 
 #include <signal.h>
@@ -52,7 +53,14 @@ void remove_orphans(const fs::path& out) {
       const char* e = name.data() + name.size();
       auto [p, err] = std::from_chars(b, e, pid);
       if (err != std::errc() || p != e || pid <= 0) continue;
-      if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+      if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+        // An OUT.old-<pid> with no OUT is the old dataset of a swap killed half-way: restore it.
+        if (tag[1] == 'o' && !fs::exists(fs::symlink_status(out, ec))) {
+          fs::rename(entry.path(), out, ec);
+          if (!ec) continue;
+        }
+        fs::remove_all(entry.path(), ec);
+      }
     }
   }
 }
@@ -60,6 +68,7 @@ void remove_orphans(const fs::path& out) {
 }  // namespace
 
 DatasetWriter::DatasetWriter(const fs::path& out, bool force) : out_(normalised(out)), force_(force) {
+  remove_orphans(out_);  // first: it may restore OUT from a swap killed half-way
   std::error_code ec;
   if (fs::exists(fs::symlink_status(out_, ec))) {
     if (!force_) throw std::runtime_error(out_.string() + " already exists (use --force to replace it)");
@@ -67,7 +76,6 @@ DatasetWriter::DatasetWriter(const fs::path& out, bool force) : out_(normalised(
       throw std::runtime_error("refusing to replace " + out_.string() +
                                ": it is not a cfdtiles dataset (no manifest.json) and not an empty directory");
   }
-  remove_orphans(out_);
   temp_ = out_;
   temp_ += ".tmp-" + std::to_string(::getpid());
   fs::remove_all(temp_, ec);  // a leftover of a crashed run with a recycled pid
@@ -96,6 +104,16 @@ void DatasetWriter::commit() {
   if (fs::exists(fs::symlink_status(out_, ec))) {
     if (!force_ || !replaceable(out_))
       throw std::runtime_error(out_.string() + " appeared while building; not replaced");
+    // One atomic exchange: at every instant OUT is either the old or the new dataset, even
+    // under kill -9. Afterwards temp_ holds the old dataset, which is removed.
+    if (::renameat2(AT_FDCWD, temp_.c_str(), AT_FDCWD, out_.c_str(), RENAME_EXCHANGE) == 0) {
+      committed_ = true;
+      fs::remove_all(temp_, ec);
+      fsync_dir(out_.parent_path());
+      return;
+    }
+    // The file system cannot exchange (EINVAL): two renames, with OUT.old-<pid> in between
+    // (remove_orphans() restores it if a kill falls between them).
     fs::path old = out_;
     old += ".old-" + std::to_string(::getpid());
     fs::remove_all(old, ec);
