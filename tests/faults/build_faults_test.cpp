@@ -104,8 +104,9 @@ TEST_F(BuildFaults, KillNineOfForcedRebuildKeepsOldDatasetIntact) {
     if (was_running && c.wait(10000) == 128 + SIGKILL) ++killed_mid_build;
     std::string error;
     ASSERT_TRUE(serve_would_load(out, error)) << "old dataset damaged by a killed --force build: " << error;
-    if (was_running && read_text(out / "manifest.json") != manifest) {
-      // The replacement had already been committed: then it must be complete on its own.
+    if (read_text(out / "manifest.json") != manifest) {
+      // The replacement had already been committed (or the build finished before the kill,
+      // which a slow sanitizer build can make happen): then it must be complete on its own.
       EXPECT_NE(read_text(out / "manifest.json").find("\"q8\""), std::string::npos);
     } else {
       EXPECT_EQ(read_text(out / "tiles.pack"), pack);
