@@ -6,6 +6,8 @@ endif()
 
 cfdtiles_add_gtest(test_accuracy_stats test_accuracy_stats.cpp)
 target_link_libraries(test_accuracy_stats PRIVATE cfdtiles_accuracy)
+cfdtiles_add_gtest(test_accuracy_flag_sampler test_accuracy_flag_sampler.cpp)
+target_link_libraries(test_accuracy_flag_sampler PRIVATE cfdtiles_accuracy)
 
 add_library(cfdtiles_accuracy_testing STATIC case_writer.cpp run_tool.cpp)
 target_link_libraries(cfdtiles_accuracy_testing PUBLIC nlohmann_json::nlohmann_json PRIVATE cfdtiles_warnings)
@@ -17,10 +19,12 @@ if(TARGET cfdtiles-synth)
   list(APPEND accuracy_tools cfdtiles-synth)
 endif()
 
-foreach(t test_accuracy_extremes test_accuracy_values test_accuracy_accumulation)
+foreach(t test_accuracy_extremes test_accuracy_values test_accuracy_accumulation test_accuracy_flag_aware)
   cfdtiles_add_gtest(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE cfdtiles_accuracy_testing cfdtiles_shared)
   add_dependencies(${t} ${accuracy_tools})
 endforeach()
-# analytic.hpp: the exact fields cfdtiles-synth writes.
+# analytic.hpp: the exact fields cfdtiles-synth writes; cfdtiles_build: the accumulator fed
+# directly with 10^7 values.
 target_include_directories(test_accuracy_accumulation PRIVATE ${CMAKE_SOURCE_DIR}/tools/synth)
+target_link_libraries(test_accuracy_accumulation PRIVATE cfdtiles_build)

@@ -70,7 +70,7 @@ void scan_fields(const foam::Case& cs, const std::string& time, std::vector<Case
   }
 }
 
-using LodStats = std::array<std::array<ErrorStats, 3>, 2>;
+using LodStats = std::array<std::array<ErrorStats, 3>, kMethods>;
 
 struct DatasetState {
   struct Q {
@@ -84,6 +84,7 @@ struct DatasetState {
   std::optional<PackReader> pack;
   std::unique_ptr<TileCache> cache;
   uint32_t time_index = 0;
+  int flags_index = -1;  // position of `_flags` in the manifest's quantities; -1: none
   std::vector<Q> qs;
   std::vector<std::vector<LodStats>> stats;  // [metric][lod]
 };
@@ -143,7 +144,10 @@ void bind_quantities(DatasetState& ds, std::vector<CaseField>& fields, const std
   const Manifest& m = ds.manifest;
   for (size_t qi = 0; qi < m.quantities.size(); ++qi) {
     const Quantity& q = m.quantities[qi];
-    if (q.kind == "flags") continue;
+    if (q.kind == "flags") {
+      ds.flags_index = static_cast<int>(qi);
+      continue;
+    }
     auto info = std::find_if(infos.begin(), infos.end(), [&](const foam::FieldInfo& f) { return f.name == q.name; });
     if (info == infos.end())
       throw std::runtime_error(ds.rep.dir.string() + ": quantity '" + q.name + "' is not a field of the case at time " +
@@ -195,8 +199,18 @@ void init_stats(DatasetState& ds, const std::vector<CaseField>& fields, double r
 }
 
 struct CellSamples {
-  std::vector<double> nearest, trilinear;
+  std::array<std::vector<double>, kMethods> by_method;
 };
+
+DecodedTile fetch_tile(DatasetState& ds, int64_t r, uint16_t quantity, int lod, size_t values) {
+  const TileKey key{ds.time_index, static_cast<uint32_t>(r), quantity, static_cast<uint8_t>(lod)};
+  DecodedTile tile = ds.cache->get(key);
+  if (!tile || tile->size() != values)
+    throw std::runtime_error(ds.rep.dir.string() + ": region " + std::to_string(r) + " quantity '" +
+                             ds.manifest.quantities[quantity].name + "' LoD " + std::to_string(lod) +
+                             (tile ? " tile has the wrong size" : " has no tile"));
+  return tile;
+}
 
 // Pass 2 work for one cell of one dataset.
 void compare_cell(DatasetState& ds, const glm::dvec3& p, const std::vector<std::vector<double>>& field_bufs, size_t k,
@@ -218,24 +232,24 @@ void compare_cell(DatasetState& ds, const glm::dvec3& p, const std::vector<std::
   const int cls = reg->cells >= ds.rep.median_cells ? kDense : kSparse;
   const Box box = grid.region_box(r);
   for (int lod = 0; lod <= m.max_lod; ++lod) {
-    const SamplePoint sp = locate_sample(grid, box, r, TileGeometry{lod, m.halo, 1}, p);
+    const TileGeometry one{lod, m.halo, 1};
+    const SamplePoint sp = locate_sample(grid, box, r, one, p);
+    DecodedTile flags;  // shared by the quantities of this LoD
+    if (ds.flags_index >= 0) flags = fetch_tile(ds, r, static_cast<uint16_t>(ds.flags_index), lod, one.values());
     for (const auto& q : ds.qs) {
       const double* orig = &field_bufs[q.field][k * q.components];
       if (!all_finite(orig, q.components)) continue;  // the build skipped or refused it; counted in pass 1
-      const TileKey key{ds.time_index, static_cast<uint32_t>(r), q.index, static_cast<uint8_t>(lod)};
-      DecodedTile tile = ds.cache->get(key);
       const TileGeometry g{lod, m.halo, q.components};
-      if (!tile || tile->size() != g.values())
-        throw std::runtime_error(ds.rep.dir.string() + ": region " + std::to_string(r) + " quantity '" +
-                                 m.quantities[q.index].name + "' LoD " + std::to_string(lod) +
-                                 (tile ? " tile has the wrong size" : " has no tile"));
-      tmp.nearest.resize(q.components);
-      tmp.trilinear.resize(q.components);
-      sample_nearest(*tile, g, sp, tmp.nearest);
-      sample_trilinear(*tile, g, sp, tmp.trilinear);
-      const std::vector<double>* samples[2] = {&tmp.nearest, &tmp.trilinear};
-      for (int method = 0; method < 2; ++method) {
-        const double* s = samples[method]->data();
+      DecodedTile tile = fetch_tile(ds, r, q.index, lod, g.values());
+      for (auto& v : tmp.by_method) v.resize(q.components);
+      sample_nearest(*tile, g, sp, tmp.by_method[kNearest]);
+      sample_trilinear(*tile, g, sp, tmp.by_method[kTrilinearPlain]);
+      if (flags)
+        sample_trilinear_measured(*tile, *flags, g, sp, tmp.by_method[kTrilinear]);
+      else
+        tmp.by_method[kTrilinear] = tmp.by_method[kTrilinearPlain];
+      for (int method = 0; method < kMethods; ++method) {
+        const double* s = tmp.by_method[method].data();
         LodStats& first = ds.stats[q.metric][lod];
         if (q.components == 1) {
           first[method][kAll].add(s[0], orig[0]);
@@ -287,6 +301,7 @@ Report evaluate(const std::filesystem::path& case_dir, const std::vector<std::fi
     ds->rep.dims = ds->manifest.grid.dims;
     ds->rep.region_size = ds->manifest.grid.requested_size;
     bind_quantities(*ds, fields, infos, report.time);
+    ds->rep.has_flags = ds->flags_index >= 0;
     count_bytes(*ds);
     classify_regions(*ds);
   }
@@ -322,7 +337,7 @@ Report evaluate(const std::filesystem::path& case_dir, const std::vector<std::fi
       const double range = ds->rep.metrics[mi].range();
       std::vector<LodResult> per_lod(ds->stats[mi].size());
       for (size_t lod = 0; lod < per_lod.size(); ++lod)
-        for (int method = 0; method < 2; ++method)
+        for (int method = 0; method < kMethods; ++method)
           for (int cls = 0; cls < 3; ++cls) per_lod[lod][method][cls] = ds->stats[mi][lod][method][cls].summary(range);
       ds->rep.results.push_back(std::move(per_lod));
     }

@@ -87,7 +87,11 @@ nlohmann::json report_json(const Report& r) {
                  "mean of |new - old| / |old| over cells with |old| >= rel_eps * range; others counted in "
                  "rel_excluded"},
                 {"classes", "dense = regions whose cell count >= the median over non-empty regions; sparse = the rest"},
-                {"trilinear", "texel coordinate h + u * 2^lod - 0.5, clamped into the tile (halo included)"}};
+                {"trilinear",
+                 "flag-aware: of the 8 texels around t = h + u * 2^lod - 0.5 (clamped into the tile, halo included), "
+                 "only the measured ones (_flags bit 0 clear) with their trilinear weights renormalised; plain "
+                 "trilinear when none is measured or the dataset has no _flags"},
+                {"trilinear_plain", "all 8 texels with their trilinear weights, as a GPU LINEAR sampler does"}};
   j["datasets"] = nlohmann::json::array();
   for (const auto& d : r.datasets) {
     nlohmann::json dj;
@@ -95,6 +99,7 @@ nlohmann::json report_json(const Report& r) {
     dj["encoding"] = encoding_label(d);
     dj["max_lod"] = d.max_lod;
     dj["halo"] = d.halo;
+    dj["flags"] = d.has_flags;
     dj["grid"] = {{"dims", d.dims}, {"requested_size", d.region_size}};
     dj["classes"] = {{"median_cells", d.median_cells},
                      {"dense_regions", d.dense_regions},
@@ -124,7 +129,7 @@ nlohmann::json report_json(const Report& r) {
                            {"min", number(m.min)}, {"max", number(m.max)},   {"range", number(m.range())}};
       for (size_t lod = 0; lod < d.results[mi].size(); ++lod) {
         nlohmann::json lj = {{"lod", lod}};
-        for (int method = 0; method < 2; ++method)
+        for (int method = 0; method < kMethods; ++method)
           for (int cls = 0; cls < 3; ++cls)
             lj[kMethodNames[method]][kClassNames[cls]] = summary_json(d.results[mi][lod][method][cls]);
         mj["lods"].push_back(lj);
@@ -148,21 +153,23 @@ std::string report_markdown(const Report& r) {
       << ", grid " << d.dims[0] << "x" << d.dims[1] << "x" << d.dims[2] << ", halo " << d.halo << ", "
       << d.dense_regions << " dense / " << d.sparse_regions << " sparse regions, median " << d.median_cells
       << " cells)\n\n";
+    if (!d.has_flags) o << "No `_flags` quantity: \"trilinear\" is plain trilinear.\n\n";
     if (d.cells_without_tiles) o << "**" << d.cells_without_tiles << " cells fell in regions without tiles.**\n\n";
     if (d.cells_outside_bounds) o << d.cells_outside_bounds << " cells outside the study area were not compared.\n\n";
-    o << "| metric | LoD | value bytes | NRMSE nearest | NRMSE trilinear | NRMSE tri dense | NRMSE tri sparse | MAE "
+    // "tri" = flag-aware trilinear (inferred texels left out); "tri plain" = GPU LINEAR sampling.
+    o << "| metric | LoD | value bytes | NRMSE nearest | NRMSE tri plain | NRMSE trilinear | NRMSE tri dense | NRMSE "
          "tri "
-         "| max tri | p99 tri | rel tri (excluded) |\n";
-    o << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "sparse | MAE tri | max tri | p99 tri | rel tri (excluded) |\n";
+    o << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (size_t mi = 0; mi < d.metrics.size(); ++mi) {
       for (size_t lod = 0; lod < d.results[mi].size(); ++lod) {
         const auto& res = d.results[mi][lod];
         const ErrorSummary& t = res[kTrilinear][kAll];
         o << "| " << md_cell(d.metrics[mi].name) << " | " << lod << " | " << value_bytes(d, static_cast<int>(lod))
-          << " | " << pct(res[kNearest][kAll].nrmse) << " | " << pct(t.nrmse) << " | "
-          << class_pct(res[kTrilinear][kDense]) << " | " << class_pct(res[kTrilinear][kSparse]) << " | " << g(t.mae)
-          << " | " << g(t.max_abs) << " | " << g(t.p99_abs) << " | " << pct(t.mean_rel) << " (" << t.rel_excluded
-          << ") |\n";
+          << " | " << pct(res[kNearest][kAll].nrmse) << " | " << pct(res[kTrilinearPlain][kAll].nrmse) << " | "
+          << pct(t.nrmse) << " | " << class_pct(res[kTrilinear][kDense]) << " | " << class_pct(res[kTrilinear][kSparse])
+          << " | " << g(t.mae) << " | " << g(t.max_abs) << " | " << g(t.p99_abs) << " | " << pct(t.mean_rel) << " ("
+          << t.rel_excluded << ") |\n";
       }
     }
     o << "\n";
@@ -177,19 +184,27 @@ std::string report_svg(const Report& r) {
   if (r.datasets.empty()) return svg_plot(panels);
   for (const Metric& metric : r.datasets[0].metrics) {
     if (metric.kind == "vector") continue;  // the magnitude says enough in a plot
-    Panel err{"NRMSE of " + metric.name + " against LoD (solid: trilinear, dashed: nearest)", "LoD", "NRMSE", true, {}};
+    Panel err{"NRMSE of " + metric.name + " against LoD (solid: trilinear, dotted: plain trilinear, dashed: nearest)",
+              "LoD",
+              "NRMSE",
+              true,
+              {}};
     for (size_t di = 0; di < r.datasets.size(); ++di) {
       const DatasetReport& d = r.datasets[di];
       for (size_t mi = 0; mi < d.metrics.size(); ++mi) {
         if (d.metrics[mi].name != metric.name) continue;
         const std::string enc = encoding_label(d);
-        Series tri{enc + " trilinear", {}, static_cast<int>(di), false};
-        Series near{enc + " nearest", {}, static_cast<int>(di), true};
+        Series tri{enc + " trilinear", {}, static_cast<int>(di), Dash::solid};
+        Series plain{enc + " trilinear plain", {}, static_cast<int>(di), Dash::dotted};
+        Series near{enc + " nearest", {}, static_cast<int>(di), Dash::dashed};
         for (size_t lod = 0; lod < d.results[mi].size(); ++lod) {
           tri.points.emplace_back(lod, d.results[mi][lod][kTrilinear][kAll].nrmse);
+          plain.points.emplace_back(lod, d.results[mi][lod][kTrilinearPlain][kAll].nrmse);
           near.points.emplace_back(lod, d.results[mi][lod][kNearest][kAll].nrmse);
         }
         err.series.push_back(std::move(tri));
+        // Without flags the two trilinear lines coincide: one is enough.
+        if (d.has_flags) err.series.push_back(std::move(plain));
         err.series.push_back(std::move(near));
       }
     }
@@ -198,7 +213,7 @@ std::string report_svg(const Report& r) {
   Panel bytes{"Stored value-tile bytes against LoD", "LoD", "bytes", true, {}};
   for (size_t di = 0; di < r.datasets.size(); ++di) {
     const DatasetReport& d = r.datasets[di];
-    Series b{encoding_label(d), {}, static_cast<int>(di), false};
+    Series b{encoding_label(d), {}, static_cast<int>(di), Dash::solid};
     for (int lod = 0; lod <= d.max_lod; ++lod) b.points.emplace_back(lod, static_cast<double>(value_bytes(d, lod)));
     bytes.series.push_back(std::move(b));
   }

@@ -41,8 +41,15 @@ void sample_nearest(std::span<const float> tile, const TileGeometry& g, const Sa
   for (int c = 0; c < g.components; ++c) out[c] = tile[o + c];
 }
 
-void sample_trilinear(std::span<const float> tile, const TileGeometry& g, const SamplePoint& s, std::span<double> out) {
-  for (int c = 0; c < g.components; ++c) out[c] = 0;
+namespace {
+// The 8 corners around the point: tile offset and trilinear weight of each.
+struct Corners {
+  std::array<size_t, 8> offset{};
+  std::array<double, 8> weight{};
+};
+
+Corners corners(const TileGeometry& g, const SamplePoint& s) {
+  Corners c;
   for (int corner = 0; corner < 8; ++corner) {
     double w = 1;
     int64_t idx[3];
@@ -51,10 +58,42 @@ void sample_trilinear(std::span<const float> tile, const TileGeometry& g, const 
       idx[d] = high ? s.hi[d] : s.lo[d];
       w *= high ? s.frac[d] : 1 - s.frac[d];
     }
-    if (w == 0) continue;  // also keeps a NaN-free result where a zero-weight corner is odd
-    const size_t o = offset(g, idx[0], idx[1], idx[2]);
-    for (int c = 0; c < g.components; ++c) out[c] += w * static_cast<double>(tile[o + c]);
+    c.offset[corner] = offset(g, idx[0], idx[1], idx[2]);
+    c.weight[corner] = w;
   }
+  return c;
+}
+
+void blend(std::span<const float> tile, const TileGeometry& g, const Corners& c, double scale, std::span<double> out) {
+  for (int k = 0; k < g.components; ++k) out[k] = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const double w = c.weight[corner] * scale;
+    if (w == 0) continue;  // also keeps a NaN-free result where a zero-weight corner is odd
+    for (int k = 0; k < g.components; ++k) out[k] += w * static_cast<double>(tile[c.offset[corner] + k]);
+  }
+}
+}  // namespace
+
+void sample_trilinear(std::span<const float> tile, const TileGeometry& g, const SamplePoint& s, std::span<double> out) {
+  blend(tile, g, corners(g, s), 1.0, out);
+}
+
+void sample_trilinear_measured(std::span<const float> tile, std::span<const float> flags, const TileGeometry& g,
+                               const SamplePoint& s, std::span<double> out) {
+  Corners c = corners(g, s);
+  double measured = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    // Flags have one value per texel: the value offset divided by the component count.
+    if (!texel_measured(flags[c.offset[corner] / static_cast<size_t>(g.components)])) continue;
+    measured += c.weight[corner];
+  }
+  if (!(measured > 0)) {
+    blend(tile, g, c, 1.0, out);  // no measured texel with weight: plain trilinear
+    return;
+  }
+  for (int corner = 0; corner < 8; ++corner)
+    if (!texel_measured(flags[c.offset[corner] / static_cast<size_t>(g.components)])) c.weight[corner] = 0;
+  blend(tile, g, c, 1.0 / measured, out);
 }
 
 }  // namespace cfdtiles::accuracy

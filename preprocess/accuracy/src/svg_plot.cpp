@@ -76,7 +76,9 @@ void panel_svg(std::ostringstream& o, const Panel& p, int y0) {
   int legend = 0;
   for (const auto& s : p.series) {
     const char* colour = kPalette[static_cast<size_t>(s.colour) % std::size(kPalette)];
-    const char* dash = s.dashed ? " stroke-dasharray=\"6,4\"" : "";
+    const char* dash = s.dash == Dash::dashed   ? " stroke-dasharray=\"6,4\""
+                       : s.dash == Dash::dotted ? " stroke-dasharray=\"2,3\""
+                                                : "";
     o << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\"" << dash << " points=\"";
     for (auto [x, y] : s.points)
       if (std::isfinite(y)) o << px(x) << "," << py(y) << " ";

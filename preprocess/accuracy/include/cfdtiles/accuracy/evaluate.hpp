@@ -23,9 +23,12 @@ struct Options {
   foam::CentreMethod centres = foam::CentreMethod::openfoam;  // must match the build
 };
 
-enum Method { kNearest = 0, kTrilinear = 1 };
+// kTrilinear is the flag-aware sampler (inferred texels left out, sampler.hpp); without a
+// `_flags` quantity in the dataset it equals kTrilinearPlain, what a GPU LINEAR sampler gives.
+enum Method { kNearest = 0, kTrilinear = 1, kTrilinearPlain = 2 };
+inline constexpr int kMethods = 3;
 enum RegionClass { kAll = 0, kDense = 1, kSparse = 2 };
-inline constexpr const char* kMethodNames[2] = {"nearest", "trilinear"};
+inline constexpr const char* kMethodNames[kMethods] = {"nearest", "trilinear", "trilinear_plain"};
 inline constexpr const char* kClassNames[3] = {"all", "dense", "sparse"};
 
 // A metric is a scalar field ("p"), a vector's magnitude ("|U|": error of |new| - |old|) or a
@@ -48,11 +51,12 @@ struct QuantityReport {
   std::vector<LodBytes> lods;
 };
 
-using LodResult = std::array<std::array<ErrorSummary, 3>, 2>;  // [method][class]
+using LodResult = std::array<std::array<ErrorSummary, 3>, kMethods>;  // [method][class]
 
 struct DatasetReport {
   std::filesystem::path dir;
   int max_lod = 0, halo = 1;
+  bool has_flags = true;  // false: no `_flags` quantity, so "trilinear" is plain trilinear
   std::array<int64_t, 3> dims{};
   double region_size = 0;
   int64_t median_cells = 0;  // dense = regions with cells >= median of the non-empty regions

@@ -1,7 +1,8 @@
 #pragma once
-// Sampling one LoD tile at a point, the two ways a client can: the nearest voxel (what the
-// builder binned the point into) and trilinear interpolation using the halo, as a GPU
-// texture with LINEAR filtering does.
+// Sampling one LoD tile at a point, the ways a client can: the nearest voxel (what the
+// builder binned the point into), plain trilinear interpolation using the halo, as a GPU
+// texture with LINEAR filtering does, and flag-aware trilinear, which leaves out the
+// "inferred" voxels (no cell centre; value copied from the parent LoD) when it can.
 #include <array>
 #include <cstdint>
 #include <glm/vec3.hpp>
@@ -36,5 +37,17 @@ SamplePoint locate_sample(const RegionGrid& grid, const Box& region_box, int64_t
 // out has g.components entries.
 void sample_nearest(std::span<const float> tile, const TileGeometry& g, const SamplePoint& s, std::span<double> out);
 void sample_trilinear(std::span<const float> tile, const TileGeometry& g, const SamplePoint& s, std::span<double> out);
+
+// Flag-aware trilinear: of the 8 texels around the point, only those with a non-zero
+// trilinear weight and the inferred bit (kFlagInferredBit) clear count; their weights are
+// renormalised to sum to 1. When none of them is measured it is plain trilinear (the
+// inferred values are then all there is). `flags` is the region's `_flags` tile at the same
+// LoD as decoded (one value per texel, the u8 flag as a float), halo included: halo texels
+// carry the neighbour region's flags, and a clamped halo texel (no neighbour) carries its
+// own edge voxel's flags, so at the border this is clamp-to-edge like the value tile.
+inline constexpr unsigned kFlagInferredBit = 1;
+inline bool texel_measured(float flag) { return (static_cast<unsigned>(flag) & kFlagInferredBit) == 0; }
+void sample_trilinear_measured(std::span<const float> tile, std::span<const float> flags, const TileGeometry& g,
+                               const SamplePoint& s, std::span<double> out);
 
 }  // namespace cfdtiles::accuracy

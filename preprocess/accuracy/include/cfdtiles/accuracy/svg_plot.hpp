@@ -7,11 +7,13 @@
 
 namespace cfdtiles::accuracy {
 
+enum class Dash { solid, dashed, dotted };
+
 struct Series {
   std::string label;
   std::vector<std::pair<double, double>> points;  // (x, y); on a log axis y <= 0 is drawn at the bottom
   int colour = 0;                                 // index into a fixed palette
-  bool dashed = false;
+  Dash dash = Dash::solid;
 };
 
 struct Panel {
