@@ -198,6 +198,43 @@ void init_stats(DatasetState& ds, const std::vector<CaseField>& fields, double r
   }
 }
 
+// One field's values in step with the centre chunks. The reader may hand out chunks of any
+// size up to the maximum (case.hpp), and centres and fields need not agree, so values are
+// buffered until they cover the centres of the chunk.
+class AlignedField {
+ public:
+  AlignedField(std::unique_ptr<foam::FieldStream> s, int components) : stream_(std::move(s)), comps_(components) {}
+  // The values of the next `cells` cells (valid until the next call); nullptr when the field
+  // ends first.
+  const double* take(size_t cells, size_t chunk) {
+    const size_t need = cells * static_cast<size_t>(comps_);
+    if (buf_.size() - pos_ < need) {
+      buf_.erase(buf_.begin(), buf_.begin() + static_cast<std::ptrdiff_t>(pos_));
+      pos_ = 0;
+    }
+    while (buf_.size() - pos_ < need) {
+      if (!stream_->next(tmp_, chunk)) return nullptr;
+      buf_.insert(buf_.end(), tmp_.begin(), tmp_.end());
+    }
+    const double* p = buf_.data() + pos_;
+    pos_ += need;
+    return p;
+  }
+  // True when no value is left (the field has no more cells than the mesh).
+  bool at_end(size_t chunk) {
+    if (pos_ < buf_.size()) return false;
+    while (stream_->next(tmp_, chunk))
+      if (!tmp_.empty()) return false;
+    return true;
+  }
+
+ private:
+  std::unique_ptr<foam::FieldStream> stream_;
+  int comps_;
+  std::vector<double> buf_, tmp_;
+  size_t pos_ = 0;
+};
+
 struct CellSamples {
   std::array<std::vector<double>, kMethods> by_method;
 };
@@ -213,7 +250,7 @@ DecodedTile fetch_tile(DatasetState& ds, int64_t r, uint16_t quantity, int lod, 
 }
 
 // Pass 2 work for one cell of one dataset.
-void compare_cell(DatasetState& ds, const glm::dvec3& p, const std::vector<std::vector<double>>& field_bufs, size_t k,
+void compare_cell(DatasetState& ds, const glm::dvec3& p, const std::vector<const double*>& field_values, size_t k,
                   CellSamples& tmp) {
   const Manifest& m = ds.manifest;
   const RegionGrid& grid = m.grid;
@@ -237,7 +274,7 @@ void compare_cell(DatasetState& ds, const glm::dvec3& p, const std::vector<std::
     DecodedTile flags;  // shared by the quantities of this LoD
     if (ds.flags_index >= 0) flags = fetch_tile(ds, r, static_cast<uint16_t>(ds.flags_index), lod, one.values());
     for (const auto& q : ds.qs) {
-      const double* orig = &field_bufs[q.field][k * q.components];
+      const double* orig = field_values[q.field] + k * static_cast<size_t>(q.components);
       if (!all_finite(orig, q.components)) continue;  // the build skipped or refused it; counted in pass 1
       const TileGeometry g{lod, m.halo, q.components};
       DecodedTile tile = fetch_tile(ds, r, q.index, lod, g.values());
@@ -312,24 +349,28 @@ Report evaluate(const std::filesystem::path& case_dir, const std::vector<std::fi
   foam::ReadOptions ropt;
   ropt.centres = opt.centres;
   std::vector<glm::dvec3> centres;
-  std::vector<std::vector<double>> bufs(fields.size());
+  std::vector<const double*> values(fields.size());
   CellSamples tmp;
   for (size_t pi = 0; pi < cs.piece_count(); ++pi) {
     const foam::Piece& piece = cs.piece(pi);
     auto cstream = piece.centres(ropt);
-    std::vector<std::unique_ptr<foam::FieldStream>> fstreams;
-    for (const auto& f : fields) fstreams.push_back(piece.field(report.time, f.name));
+    std::vector<AlignedField> fstreams;
+    for (const auto& f : fields) fstreams.emplace_back(piece.field(report.time, f.name), f.components);
+    auto mismatch = [&](size_t fi) {
+      return std::runtime_error(piece.root().string() + ": field '" + fields[fi].name +
+                                "' has a different cell count than the mesh");
+    };
     while (cstream->next(centres, opt.chunk_cells)) {
       for (size_t fi = 0; fi < fields.size(); ++fi) {
-        const bool more = fstreams[fi]->next(bufs[fi], opt.chunk_cells);
-        if (!more || bufs[fi].size() != centres.size() * fields[fi].components)
-          throw std::runtime_error(piece.root().string() + ": field '" + fields[fi].name +
-                                   "' has a different cell count than the mesh");
+        values[fi] = fstreams[fi].take(centres.size(), opt.chunk_cells);
+        if (!values[fi]) throw mismatch(fi);
       }
       for (size_t k = 0; k < centres.size(); ++k)
-        for (auto& ds : datasets) compare_cell(*ds, centres[k], bufs, k, tmp);
+        for (auto& ds : datasets) compare_cell(*ds, centres[k], values, k, tmp);
       report.cells += static_cast<int64_t>(centres.size());
     }
+    for (size_t fi = 0; fi < fields.size(); ++fi)
+      if (!fstreams[fi].at_end(opt.chunk_cells)) throw mismatch(fi);
   }
 
   for (auto& ds : datasets) {
