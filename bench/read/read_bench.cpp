@@ -1,4 +1,4 @@
-// cfdtiles-bench-read CASE [--time T] [--budget MiB] [--vertex-average]
+// cfdtiles-bench-read CASE [--time T] [--budget MiB] [--threads N] [--vertex-average]
 // Reads every piece of an OpenFOAM case the way the preprocessor does: cell centres, then
 // every volScalarField/volVectorField of the time, all streamed in chunks. Prints the time
 // per stage, cells/s and the peak RSS, so the reader's speed and memory bound can be checked.
@@ -28,7 +28,7 @@ long peak_rss_mib() {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: cfdtiles-bench-read CASE [--time T] [--budget MiB] [--vertex-average]\n";
+    std::cerr << "usage: cfdtiles-bench-read CASE [--time T] [--budget MiB] [--threads N] [--vertex-average]\n";
     return 2;
   }
   std::optional<std::string> time;
@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
       time = argv[++i];
     } else if (a == "--budget" && i + 1 < argc) {
       opt.memory_budget = std::strtoull(argv[++i], nullptr, 10) << 20;
+    } else if (a == "--threads" && i + 1 < argc) {
+      opt.threads = static_cast<unsigned>(std::strtoul(argv[++i], nullptr, 10));
     } else if (a == "--vertex-average") {
       opt.centres = cfdtiles::foam::CentreMethod::vertex_average;
     } else {

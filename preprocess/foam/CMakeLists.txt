@@ -6,6 +6,7 @@ add_library(cfdtiles_foam STATIC
   src/mesh_files.cpp
   src/point_store.cpp
   src/centres.cpp
+  src/centres_ordered.cpp
   src/fields.cpp
   src/piece.cpp
   src/case.cpp

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <iterator>
@@ -17,6 +18,7 @@ namespace cfdtiles::foam {
 namespace {
 
 using testing::TempDir;
+using testing::TestMesh;
 using testing::Variant;
 
 std::vector<glm::dvec3> centres_of(const Piece& p, ReadOptions opt = {}) {
@@ -131,6 +133,73 @@ TEST(CaseVariants, TinyMemoryBudgetSpillsAndGivesTheSameCentres) {
   // Vertex average through the same spill path.
   small.centres = CentreMethod::vertex_average;
   expect_near(centres_of(c.piece(0), small), testing::reference_vertex_average(mesh), 1e-12);
+}
+
+// The binary reader streams meshes in OpenFOAM's upper-triangular face order in one pass and
+// falls back to the general (any order) stream when the order turns out to be broken: early
+// (first chunk), late (after ranges were handed out: > 32768 internal faces), or by a face
+// whose neighbour is below its owner. Every way gives OpenFOAM's centres.
+TestMesh with_faces_swapped(TestMesh m, size_t a, size_t b) {
+  std::swap(m.faces[a], m.faces[b]);
+  std::swap(m.owner[a], m.owner[b]);
+  std::swap(m.neighbour[a], m.neighbour[b]);
+  return m;
+}
+
+TEST(CentreStreams, BrokenFaceOrderFallsBackToTheGeneralStream) {
+  const auto base = testing::hex_block(40, 40, 22, true);  // 35,200 cells, 102,960 internal faces
+  const size_t n_int = base.neighbour.size();
+  ASSERT_GT(n_int, 3u * 32768);
+  std::vector<std::pair<std::string, TestMesh>> meshes;
+  meshes.emplace_back("ordered", base);
+  meshes.emplace_back("swap at the start", with_faces_swapped(base, 0, 5000));
+  // Owners of faces n_int-1 and n_int-1-200 differ: the sort breaks in the last chunk.
+  meshes.emplace_back("swap at the end", with_faces_swapped(base, n_int - 201, n_int - 1));
+  TestMesh flipped = base;  // face 40000 seen from its neighbour: neighbour < owner
+  std::swap(flipped.owner[40000], flipped.neighbour[40000]);
+  std::reverse(flipped.faces[40000].begin(), flipped.faces[40000].end());
+  meshes.emplace_back("flipped face", flipped);
+  const auto ref = testing::reference_centres(base);
+  for (const auto& [what, mesh] : meshes) {
+    SCOPED_TRACE(what);
+    TempDir dir;
+    Variant v;
+    v.binary = true;
+    testing::write_case(dir.path(), mesh, v);
+    Case c = Case::open(dir.path());
+    for (uint64_t budget : {uint64_t{256} << 20, uint64_t{256} << 10}) {
+      SCOPED_TRACE("budget " + std::to_string(budget));
+      ReadOptions o;
+      o.memory_budget = budget;  // 256 KiB: ranges of 64 cells, records spilled
+      o.temp_dir = dir.path();
+      for (unsigned threads : {1u, 2u}) {
+        o.threads = threads;
+        expect_near(centres_of(c.piece(0), o), ref, 1e-12);
+      }
+    }
+  }
+}
+
+// The ordered stream's output does not depend on its thread count or on its memory budget
+// (the same records in the same order whether they stayed in memory or were spilled).
+TEST(CentreStreams, OrderedStreamIsIdenticalForAnyThreadCountAndBudget) {
+  auto mesh = testing::hex_block(30, 20, 12, true);
+  TempDir dir;
+  Variant v;
+  v.binary = true;
+  testing::write_case(dir.path(), mesh, v);
+  Case c = Case::open(dir.path());
+  ReadOptions one;
+  one.threads = 1;
+  const auto base = centres_of(c.piece(0), one);
+  for (unsigned threads : {2u, 3u, 8u})
+    for (uint64_t budget : {uint64_t{256} << 20, uint64_t{64} << 10}) {
+      ReadOptions o;
+      o.threads = threads;
+      o.memory_budget = budget;
+      o.temp_dir = dir.path();
+      EXPECT_EQ(centres_of(c.piece(0), o), base) << threads << " threads, budget " << budget;
+    }
 }
 
 TEST(CaseLayout, TimesSortNumericallyAndResolve) {

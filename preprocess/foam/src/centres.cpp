@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <thread>
 
 #include "buckets.hpp"
+#include "face_records.hpp"
 #include "geometry.hpp"
 #include "mesh_files.hpp"
 #include "point_store.hpp"
@@ -13,17 +15,6 @@ namespace cfdtiles::foam {
 namespace {
 
 constexpr size_t kFaceChunk = 1 << 15;
-
-constexpr uint32_t kNoCell = UINT32_MAX;
-
-// One face as seen from one cell range: both of its cells when both lie in the range (the
-// common case), otherwise one record per range with the other side kNoCell.
-struct FaceRec {
-  glm::dvec3 centre;
-  glm::dvec3 area;  // OpenFOAM's Sf: pointing out of the owner
-  uint32_t own;     // local to the range, or kNoCell
-  uint32_t nei;     // local to the range, or kNoCell
-};
 
 struct PointRec {  // one point of one of the cell's faces
   uint32_t cell;
@@ -56,17 +47,6 @@ void face_pass(const std::filesystem::path& mesh_dir, const MeshInfo& mesh, Emit
   }
   owner.list().finish();
   neighbour.list().finish();
-}
-
-// Read buffers of the files open during the face pass (faces, maybe a second cursor on them,
-// owner, neighbour; 1 MiB each) and the face chunk arrays: not available to records.
-constexpr uint64_t kIoReserve = 6ull << 20;
-
-// Memory the records may use: the budget less the points held in memory and the read buffers,
-// never less than a quarter of the budget (a budget that small is exceeded by the buffers).
-uint64_t record_budget(uint64_t budget, uint64_t point_bytes) {
-  uint64_t fixed = point_bytes + kIoReserve;
-  return fixed < budget * 3 / 4 ? budget - fixed : budget / 4;
 }
 
 // Cells per range. `records` is the expected number of records in all with one range. When
@@ -184,30 +164,8 @@ class CentreStreamImpl : public CentreStream {
     range_first_ = faces_->begin(r);
     size_t n = static_cast<size_t>(faces_->end(r) - range_first_);
     HugeVector<FaceRec> recs = faces_->take(r);
-    HugeVector<glm::dvec3> cest(n, glm::dvec3(0.0));
-    std::vector<int32_t> count(n, 0);
-    for (const FaceRec& f : recs) {
-      if (f.own != kNoCell) {
-        cest[f.own] += f.centre;
-        ++count[f.own];
-      }
-      if (f.nei != kNoCell) {
-        cest[f.nei] += f.centre;
-        ++count[f.nei];
-      }
-    }
-    for (size_t c = 0; c < n; ++c) {
-      if (count[c] == 0) fail_empty_cell(range_first_ + static_cast<int64_t>(c));
-      cest[c] /= static_cast<double>(count[c]);
-    }
-    HugeVector<PyramidSum> sums(n);
-    for (const FaceRec& f : recs) {
-      if (f.own != kNoCell) sums[f.own].add(f.centre, f.area, cest[f.own]);
-      if (f.nei != kNoCell) sums[f.nei].add(f.centre, -f.area, cest[f.nei]);
-    }
-    recs = {};  // release before the output exists: keeps the peak at records + 60 B per cell
-    for (size_t c = 0; c < n; ++c) cest[c] = sums[c].centre(cest[c]);
-    range_.swap(cest);
+    int64_t empty = centres_from_records({std::span<const FaceRec>(recs)}, n, range_, scratch_);
+    if (empty >= 0) fail_empty_cell(range_first_ + empty);
   }
 
   void finalize_vertex_average(size_t r) {
@@ -243,16 +201,65 @@ class CentreStreamImpl : public CentreStream {
   std::unique_ptr<Buckets<PointRec>> point_recs_;
   size_t next_range_ = 0;
   HugeVector<glm::dvec3> range_;
+  CentreScratch scratch_;
   int64_t range_first_ = 0;
   size_t pos_ = 0;
   int64_t first_ = 0;
 };
 
+// Starts with the ordered stream; on OrderViolation replaces it by the general one and skips
+// the cells already handed out (both compute the same centres up to rounding order).
+class FallbackCentreStream : public CentreStream {
+ public:
+  FallbackCentreStream(std::filesystem::path mesh_dir, MeshInfo mesh, ReadOptions opt)
+      : mesh_dir_(std::move(mesh_dir)),
+        mesh_(std::move(mesh)),
+        opt_(std::move(opt)),
+        impl_(make_ordered_centre_stream(mesh_dir_, mesh_, opt_)) {}
+
+  bool next(std::vector<glm::dvec3>& out, size_t max_cells) override {
+    if (!ordered_) return impl_->next(out, max_cells);
+    try {
+      bool more = impl_->next(out, max_cells);
+      emitted_ += static_cast<int64_t>(out.size());
+      return more;
+    } catch (const OrderViolation&) {
+      ordered_ = false;
+      impl_ = std::make_unique<CentreStreamImpl>(mesh_dir_, mesh_, opt_);
+      for (int64_t skipped = 0; skipped < emitted_;) {
+        if (!impl_->next(out, static_cast<size_t>(emitted_ - skipped)))
+          throw FoamError(mesh_dir_.string() + ": the polyMesh files changed while reading");
+        skipped += static_cast<int64_t>(out.size());
+      }
+      return impl_->next(out, max_cells);
+    }
+  }
+  int64_t first_cell() const override { return impl_->first_cell(); }
+
+ private:
+  std::filesystem::path mesh_dir_;
+  MeshInfo mesh_;
+  ReadOptions opt_;
+  std::unique_ptr<CentreStream> impl_;
+  bool ordered_ = true;
+  int64_t emitted_ = 0;
+};
+
+bool ordered_stream_applies(const std::filesystem::path& mesh_dir, const MeshInfo& mesh, const ReadOptions& opt) {
+  if (opt.centres != CentreMethod::openfoam || mesh.n_cells == 0) return false;
+  FaceReader faces(find_file(mesh_dir, "faces"), mesh.n_points);
+  // A text faceList cannot be skipped to its boundary part without parsing it.
+  return faces.compact() && faces.header().binary;
+}
+
 }  // namespace
 
 std::unique_ptr<CentreStream> make_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
                                                  const ReadOptions& opt) {
-  return std::make_unique<CentreStreamImpl>(mesh_dir, mesh, opt);
+  ReadOptions o = opt;
+  if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
+  if (ordered_stream_applies(mesh_dir, mesh, o)) return std::make_unique<FallbackCentreStream>(mesh_dir, mesh, o);
+  return std::make_unique<CentreStreamImpl>(mesh_dir, mesh, o);
 }
 
 }  // namespace cfdtiles::foam

@@ -1,7 +1,7 @@
 #pragma once
 // Cell centres of one piece, with bounded memory.
 //
-// Face pass: the faces, owner and neighbour files are streamed together in chunks; each face's
+// General stream (any face order). Face pass: the faces, owner and neighbour files are streamed together in chunks; each face's
 // centre and area vector (OpenFOAM's formula, geometry.hpp) is computed from the point store
 // and emitted as one record per adjacent cell into the bucket of that cell's range.
 // Finalise: the buckets are taken one cell range at a time, in cell order: the records give
@@ -20,6 +20,17 @@
 
 namespace cfdtiles::foam {
 
+// Thrown by the ordered stream when the internal faces are not in upper-triangular order (not
+// an error: make_centre_stream's stream then restarts with the general one).
+struct OrderViolation {};
+
+// centres_ordered.cpp: for binary faceCompactList meshes in OpenFOAM's face order; one pass,
+// nothing spilled for a banded mesh.
+std::unique_ptr<CentreStream> make_ordered_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
+                                                         const ReadOptions& opt);
+
+// The ordered stream where the faces file allows it, falling back to the general stream
+// (centres.cpp) if the mesh turns out not to be ordered.
 std::unique_ptr<CentreStream> make_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
                                                  const ReadOptions& opt);
 

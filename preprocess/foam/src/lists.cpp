@@ -1,8 +1,10 @@
 #include "lists.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "cfdtiles/foam/case.hpp"
 
@@ -193,6 +195,31 @@ void ListReader::read_scalars(double* out, size_t n) {
     }
   }
   done_ += static_cast<int64_t>(n);
+}
+
+void ListReader::skip(size_t n) {
+  if (static_cast<int64_t>(n) > remaining()) sc_.fail(std::string("no more than the list's count in ") + what_);
+  if (uniform_ || n == 0) {
+    done_ += static_cast<int64_t>(n);
+    return;
+  }
+  if (fmt_.binary) {
+    sc_.skip_raw(static_cast<uint64_t>(n) * static_cast<uint64_t>(element_bytes(fmt_, elem_)), what_);
+    done_ += static_cast<int64_t>(n);
+    return;
+  }
+  // Text: every element is parsed (and so checked) all the same.
+  std::vector<double> d(std::min<size_t>(n, 4096) * (elem_ == Elem::vector ? 3 : 1));
+  std::vector<int64_t> l(std::min<size_t>(n, 4096));
+  for (size_t done = 0; done < n;) {
+    size_t m = std::min<size_t>(n - done, 4096);
+    if (elem_ == Elem::label) {
+      read_labels(l.data(), m, INT64_MIN, INT64_MAX);
+    } else {
+      read_scalars(d.data(), m);
+    }
+    done += m;
+  }
 }
 
 void ListReader::finish() {

@@ -35,6 +35,8 @@ class ListReader {
   void read_labels(int64_t* out, size_t n, int64_t lo, int64_t hi);
   // Next n scalars (Elem::scalar) or n vectors (Elem::vector: 3n doubles).
   void read_scalars(double* out, size_t n);
+  // Moves past the next n elements: binary payloads by length (a seek), text by parsing them.
+  void skip(size_t n);
   // Expects the closing ')' or '}' once every element was read.
   void finish();
 

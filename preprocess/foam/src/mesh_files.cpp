@@ -109,6 +109,25 @@ void FaceReader::fail_face(int64_t face, const std::string& msg) const {
   throw FoamError(where + ": face " + std::to_string(face) + ": " + msg);
 }
 
+void FaceReader::skip(int64_t n) {
+  n = std::clamp<int64_t>(n, 0, n_faces_ - done_);
+  if (compact_ && header_.binary && n > 0) {
+    // The offsets say where the skipped faces end in the label list: skip both by length.
+    offsets_->skip(static_cast<size_t>(n - 1));
+    int64_t end = 0;
+    offsets_->read_labels(&end, 1, last_offset_, INT64_MAX);
+    if (end - last_offset_ > labels_->remaining())
+      labels_sc_->fail("faces label list of at least " + std::to_string(end) + " labels, it holds " +
+                       std::to_string(labels_->size()));
+    labels_->skip(static_cast<size_t>(end - last_offset_));
+    last_offset_ = end;
+    done_ += n;
+    return;
+  }
+  std::vector<int64_t> offsets, labels;
+  while (n > 0) n -= static_cast<int64_t>(next(static_cast<size_t>(std::min<int64_t>(n, 1 << 14)), offsets, labels));
+}
+
 size_t FaceReader::next(size_t max_faces, std::vector<int64_t>& offsets, std::vector<int64_t>& labels) {
   offsets.clear();
   labels.clear();

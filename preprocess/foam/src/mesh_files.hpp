@@ -41,7 +41,11 @@ class FaceReader {
   int64_t done() const { return done_; }
   // Reads up to max_faces more; returns how many (0 at the end, after the closing checks).
   size_t next(size_t max_faces, std::vector<int64_t>& offsets, std::vector<int64_t>& labels);
+  // Moves past the next n faces: a binary faceCompactList by length (two seeks; the skipped
+  // labels are not checked), anything else by reading them.
+  void skip(int64_t n);
   const FoamHeader& header() const { return header_; }
+  bool compact() const { return compact_; }
 
  private:
   size_t next_list(size_t n, std::vector<int64_t>& offsets, std::vector<int64_t>& labels);

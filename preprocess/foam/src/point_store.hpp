@@ -13,6 +13,8 @@
 #include <glm/vec3.hpp>
 #include <vector>
 
+#include "huge_pages.hpp"
+
 namespace cfdtiles::foam {
 
 class TempFile {
@@ -63,7 +65,7 @@ class PointStore {
 
  private:
   static constexpr uint64_t kBlock = 64 << 10;
-  std::vector<glm::dvec3> memory_;
+  HugeVector<glm::dvec3> memory_;  // huge pages: 34 MB of points in ~17 faults, not 8,000
   std::vector<uint64_t> touched_;  // one bit per block of the map
   uint64_t pages_ = 0;             // bits set in touched_ (blocks)
   uint64_t page_cap_ = 0;

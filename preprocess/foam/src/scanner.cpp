@@ -7,6 +7,9 @@
 #include <cerrno>
 #include <charconv>
 #include <cstring>
+#include <mutex>
+#include <utility>
+#include <vector>
 
 #include "cfdtiles/foam/case.hpp"
 
@@ -22,6 +25,29 @@ bool is_space(char c) { return c == ' ' || c == '\n' || c == '\t' || c == '\r' |
 bool is_delim(char c) {
   return is_space(c) || c == '(' || c == ')' || c == '{' || c == '}' || c == '[' || c == ']' || c == ';' || c == '"' ||
          c == ',';
+}
+
+// Buffers of closed scanners, kept for the next ones: a case is read through a dozen scanners
+// opened one after the other, and every fresh 1 MiB buffer costs 256 page faults (expensive in
+// a VM) the first time read() fills it. At most kPoolBuffers are kept (a few MiB).
+constexpr size_t kPoolBuffers = 8;
+std::mutex pool_mutex;
+std::vector<std::pair<size_t, std::unique_ptr<char[]>>> buffer_pool;
+
+std::unique_ptr<char[]> take_buffer(size_t cap) {
+  std::lock_guard lock(pool_mutex);
+  for (auto it = buffer_pool.begin(); it != buffer_pool.end(); ++it)
+    if (it->first == cap) {
+      auto b = std::move(it->second);
+      buffer_pool.erase(it);
+      return b;
+    }
+  return std::unique_ptr<char[]>(new char[cap]);
+}
+
+void give_buffer(size_t cap, std::unique_ptr<char[]> b) {
+  std::lock_guard lock(pool_mutex);
+  if (buffer_pool.size() < kPoolBuffers) buffer_pool.emplace_back(cap, std::move(b));
 }
 
 }  // namespace
@@ -59,11 +85,12 @@ Scanner::Scanner(const std::filesystem::path& path, size_t chunk_bytes) : path_(
     gz_ = gz;
   }
   cap_ = std::max<size_t>(chunk_bytes, 2 * kMaxToken);
-  buf_.reset(new char[cap_]);
+  buf_ = take_buffer(cap_);
   cur_ = end_ = buf_.get();
 }
 
 Scanner::~Scanner() {
+  give_buffer(cap_, std::move(buf_));
   if (gz_) gzclose(static_cast<gzFile>(gz_));
   if (fd_ >= 0) ::close(fd_);
 }

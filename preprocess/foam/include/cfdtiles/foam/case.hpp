@@ -107,6 +107,8 @@ struct ReadOptions {
   uint64_t memory_budget = 256ull << 20;
   std::filesystem::path temp_dir;  // empty: std::filesystem::temp_directory_path()
   CentreMethod centres = CentreMethod::openfoam;
+  // Threads that compute face geometry (0: one per core). The output does not depend on it.
+  unsigned threads = 0;
 };
 
 class Piece {

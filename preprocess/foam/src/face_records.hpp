@@ -1,0 +1,76 @@
+#pragma once
+// Face records and the last step of OpenFOAM's cell-centre computation, shared by the two
+// centre streams (centres.cpp: any face order; centres_ordered.cpp: upper-triangular order).
+#include <cstdint>
+#include <glm/vec3.hpp>
+#include <span>
+#include <vector>
+
+#include "geometry.hpp"
+#include "huge_pages.hpp"
+
+namespace cfdtiles::foam {
+
+inline constexpr uint32_t kNoCell = UINT32_MAX;
+
+// One face as seen from one cell range: both of its cells when both lie in the range (the
+// common case), otherwise one record per range with the other side kNoCell.
+struct FaceRec {
+  glm::dvec3 centre;
+  glm::dvec3 area;  // OpenFOAM's Sf: pointing out of the owner
+  uint32_t own;     // local to the range, or kNoCell
+  uint32_t nei;     // local to the range, or kNoCell
+};
+static_assert(sizeof(FaceRec) == 56, "the spill files and the memory plan assume 56 B per record");
+
+// Read buffers of the files open during a face pass (faces and its second cursor, owner,
+// neighbour, and in the ordered stream a second faces/owner pair for the boundary; 1 MiB each)
+// and the face chunk arrays: not available to records.
+inline constexpr uint64_t kIoReserve = 8ull << 20;
+
+// Memory the records may use: the budget less the points held in memory and the read buffers,
+// never less than a quarter of the budget (a budget that small is exceeded by the buffers).
+inline uint64_t record_budget(uint64_t budget, uint64_t point_bytes) {
+  uint64_t fixed = point_bytes + kIoReserve;
+  return fixed < budget * 3 / 4 ? budget - fixed : budget / 4;
+}
+
+// Per-range work arrays, kept between ranges so that their pages are faulted in once.
+struct CentreScratch {
+  std::vector<int32_t> count;
+  HugeVector<PyramidSum> sums;
+};
+
+// Centres of the n cells of one range from all the records that touch them (in `parts`, in
+// the order given): cEst = mean of the face centres, then the pyramid decomposition about it
+// (geometry.hpp). Returns the local index of a cell without faces, or -1 when every cell had one.
+inline int64_t centres_from_records(std::initializer_list<std::span<const FaceRec>> parts, size_t n,
+                                    HugeVector<glm::dvec3>& out, CentreScratch& s) {
+  out.assign(n, glm::dvec3(0.0));
+  s.count.assign(n, 0);
+  for (auto part : parts)
+    for (const FaceRec& f : part) {
+      if (f.own != kNoCell) {
+        out[f.own] += f.centre;
+        ++s.count[f.own];
+      }
+      if (f.nei != kNoCell) {
+        out[f.nei] += f.centre;
+        ++s.count[f.nei];
+      }
+    }
+  for (size_t c = 0; c < n; ++c) {
+    if (s.count[c] == 0) return static_cast<int64_t>(c);
+    out[c] /= static_cast<double>(s.count[c]);
+  }
+  s.sums.assign(n, PyramidSum{});
+  for (auto part : parts)
+    for (const FaceRec& f : part) {
+      if (f.own != kNoCell) s.sums[f.own].add(f.centre, f.area, out[f.own]);
+      if (f.nei != kNoCell) s.sums[f.nei].add(f.centre, -f.area, out[f.nei]);
+    }
+  for (size_t c = 0; c < n; ++c) out[c] = s.sums[c].centre(out[c]);
+  return -1;
+}
+
+}  // namespace cfdtiles::foam
