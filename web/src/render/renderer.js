@@ -31,6 +31,7 @@ const DEFAULTS = {
   barbColor: 'xyz',
   barbFilter: {},
   showInferred: false,
+  flagAware: true,  // ray-march with the flag-aware sampler where the `_flags` tile is loaded
   slice: null,
   nanColor: [1, 0, 1, 1],
   transfer: 'flat',
@@ -109,6 +110,16 @@ export function createRenderer(canvas, opts = {}) {
   gl.bufferData(gl.ARRAY_BUFFER, arrow, gl.STATIC_DRAW);
   const arrowVertices = arrow.length / 6;
 
+  // A 1x1x1 "measured" flags texture for regions drawn without flags: the flags sampler
+  // must always see a complete R8UI texture, even where the shader does not read it.
+  const noFlags = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_3D, noFlags);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+  gl.texImage3D(gl.TEXTURE_3D, 0, gl.R8UI, 1, 1, 1, 0, gl.RED_INTEGER, gl.UNSIGNED_BYTE, new Uint8Array([0]));
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+  gl.bindTexture(gl.TEXTURE_3D, null);
+
   // Colormap lookup texture.
   const lut = gl.createTexture();
   let lutName = null;
@@ -127,7 +138,8 @@ export function createRenderer(canvas, opts = {}) {
 
   let target = null;
   let geometry = null;  // {vao, vbo, ibo, count, offset, bytes}
-  let frame = {drawCalls: 0, barbs: 0};
+  // flagAware: regions ray-marched with the flag-aware sampler in the last frame
+  let frame = {drawCalls: 0, barbs: 0, flagAware: 0};
   let uploadCounter = 0;  // uid per upload: a new flags tile regenerates barb sets
 
   function barbSet(entry, flags, params, slice) {
@@ -268,6 +280,7 @@ export function createRenderer(canvas, opts = {}) {
     gl.bindTexture(gl.TEXTURE_2D, target.depth);
     p.i1('u_depth', 2);
     p.i1('u_tex', 0);
+    p.i1('u_flags', 3);
     gl.bindVertexArray(cubeVao);
     // Back to front by distance of the box centre (same-size grid boxes: exact order).
     const sorted = items
@@ -286,6 +299,13 @@ export function createRenderer(canvas, opts = {}) {
       const tc = haloTexcoordTransform(e.lod, e.halo);
       gl.activeTexture(gl.TEXTURE0);
       gl.bindTexture(gl.TEXTURE_3D, e.tex);
+      // Flag-aware sampling needs the region's flags tile at the same LoD and shape.
+      const flags = params.flagAware && it.flags && it.flags.flagTex && it.flags.n === e.n ? it.flags : null;
+      gl.activeTexture(gl.TEXTURE3);
+      gl.bindTexture(gl.TEXTURE_3D, flags ? flags.flagTex : noFlags);
+      p.i1('u_flagAware', flags ? 1 : 0);
+      p.i1('u_edge', e.n);
+      if (flags) frame.flagAware++;
       p.f3('u_bmin', new Float32Array(b.min));
       p.f3('u_bmax', new Float32Array(b.max));
       p.f1('u_tcScale', tc.scale);
@@ -359,7 +379,7 @@ export function createRenderer(canvas, opts = {}) {
     },
     render(view, drawList, params) {
       if (contextLost) return;
-      frame = {drawCalls: 0, barbs: 0};
+      frame = {drawCalls: 0, barbs: 0, flagAware: 0};
       const p = resolveParams(params || {});
       const w = Math.max(1, Math.round(view.width)), h = Math.max(1, Math.round(view.height));
       if (canvas.width !== w) canvas.width = w;
@@ -390,6 +410,7 @@ export function createRenderer(canvas, opts = {}) {
         textures: store.textureCount,
         drawCalls: frame.drawCalls,
         barbs: frame.barbs,
+        flagAwareRegions: frame.flagAware,
         textureFormat: useFloat32 ? 'r32f' : 'r16f',
         contextLost,
         floatLinear,
@@ -409,6 +430,7 @@ export function createRenderer(canvas, opts = {}) {
       if (target) target.dispose();
       for (const p of Object.values(progs)) p.dispose();
       gl.deleteTexture(lut);
+      gl.deleteTexture(noFlags);
       gl.deleteBuffer(arrowVbo);
       gl.deleteBuffer(cubeVbo);
       gl.deleteBuffer(cubeIbo);

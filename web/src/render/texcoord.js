@@ -41,3 +41,38 @@ export function stepLength(boundsMin, boundsMax, lod, stepsPerVoxel) {
       Math.min((boundsMax[0] - boundsMin[0]) / n, (boundsMax[1] - boundsMin[1]) / n, (boundsMax[2] - boundsMin[2]) / n);
   return voxel / Math.max(1e-3, stepsPerVoxel);
 }
+
+/**
+ * Flag-aware trilinear sample of a one-channel tile (the JS reference of
+ * flagAwareTexture in shaders/raymarch.js and of the accuracy tool's
+ * "trilinear"): of the 8 texels around texture coordinate tc = [u, v, w] in
+ * [0,1]^3, those with a non-zero weight and flag bit 0 (inferred) clear keep
+ * their trilinear weights, renormalised; plain trilinear when none is measured.
+ * values and flags hold edge^3 entries, x fastest.
+ */
+export function flagAwareTrilinear(values, flags, edge, tc) {
+  const lo = [], f = [];
+  for (let d = 0; d < 3; ++d) {
+    const t = Math.min(Math.max(tc[d] * edge - 0.5, 0), edge - 1);
+    lo.push(Math.floor(t));
+    f.push(t - Math.floor(t));
+  }
+  let plain = 0, measured = 0, wsum = 0;
+  for (let c = 0; c < 8; ++c) {
+    let w = 1;
+    const idx = [];
+    for (let d = 0; d < 3; ++d) {
+      const hi = (c >> d) & 1;
+      w *= hi ? f[d] : 1 - f[d];
+      idx.push(hi ? Math.min(lo[d] + 1, edge - 1) : lo[d]);
+    }
+    if (w === 0) continue;
+    const i = idx[0] + edge * (idx[1] + edge * idx[2]);
+    plain += w * values[i];
+    if ((flags[i] & 1) === 0) {
+      measured += w * values[i];
+      wsum += w;
+    }
+  }
+  return wsum > 0 ? measured / wsum : plain;
+}

@@ -4,7 +4,9 @@
 // plain half floats would round to 64 Pa steps. Vector tiles keep their
 // components on the CPU for barb generation and upload their magnitude as a
 // texture, so |U| can also be iso-surfaced or volume-rendered. Flags tiles
-// ("_flags", uint8, bit 0 = inferred) stay on the CPU for the barb filter.
+// ("_flags", uint8, bit 0 = inferred) stay on the CPU for the barb filter and
+// become an R8UI texture (NEAREST, read with texelFetch) for the flag-aware
+// ray-march sampler, which leaves inferred voxels out of the interpolation.
 
 import {toHalfArray} from './half.js';
 import {lodFromShape} from './texcoord.js';
@@ -60,11 +62,27 @@ export function createTileStore(gl, {useFloat32}) {
     return {tex, bytes: n * n * n * (useFloat32 ? 4 : 2)};
   }
 
+  // Integer textures are only complete with NEAREST filtering; the shader reads them with
+  // texelFetch anyway.
+  function uploadFlags3D(n, flags) {
+    const tex = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_3D, tex);
+    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
+    gl.texImage3D(gl.TEXTURE_3D, 0, gl.R8UI, n, n, n, 0, gl.RED_INTEGER, gl.UNSIGNED_BYTE, flags);
+    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+    for (const w of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) {
+      gl.texParameteri(gl.TEXTURE_3D, w, gl.CLAMP_TO_EDGE);
+    }
+    return {tex, bytes: n * n * n};
+  }
+
   function release(key) {
     const id = tileId(key);
     const t = tiles.get(id);
     if (!t) return;
     if (t.tex) gl.deleteTexture(t.tex);
+    if (t.flagTex) gl.deleteTexture(t.flagTex);
     textureBytes -= t.bytes;
     if (t.barbs) t.barbs.dispose();
     tiles.delete(id);
@@ -73,9 +91,15 @@ export function createTileStore(gl, {useFloat32}) {
   function upload(key, tile) {
     const {n, c, halo, lod} = checkTile(key, tile);
     release(key);
-    const entry = {key, n, c, halo, lod, tex: null, bytes: 0, valMin: 0, valRange: 0, cpu: null, barbs: null};
+    const entry =
+        {key, n, c, halo, lod, tex: null, flagTex: null, bytes: 0, valMin: 0, valRange: 0, cpu: null, barbs: null};
     if (key.quantity === '_flags') {
       entry.cpu = tile.data instanceof Uint8Array ? tile.data : Uint8Array.from(tile.data);
+      if (c === 1) {
+        const up = uploadFlags3D(n, entry.cpu);
+        entry.flagTex = up.tex;
+        entry.bytes = up.bytes;
+      }
     } else {
       let values = tile.data;
       let hintMin = tile.min, hintMax = tile.max;
@@ -117,7 +141,7 @@ export function createTileStore(gl, {useFloat32}) {
     get textureCount() {
       let k = 0;
       for (const t of tiles.values())
-        if (t.tex) ++k;
+        if (t.tex || t.flagTex) ++k;
       return k;
     },
     *

@@ -5,6 +5,15 @@
 // region's 3D texture with a step tied to the voxel size of the drawn LoD.
 // Output is premultiplied colour, blended "over" what is behind (regions are
 // drawn back to front). texcoord.js and compositing.js hold the JS references.
+//
+// Sampling: hardware LINEAR filtering, or, when the region's `_flags` tile is
+// on the GPU (u_flagAware), a manual 8-tap trilinear that leaves out the
+// inferred texels (flag bit 0: no cell centre, value copied from the parent
+// LoD) and renormalises the weights of the measured ones; plain trilinear when
+// none of the 8 is measured. Same rule as the accuracy tool's "trilinear"
+// (preprocess/accuracy/src/sampler.cpp, docs/accuracy.md); JS reference:
+// flagAwareTrilinear in texcoord.js. Costs 16 texelFetch per sample instead
+// of one filtered fetch, so it is only on when the flags are loaded.
 
 export const RAYMARCH_VS = `#version 300 es
 precision highp float;
@@ -23,6 +32,9 @@ precision highp sampler3D;
 in vec3 v_pos;
 out vec4 o_colour;
 uniform sampler3D u_tex;      // normalised values, see u_valMin/u_valRange
+uniform highp usampler3D u_flags;  // R8UI _flags tile (same shape), read when u_flagAware
+uniform bool u_flagAware;
+uniform int u_edge;           // texels per axis of the tile (halo included)
 uniform sampler2D u_lut;      // 256x1 colormap
 uniform sampler2D u_depth;    // depth of the opaque pass
 uniform mat4 u_invViewProj;
@@ -42,9 +54,35 @@ uniform vec4 u_slice;                  // plane (a,b,c,d): keep a*x+b*y+c*z+d <=
 uniform bool u_sliceOn;
 uniform vec4 u_nanColour;
 
+// Trilinear over the measured texels only (see the header); tc in texture space.
+float flagAwareTexture(vec3 tc) {
+  float last = float(u_edge - 1);
+  vec3 t = clamp(tc * float(u_edge) - 0.5, vec3(0.0), vec3(last));
+  vec3 lo = floor(t);
+  vec3 f = t - lo;
+  ivec3 i0 = ivec3(lo);
+  ivec3 i1 = min(i0 + 1, ivec3(u_edge - 1));
+  float plain = 0.0, measured = 0.0, wsum = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    bvec3 hi = bvec3((c & 1) != 0, (c & 2) != 0, (c & 4) != 0);
+    vec3 w3 = mix(1.0 - f, f, vec3(hi));
+    float w = w3.x * w3.y * w3.z;
+    if (w == 0.0) continue;  // as the C++ sampler: a zero-weight texel never contributes (NaN)
+    ivec3 idx = ivec3(hi.x ? i1.x : i0.x, hi.y ? i1.y : i0.y, hi.z ? i1.z : i0.z);
+    float v = texelFetch(u_tex, idx, 0).r;
+    plain += w * v;
+    if ((texelFetch(u_flags, idx, 0).r & 1u) == 0u) {
+      measured += w * v;
+      wsum += w;
+    }
+  }
+  return wsum > 0.0 ? measured / wsum : plain;
+}
+
 float sampleValue(vec3 pos) {
   vec3 p = (pos - u_bmin) / (u_bmax - u_bmin);
-  return u_valMin + texture(u_tex, p * u_tcScale + u_tcOffset).r * u_valRange;
+  vec3 tc = p * u_tcScale + u_tcOffset;
+  return u_valMin + (u_flagAware ? flagAwareTexture(tc) : texture(u_tex, tc).r) * u_valRange;
 }
 
 vec3 colormap(float v) {
