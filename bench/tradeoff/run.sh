@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The speed/accuracy trade table (docs/tradeoff.md): builds a case once per encoding
 # (f32, f16, q16, q8), measures every LoD against every cell with `cfdtiles-preprocess
-# accuracy`, then times the C++ decode of every tile with cfdtiles-tradeoff and prints the table.
+# accuracy`, times the web client's decode in a browser Worker with bench/web/decode-bench.mjs (when
+# node, Chromium, web/node_modules and cfdtiles-serve are there), then times the C++ decode of every
+# tile with cfdtiles-tradeoff and prints the table (with the worker columns when they were measured).
 #
 # usage: bench/tradeoff/run.sh [BUILD_DIR] [WORK_DIR]
-#   BUILD_DIR  where bin/cfdtiles-{synth,preprocess,tradeoff} are (default: build)
+#   BUILD_DIR  where bin/cfdtiles-{synth,preprocess,tradeoff,serve} are (default: build)
 #   WORK_DIR   scratch (default: /tmp/cfdtiles-tradeoff); results: WORK_DIR/<case>/{accuracy.*,table.md}
 # Cases: a generated analytic one (cfdtiles-synth, 400k cells, m = 100 m, LoD 0..5) and, when
 # ../shared/testdata exists, windAroundBuildings (m = 50 m, LoD 0..5).
@@ -16,6 +18,15 @@ work=${2:-/tmp/cfdtiles-tradeoff}
 bin=$build/bin
 testdata=${CFDTILES_TESTDATA:-$root/../shared/testdata}
 mkdir -p "$work"
+chromium=${CFDTILES_CHROMIUM:-/usr/bin/chromium}
+
+# The browser-worker bench needs node, Chromium, playwright-core in web/node_modules and cfdtiles-serve.
+worker_bench_missing() {
+  command -v node > /dev/null || { echo "node not found"; return; }
+  [[ -x $chromium ]] || { echo "no Chromium at $chromium"; return; }
+  [[ -d $root/web/node_modules/playwright-core ]] || { echo "web/node_modules missing (npm ci in web/)"; return; }
+  [[ -x $bin/cfdtiles-serve ]] || { echo "no $bin/cfdtiles-serve"; return; }
+}
 
 # measure NAME CASE_DIR REGION_SIZE MAX_LOD
 measure() {
@@ -34,8 +45,18 @@ measure() {
   /usr/bin/time -f "   %e s, peak RSS %M kB" \
     "$bin/cfdtiles-preprocess" accuracy "$case_dir" "${datasets[@]}" --json "$out/accuracy.json" \
     --markdown "$out/accuracy.md" --svg "$out/accuracy.svg"
+  local worker_args=() why
+  why=$(worker_bench_missing)
+  if [[ -z $why ]]; then
+    echo "== $name: browser-worker decode" >&2
+    (cd "$root/web" && node ../bench/web/decode-bench.mjs --bin "$bin" --json "$out/worker-decode.json" \
+      "${datasets[@]}") > "$out/worker-decode.md"
+    worker_args=(--worker-json "$out/worker-decode.json")
+  else
+    echo "(browser-worker decode skipped: $why)" >&2
+  fi
   echo "== $name: trade table" >&2
-  "$bin/cfdtiles-tradeoff" "$out/accuracy.json" | tee "$out/table.md"
+  "$bin/cfdtiles-tradeoff" "$out/accuracy.json" "${worker_args[@]}" | tee "$out/table.md"
   echo
 }
 

@@ -1,12 +1,15 @@
 // cfdtiles-tradeoff: the speed/accuracy trade table. Reads the JSON of one
 // `cfdtiles-preprocess accuracy CASE DS...` run (one dataset per encoding), times decode_tile
 // (zstd + unshuffle + dequantise, the C++ decode path) over every tile of every dataset, and
-// prints per (LoD, encoding): stored tile bytes, decode time, GPU bytes and error.
+// prints per (LoD, encoding): stored tile bytes, decode time, GPU bytes and error. With --worker-json
+// (the JSON of bench/web/decode-bench.mjs over the same dataset directories) it adds the web client's
+// decode time in a browser Worker, matched to each dataset by directory.
 //
-// usage: cfdtiles-tradeoff ACCURACY.json [--repeat N]
+// usage: cfdtiles-tradeoff ACCURACY.json [--repeat N] [--worker-json FILE]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -100,17 +103,66 @@ std::string si(double v) {
   return b;
 }
 
+struct WorkerTiming {
+  double best_ms = -1;
+  double mb_per_s = -1;
+};
+
+std::string canonical_dir(const std::string& dir) {
+  std::error_code ec;
+  const auto p = std::filesystem::weakly_canonical(dir, ec);
+  return ec ? dir : p.string();
+}
+
+// decode-bench.mjs output: dataset directory -> LoD -> worker timing.
+std::map<std::string, std::map<int, WorkerTiming>> read_worker_json(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file + ": cannot open");
+  const json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("datasets") || !j["datasets"].is_array())
+    throw std::runtime_error(file + ": not a decode-bench JSON (no datasets array)");
+  std::map<std::string, std::map<int, WorkerTiming>> out;
+  for (const auto& d : j["datasets"]) {
+    if (!d.contains("dir") || !d["dir"].is_string() || !d.contains("lods") || !d["lods"].is_array())
+      throw std::runtime_error(file + ": datasets[]: expected dir and lods");
+    auto& lods = out[canonical_dir(d["dir"].get<std::string>())];
+    for (const auto& l : d["lods"]) {
+      if (!l.contains("lod") || !l["lod"].is_number_integer() || !l.contains("best_ms") || !l["best_ms"].is_number() ||
+          !l.contains("mb_per_s") || !l["mb_per_s"].is_number())
+        throw std::runtime_error(file + ": datasets[].lods[]: expected lod, best_ms and mb_per_s");
+      lods[l["lod"].get<int>()] = {l["best_ms"].get<double>(), l["mb_per_s"].get<double>()};
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: cfdtiles-tradeoff ACCURACY.json [--repeat N]\n";
+    std::cerr << "usage: cfdtiles-tradeoff ACCURACY.json [--repeat N] [--worker-json FILE]\n";
     return 2;
   }
   int repeat = 5;
-  for (int i = 2; i + 1 < argc; ++i)
-    if (std::string(argv[i]) == "--repeat") repeat = std::max(1, std::atoi(argv[i + 1]));
+  std::string worker_file;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if ((a == "--repeat" || a == "--worker-json") && i + 1 >= argc) {
+      std::cerr << "cfdtiles-tradeoff: " << a << " needs a value\n";
+      return 2;
+    }
+    if (a == "--repeat")
+      repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--worker-json")
+      worker_file = argv[++i];
+    else {
+      std::cerr << "cfdtiles-tradeoff: unknown argument " << a << "\n";
+      return 2;
+    }
+  }
   try {
+    std::map<std::string, std::map<int, WorkerTiming>> worker;
+    if (!worker_file.empty()) worker = read_worker_json(worker_file);
     std::ifstream in(argv[1]);
     if (!in) throw std::runtime_error(std::string(argv[1]) + ": cannot open");
     const json report = json::parse(in);
@@ -125,14 +177,19 @@ int main(int argc, char** argv) {
 
     std::cout << "Case " << report["case"].get<std::string>() << ", " << report["cells"] << " cells; error = NRMSE, "
               << "trilinear, all cells (dense regions in brackets); decode = best of " << repeat
-              << " runs of decode_tile over every value tile of the LoD, one thread.\n\n";
-    std::cout
-        << "| LoD | encoding | tiles | stored bytes | decode ms | decode MB/s (float out) | GPU R16F | GPU R32F |";
+              << " runs of decode_tile over every value tile of the LoD, one thread";
+    if (!worker_file.empty())
+      std::cout
+          << "; worker decode = the web client's decode-worker.js in headless Chromium (bench/web/decode-bench.mjs)";
+    std::cout << ".\n\n";
+    std::cout << "| LoD | encoding | tiles | stored bytes | decode ms | decode MB/s (float out) |";
+    if (!worker_file.empty()) std::cout << " worker decode ms | worker MB/s |";
+    std::cout << " GPU R16F | GPU R32F |";
     for (const auto& m : metrics) {
       std::cout << " " << md(m) << " NRMSE (dense) |";
       if (base) std::cout << " " << md(m) << " added vs f32 |";
     }
-    std::cout << "\n|---:|---|---:|---:|---:|---:|---:|---:|";
+    std::cout << "\n|---:|---|---:|---:|---:|---:|" << (worker_file.empty() ? "" : "---:|---:|") << "---:|---:|";
     for (size_t i = 0; i < metrics.size(); ++i) std::cout << "---:|" << (base ? "---:|" : "");
     std::cout << "\n";
 
@@ -154,7 +211,18 @@ int main(int argc, char** argv) {
         std::snprintf(ms, sizeof ms, "%.2f", t.seconds * 1e3);
         std::snprintf(mbs, sizeof mbs, "%.0f", t.seconds > 0 ? t.decoded_bytes / t.seconds / 1e6 : 0.0);
         std::cout << "| " << lod << " | " << d["encoding"].get<std::string>() << " | " << t.tiles << " | " << si(stored)
-                  << "B | " << ms << " | " << mbs << " | " << si(r16) << "B | " << si(r32) << "B |";
+                  << "B | " << ms << " | " << mbs << " |";
+        if (!worker_file.empty()) {
+          // A dataset or LoD the browser bench did not cover shows "-".
+          WorkerTiming w;
+          const auto it = worker.find(canonical_dir(d["dir"].get<std::string>()));
+          if (it != worker.end() && it->second.count(lod)) w = it->second.at(lod);
+          char wms[32] = "-", wmbs[32] = "-";
+          if (w.best_ms >= 0) std::snprintf(wms, sizeof wms, "%.2f", w.best_ms);
+          if (w.mb_per_s >= 0) std::snprintf(wmbs, sizeof wmbs, "%.0f", w.mb_per_s);
+          std::cout << " " << wms << " | " << wmbs << " |";
+        }
+        std::cout << " " << si(r16) << "B | " << si(r32) << "B |";
         for (const auto& m : metrics) {
           std::cout << " " << pct(nrmse(d, m, lod)) << " (" << pct(nrmse(d, m, lod, "dense")) << ") |";
           if (base) {

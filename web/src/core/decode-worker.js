@@ -3,9 +3,15 @@
 // Messages in:  {type: 'config', retries, backoffMs}
 //               {type: 'fetch', req, url, range?, meta?, expected?: {shape, encoding}}
 //               {type: 'cancel', req}                 aborts the request (and any back-off wait)
+//               {type: 'time-decode', req, frames: [{body, meta, expected?}], repeat, inner}
+//                  timing hook of bench/web/decode-bench.mjs: decodes frames already in memory with
+//                  the same decodeTile + fzstd as a fetch; `repeat` timed samples, each decoding all
+//                  frames `inner` times (so a sample outlasts the coarse timer of the page);
+//                  only the times come back, so the bench measures this decode and nothing else
 // Messages out: {type: 'fetching', req, attempt}      the HTTP request (attempt n) started
 //               {type: 'tile', req, tile: {data, shape, min, max, encoding}, netBytes, ms}
 //               {type: 'error', req, error, permanent, attempts}
+//               {type: 'timed', req, ms: [per sample, all frames once], values, error?}
 // Network errors, 5xx, 408 and 429 are retried with exponential back-off; other 4xx and
 // undecodable bytes are permanent (retrying cannot help). A cancelled request sends nothing.
 import {decompress} from '../../node_modules/fzstd/esm/index.mjs';
@@ -99,6 +105,26 @@ async function run(m) {
   }
 }
 
+function timeDecode(m) {
+  const ms = [];
+  const inner = Math.max(1, m.inner | 0);
+  let values = 0;
+  for (let r = 0; r < Math.max(1, m.repeat | 0); ++r) {
+    let n = 0;
+    const t0 = performance.now();
+    for (let k = 0; k < inner; ++k) {
+      for (const f of m.frames) {
+        const res = decodeTile(f.body, f.meta, decompress, f.expected ?? null);
+        if (!res.ok) return postMessage({type: 'timed', req: m.req, ms, values, error: res.error});
+        n += res.tile.data.length;
+      }
+    }
+    ms.push((performance.now() - t0) / inner);
+    values = n / inner;
+  }
+  postMessage({type: 'timed', req: m.req, ms, values});
+}
+
 self.onmessage = (ev) => {
   const m = ev.data;
   if (m.type === 'config') {
@@ -106,6 +132,8 @@ self.onmessage = (ev) => {
     if (Number.isFinite(m.backoffMs) && m.backoffMs >= 0) config.backoffMs = m.backoffMs;
   } else if (m.type === 'fetch') {
     run(m);
+  } else if (m.type === 'time-decode') {
+    timeDecode(m);
   } else if (m.type === 'cancel') {
     const c = running.get(m.req);
     if (c) c.abort();
