@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "case_writer.hpp"
@@ -250,6 +251,16 @@ TEST(AccuracyTool, BadDatasetIsAClearError) {
   r = run_tool("cfdtiles-preprocess", "accuracy " + shell_quote(tmp / "other") + " " + shell_quote(tmp / "ds"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("'p'"), std::string::npos) << r.output;
+
+  // A dataset without the `_flags` quantity: the format requires it, so the manifest reader
+  // refuses it (the tool's plain-trilinear fallback only serves callers of the library).
+  json manifest = read_json(tmp / "ds" / "manifest.json");
+  manifest["quantities"].erase(manifest["quantities"].size() - 1);
+  std::ofstream(tmp / "ds" / "manifest.json") << manifest.dump();
+  r = run_tool("cfdtiles-preprocess", "accuracy " + shell_quote(tmp / "case") + " " + shell_quote(tmp / "ds"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("manifest.json"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("_flags"), std::string::npos) << r.output;
 
   r = run_tool("cfdtiles-preprocess", "accuracy " + shell_quote(tmp / "case"));
   EXPECT_EQ(r.exit_code, 2) << r.output;  // usage
