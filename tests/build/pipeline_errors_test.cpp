@@ -142,7 +142,9 @@ class GeneratedSource : public CellSource {
   const std::vector<QuantitySpec>& quantities() const override { return q_; }
   int64_t cell_count() const override { return cells_; }
   size_t piece_count() const override { return 1; }
-  std::unique_ptr<PieceReader> open_piece(size_t, uint64_t) const override { return std::make_unique<Reader>(cells_); }
+  std::unique_ptr<PieceReader> open_piece(size_t, uint64_t, unsigned) const override {
+    return std::make_unique<Reader>(cells_);
+  }
 
  private:
   struct Reader : PieceReader {

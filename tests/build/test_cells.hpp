@@ -30,7 +30,7 @@ class MemorySource : public CellSource {
     return n;
   }
   size_t piece_count() const override { return pieces_.size(); }
-  std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t) const override {
+  std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t, unsigned) const override {
     return std::make_unique<Reader>(q_, pieces_.at(piece));
   }
 

@@ -66,7 +66,7 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
     st.invalid.assign(nq, 0);
     init_range(layout, st.min, st.max);
     BucketWriter writer(scratch, piece, parts, layout.slots, plan.bucket_buffer);
-    auto reader = source.open_piece(piece, plan.reader_budget);
+    auto reader = source.open_piece(piece, plan.reader_budget, plan.reader_threads);
     CellChunk chunk;
     std::vector<double> vals(slots);
     for (;;) {

@@ -100,8 +100,10 @@ FoamCellSource::FoamCellSource(const foam::Case& c, std::string time, std::vecto
   cells_ = case_.mesh_totals().n_cells;
 }
 
-std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t reader_memory) const {
+std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t reader_memory,
+                                                        unsigned reader_threads) const {
   foam::ReadOptions ro;
+  ro.threads = reader_threads;
   ro.memory_budget = reader_memory;
   ro.temp_dir = temp_dir_;
   ro.centres = centres_;

@@ -22,6 +22,7 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
   MemoryPlan p;
   threads = std::max(1, threads);
   p.read_threads = static_cast<int>(std::clamp<size_t>(pieces, 1, static_cast<size_t>(threads)));
+  p.reader_threads = static_cast<unsigned>(std::max(1, threads / p.read_threads));
   p.reader_budget = budget / 4 / static_cast<uint64_t>(p.read_threads);
   // Bucket buffers only need to make writes large; more does not speed anything up but would
   // make RSS grow with the case until the budget is reached (the goal is a flat RSS).

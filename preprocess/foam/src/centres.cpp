@@ -164,7 +164,8 @@ class CentreStreamImpl : public CentreStream {
     range_first_ = faces_->begin(r);
     size_t n = static_cast<size_t>(faces_->end(r) - range_first_);
     HugeVector<FaceRec> recs = faces_->take(r);
-    int64_t empty = centres_from_records({std::span<const FaceRec>(recs)}, n, range_, scratch_);
+    size_for_range(n, range_, scratch_);
+    int64_t empty = centres_from_records({std::span<const FaceRec>(recs)}, 0, n, range_, scratch_);
     if (empty >= 0) fail_empty_cell(range_first_ + empty);
   }
 

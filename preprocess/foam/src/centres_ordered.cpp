@@ -16,6 +16,7 @@
 // A mesh that breaks the order is detected while it is read: OrderViolation, and
 // centres.cpp restarts with the general stream.
 #include <algorithm>
+#include <atomic>
 #include <string>
 
 #include "centres.hpp"
@@ -176,10 +177,20 @@ class OrderedCentreStream : public CentreStream {
     size_t n = static_cast<size_t>(std::min(mesh_.n_cells, range_first_ + per_range_) - range_first_);
     internal_->take(r, recs_);
     boundary_->take(r, brecs_);
-    int64_t empty =
-        centres_from_records({std::span<const FaceRec>(recs_), std::span<const FaceRec>(brecs_)}, n, range_, scratch_);
+    size_for_range(n, range_, scratch_);
+    // Cells split between the threads; each scans all the records for its own cells.
+    std::atomic<int64_t> empty{-1};
+    team_.run(
+        n,
+        [&](size_t lo, size_t hi) {
+          int64_t e = centres_from_records({std::span<const FaceRec>(recs_), std::span<const FaceRec>(brecs_)}, lo, hi,
+                                           range_, scratch_);
+          int64_t none = -1;
+          if (e >= 0) empty.compare_exchange_strong(none, e);
+        },
+        4096);
     if (empty >= 0)
-      throw FoamError(mesh_dir_.string() + ": cell " + std::to_string(range_first_ + empty) +
+      throw FoamError(mesh_dir_.string() + ": cell " + std::to_string(range_first_ + empty.load()) +
                       " has no faces (owner/neighbour never name it), expected every cell below " +
                       std::to_string(mesh_.n_cells) + " to have faces");
     if (r + 1 == n_ranges_) points_.reset();

@@ -41,36 +41,49 @@ struct CentreScratch {
   HugeVector<PyramidSum> sums;
 };
 
-// Centres of the n cells of one range from all the records that touch them (in `parts`, in
-// the order given): cEst = mean of the face centres, then the pyramid decomposition about it
-// (geometry.hpp). Returns the local index of a cell without faces, or -1 when every cell had one.
-inline int64_t centres_from_records(std::initializer_list<std::span<const FaceRec>> parts, size_t n,
+// Centres of cells [lo, hi) of a range of n cells from all the records that touch them (in
+// `parts`, in the order given): cEst = mean of the face centres, then the pyramid
+// decomposition about it (geometry.hpp). `out` and the scratch arrays must hold n entries;
+// disjoint [lo, hi) may run on different threads (each cell's sums keep the record order, so
+// the split does not change a bit). Returns the local index of a cell without faces, or -1.
+inline int64_t centres_from_records(std::initializer_list<std::span<const FaceRec>> parts, size_t lo, size_t hi,
                                     HugeVector<glm::dvec3>& out, CentreScratch& s) {
-  out.assign(n, glm::dvec3(0.0));
-  s.count.assign(n, 0);
+  const uint32_t l = static_cast<uint32_t>(lo), h = static_cast<uint32_t>(hi);
+  auto mine = [&](uint32_t c) { return c >= l && c < h; };  // kNoCell is never in range
+  for (size_t c = lo; c < hi; ++c) {
+    out[c] = glm::dvec3(0.0);
+    s.count[c] = 0;
+    s.sums[c] = PyramidSum{};
+  }
   for (auto part : parts)
     for (const FaceRec& f : part) {
-      if (f.own != kNoCell) {
+      if (mine(f.own)) {
         out[f.own] += f.centre;
         ++s.count[f.own];
       }
-      if (f.nei != kNoCell) {
+      if (mine(f.nei)) {
         out[f.nei] += f.centre;
         ++s.count[f.nei];
       }
     }
-  for (size_t c = 0; c < n; ++c) {
+  for (size_t c = lo; c < hi; ++c) {
     if (s.count[c] == 0) return static_cast<int64_t>(c);
     out[c] /= static_cast<double>(s.count[c]);
   }
-  s.sums.assign(n, PyramidSum{});
   for (auto part : parts)
     for (const FaceRec& f : part) {
-      if (f.own != kNoCell) s.sums[f.own].add(f.centre, f.area, out[f.own]);
-      if (f.nei != kNoCell) s.sums[f.nei].add(f.centre, -f.area, out[f.nei]);
+      if (mine(f.own)) s.sums[f.own].add(f.centre, f.area, out[f.own]);
+      if (mine(f.nei)) s.sums[f.nei].add(f.centre, -f.area, out[f.nei]);
     }
-  for (size_t c = 0; c < n; ++c) out[c] = s.sums[c].centre(out[c]);
+  for (size_t c = lo; c < hi; ++c) out[c] = s.sums[c].centre(out[c]);
   return -1;
+}
+
+// Sizes `out` and the scratch arrays for a range of n cells.
+inline void size_for_range(size_t n, HugeVector<glm::dvec3>& out, CentreScratch& s) {
+  out.resize(n);
+  s.count.resize(n);
+  s.sums.resize(n);
 }
 
 }  // namespace cfdtiles::foam

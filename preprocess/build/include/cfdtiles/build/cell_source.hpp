@@ -41,8 +41,10 @@ class CellSource {
   virtual int64_t cell_count() const = 0;  // all pieces together (for progress)
   virtual size_t piece_count() const = 0;
   // Safe to call from several threads for different pieces. reader_memory: what the
-  // reader may spend on its own buffers (from the build's memory plan).
-  virtual std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory) const = 0;
+  // reader may spend on its own buffers, reader_threads: the threads it may use for one piece
+  // (both from the build's memory plan; the output must not depend on them).
+  virtual std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory,
+                                                  unsigned reader_threads) const = 0;
 };
 
 // Wall faces for geometry.glb: polygons (point coordinates in order) tagged by patch.

@@ -23,7 +23,7 @@ class FoamCellSource : public CellSource {
   const std::vector<QuantitySpec>& quantities() const override { return quantities_; }
   int64_t cell_count() const override { return cells_; }
   size_t piece_count() const override { return case_.piece_count(); }
-  std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory) const override;
+  std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory, unsigned reader_threads) const override;
 
  private:
   const foam::Case& case_;

@@ -14,6 +14,7 @@ namespace cfdtiles::build {
 
 struct MemoryPlan {
   int read_threads = 1;
+  unsigned reader_threads = 1;  // threads inside each reader (face geometry): threads / read_threads
   int lod_threads = 1;
   uint64_t reader_budget = 0;   // ReadOptions::memory_budget per reader
   uint64_t bucket_buffer = 0;   // write buffer per piece being binned
