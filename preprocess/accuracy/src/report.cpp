@@ -147,7 +147,10 @@ std::string report_markdown(const Report& r) {
   for (const auto& [name, n] : r.invalid_cells)
     if (n) o << ", " << n << " non-finite `" << name << "` cells skipped";
   o << ". NRMSE = RMSE / range of the original cells; rel = mean |new-old|/|old| over cells with |old| >= "
-    << g(r.rel_eps) << " x range (excluded cells counted). Dense regions: cells >= median of non-empty regions.\n\n";
+    << g(r.rel_eps)
+    << " x range (excluded cells counted). Dense regions: cells >= median of non-empty regions. "
+       "Trilinear (tri) = flag-aware: inferred voxels (no cell centre) left out, weights renormalised; tri plain = all "
+       "8 voxels, as GPU LINEAR sampling.\n\n";
   for (const auto& d : r.datasets) {
     o << "### `" << d.dir.filename().string() << "` (" << encoding_label(d) << ", m = " << g(d.region_size, 6)
       << ", grid " << d.dims[0] << "x" << d.dims[1] << "x" << d.dims[2] << ", halo " << d.halo << ", "
