@@ -22,85 +22,70 @@ namespace {
 
 constexpr int kMaxLod = 5;
 
-class FlagAware : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    tmp_ = new TempDir("flag-aware");
-    synth_case(*tmp_ / "case", "--cells 30,30,30 --size 300,300,300");
-    // m = 100: voxels 100, 50, 25, 12.5, 6.25, 3.125 m: none in (6.67, 10].
-    // m = 75:  voxels 75, 37.5, 18.75, 9.375, 4.69, 2.34 m: LoD 3 in (6.67, 10].
-    for (const char* m : {"100", "75"}) {
-      const auto ds = *tmp_ / (std::string("ds-") + m);
-      const ToolResult b = build_dataset(*tmp_ / "case", ds,
-                                         std::string("--region-size ") + m + " --max-lod " + std::to_string(kMaxLod));
-      if (b.exit_code != 0) throw std::runtime_error("build failed:\n" + b.output);
-    }
-    const json r = run_accuracy(*tmp_ / "case", shell_quote(*tmp_ / "ds-100") + " " + shell_quote(*tmp_ / "ds-75"),
-                                *tmp_ / "acc.json");
-    report_ = new json(r);
+// synth 30x30x30 cells of 10 m -> build with region size m, LoD 0..5 -> accuracy. One test
+// case per m (ctest runs each case in its own process, so nothing is shared between them).
+class Report {
+ public:
+  explicit Report(const std::string& m) : tmp_("flag-aware-" + m) {
+    synth_case(tmp_ / "case", "--cells 30,30,30 --size 300,300,300");
+    const ToolResult b =
+        build_dataset(tmp_ / "case", tmp_ / "ds", "--region-size " + m + " --max-lod " + std::to_string(kMaxLod));
+    if (b.exit_code != 0) throw std::runtime_error("build failed:\n" + b.output);
+    json_ = run_accuracy(tmp_ / "case", shell_quote(tmp_ / "ds"), tmp_ / "acc.json");
   }
-  static void TearDownTestSuite() {
-    delete report_;
-    delete tmp_;
+  double nrmse(const std::string& metric, int lod, const std::string& method) const {
+    return accuracy_entry(json_, metric, lod, method)["nrmse"].get<double>();
   }
-  static double nrmse(const std::string& metric, int lod, const std::string& method, size_t dataset) {
-    return accuracy_entry(*report_, metric, lod, method, "all", dataset)["nrmse"].get<double>();
-  }
-  static TempDir* tmp_;
-  static json* report_;
+  const json& raw() const { return json_; }
+
+ private:
+  TempDir tmp_;
+  json json_;
 };
-TempDir* FlagAware::tmp_ = nullptr;
-json* FlagAware::report_ = nullptr;
+
+bool no_worse(double a, double b) { return a <= b * (1 + 1e-9) + 1e-12; }
 
 }  // namespace
 
-TEST_F(FlagAware, ReportsBothTrilinearSamplers) {
-  EXPECT_EQ(report_->at("cells").get<int64_t>(), 27000);
-  for (size_t d = 0; d < 2; ++d) {
-    EXPECT_TRUE(report_->at("datasets")[d]["flags"].get<bool>());
-    EXPECT_EQ(accuracy_entry(*report_, "p", 0, "trilinear_plain", "all", d)["count"].get<int64_t>(), 27000);
-  }
-}
-
-TEST_F(FlagAware, NoWorseThanNearestAtEveryLodWhenNoVoxelIsNearTheCellSize) {
+TEST(FlagAware, NoWorseThanNearestAtEveryLodWhenNoVoxelIsNearTheCellSize) {
+  // m = 100: voxels 100, 50, 25, 12.5, 6.25, 3.125 m: none in (6.67, 10].
+  const Report r("100");
+  EXPECT_EQ(r.raw().at("cells").get<int64_t>(), 27000);
+  EXPECT_TRUE(r.raw().at("datasets")[0]["flags"].get<bool>());
+  EXPECT_EQ(accuracy_entry(r.raw(), "p", 0, "trilinear_plain")["count"].get<int64_t>(), 27000);
   for (const char* metric : {"p", "|U|", "U"})
-    for (int lod = 0; lod <= kMaxLod; ++lod) {
-      const double tri = nrmse(metric, lod, "trilinear", 0), near = nrmse(metric, lod, "nearest", 0);
-      EXPECT_LE(tri, near * (1 + 1e-9) + 1e-12) << metric << " LoD " << lod << " nearest " << near;
-    }
-}
-
-TEST_F(FlagAware, PlainTrilinearIsWorseThanNearestBelowTheCellSize) {
+    for (int lod = 0; lod <= kMaxLod; ++lod)
+      EXPECT_TRUE(no_worse(r.nrmse(metric, lod, "trilinear"), r.nrmse(metric, lod, "nearest")))
+          << metric << " LoD " << lod << ": " << r.nrmse(metric, lod, "trilinear") << " vs nearest "
+          << r.nrmse(metric, lod, "nearest");
   // The same comparison fails for GPU-style sampling: this is what the flags fix.
   for (const char* metric : {"p", "|U|"})
     for (int lod = 4; lod <= kMaxLod; ++lod) {
-      const double plain = nrmse(metric, lod, "trilinear_plain", 0), near = nrmse(metric, lod, "nearest", 0);
+      const double near = r.nrmse(metric, lod, "nearest");
       EXPECT_LT(near, 1e-6) << metric << " LoD " << lod;  // one cell per measured voxel: exact
-      EXPECT_GT(plain, 100 * near + 1e-4) << metric << " LoD " << lod;
-      EXPECT_LE(nrmse(metric, lod, "trilinear", 0), near * (1 + 1e-9) + 1e-12) << metric << " LoD " << lod;
+      EXPECT_GT(r.nrmse(metric, lod, "trilinear_plain"), 100 * near + 1e-4) << metric << " LoD " << lod;
     }
-}
-
-TEST_F(FlagAware, NrmseNonIncreasingWithLod) {
   for (const char* metric : {"p", "|U|"})
     for (const char* method : {"nearest", "trilinear"})
       for (int lod = 1; lod <= kMaxLod; ++lod)
-        EXPECT_LE(nrmse(metric, lod, method, 0), nrmse(metric, lod - 1, method, 0) * (1 + 1e-9) + 1e-12)
-            << metric << " " << method << " LoD " << lod;
+        EXPECT_TRUE(no_worse(r.nrmse(metric, lod, method), r.nrmse(metric, lod - 1, method)))
+            << metric << " " << method << " not non-increasing at LoD " << lod;
 }
 
-TEST_F(FlagAware, VoxelsJustBelowTheCellSizeBlendTwoMeasuredCells) {
-  // m = 75, LoD 3 (9.4 m voxels): the stated limit. Nearest is exact, flag-aware trilinear
-  // blends neighbouring cells' exact values, plain blends in inferred ones too.
+TEST(FlagAware, VoxelsJustBelowTheCellSizeBlendTwoMeasuredCells) {
+  // m = 75: voxels 75, 37.5, 18.75, 9.375, 4.69, 2.34 m: LoD 3 in (6.67, 10], the stated
+  // limit. Nearest is exact, flag-aware trilinear blends neighbouring cells' exact values,
+  // plain blends in inferred ones too.
+  const Report r("75");
   for (const char* metric : {"p", "|U|"}) {
-    const double near = nrmse(metric, 3, "nearest", 1), tri = nrmse(metric, 3, "trilinear", 1),
-                 plain = nrmse(metric, 3, "trilinear_plain", 1);
+    const double near = r.nrmse(metric, 3, "nearest"), tri = r.nrmse(metric, 3, "trilinear"),
+                 plain = r.nrmse(metric, 3, "trilinear_plain");
     EXPECT_LT(near, 1e-6) << metric;
     EXPECT_GT(tri, near) << metric;
     EXPECT_LT(tri, plain) << metric;
     // Finer LoDs are below 2c/3 again: flag-aware equals nearest.
     for (int lod = 4; lod <= kMaxLod; ++lod)
-      EXPECT_LE(nrmse(metric, lod, "trilinear", 1), nrmse(metric, lod, "nearest", 1) * (1 + 1e-9) + 1e-12)
+      EXPECT_TRUE(no_worse(r.nrmse(metric, lod, "trilinear"), r.nrmse(metric, lod, "nearest")))
           << metric << " LoD " << lod;
   }
 }
