@@ -11,6 +11,7 @@
 
 #include "cfdtiles/build/cancel.hpp"
 #include "cfdtiles/build/parallel.hpp"
+#include "prefetch_reader.hpp"
 
 namespace cfdtiles::build {
 namespace {
@@ -66,13 +67,14 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
     st.invalid.assign(nq, 0);
     init_range(layout, st.min, st.max);
     BucketWriter writer(scratch, piece, parts, layout.slots, plan.bucket_buffer);
-    auto reader = source.open_piece(piece, plan.reader_budget, plan.reader_threads);
+    // Read ahead on another thread: the read and the binning overlap (same chunks, same order).
+    PrefetchReader reader(source.open_piece(piece, plan.reader_budget, plan.reader_threads), plan.chunk_cells);
     CellChunk chunk;
     std::vector<double> vals(slots);
     for (;;) {
       throw_if_cancelled();
       const auto r0 = clock::now();
-      const bool more = reader->next(chunk, plan.chunk_cells);
+      const bool more = reader.next(chunk, plan.chunk_cells);
       st.read_seconds += std::chrono::duration<double>(clock::now() - r0).count();
       if (!more) break;
       const size_t n = chunk.size();

@@ -27,8 +27,9 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
   // Bucket buffers only need to make writes large; more does not speed anything up but would
   // make RSS grow with the case until the budget is reached (the goal is a flat RSS).
   p.bucket_buffer = std::min<uint64_t>(budget / 4, kMaxBucketBuffers) / static_cast<uint64_t>(p.read_threads);
-  // A read chunk costs centres (24 B) + values (8 B per slot), held a few times over.
-  const uint64_t cell_bytes = 3 * (24 + 8 * static_cast<uint64_t>(slots));
+  // A read chunk costs centres (24 B) + values (8 B per slot), held a few times over: the
+  // chunk being binned, the reader's own, and the read-ahead queue (prefetch_reader.hpp).
+  const uint64_t cell_bytes = 5 * (24 + 8 * static_cast<uint64_t>(slots));
   p.chunk_cells = static_cast<size_t>(std::clamp<uint64_t>(budget / 64 / cell_bytes, 1024, 65536));
   p.scan_chunk_bytes = static_cast<size_t>(std::clamp<uint64_t>(budget / 64, 64 << 10, 4 << 20));
 
