@@ -108,9 +108,15 @@ export function cameraMatrices(view, origin, sceneRadius) {
   const target = sub(view.target, origin);
   const v = lookAt(eye, target, view.up || [0, 0, 1]);
   const dist = length(eye);
-  const far = Math.max(10, dist + 2 * sceneRadius);
-  // 1e-4 of far keeps a 24-bit depth buffer to ~5 cm at 300 m when far is ~1 km.
-  const near = Math.max(far * 1e-4, 1e-3);
+  // Scale-relative only: the former fixed floors (far >= 10 m, near >= 1 mm) clipped whole datasets
+  // of sub-millimetre cells (issue 7's extremes). The last floor only avoids near == far for an
+  // empty scene at the eye.
+  const far = Math.max(dist + 2 * sceneRadius, 1e-20);
+  // Near as far out as is safe, for depth precision: half the gap to the scene's bounding sphere
+  // when the eye is outside it; inside, 1e-4 of far (a 24-bit depth buffer then resolves ~5 cm at
+  // 300 m when far is ~1 km).
+  const gap = dist - sceneRadius;
+  const near = Math.max(far * 1e-4, 0.5 * gap);
   const aspect = Math.max(1, view.width) / Math.max(1, view.height);
   const p = perspective(view.fov || 45, aspect, near, far);
   const vp = multiply(p, v);

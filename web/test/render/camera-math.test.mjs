@@ -35,4 +35,22 @@ describe('camera matrices', () => {
     // Without the origin, float32 positions near 5.8e6 m would be rounded to 0.5 m.
     assert.notEqual(Math.fround(5801234.78 + 0.1) - Math.fround(5801234.78), Math.fround(0.1));
   });
+  it('a scene of micrometre cells is not clipped: near and far follow the scene size', () => {
+    for (const scale of [1e-9, 1e-6, 1e-3, 1, 1e3]) {
+      const tiny = {...view, position: view.position.map((v) => v * scale), target: view.target.map((v) => v * scale)};
+      const c = cameraMatrices(tiny, [0, 0, 0], 100 * scale);
+      const d = Math.hypot(...tiny.position.map((v, k) => v - tiny.target[k]));
+      assert.ok(c.near < 0.01 * d && c.far > d, `scale ${scale}: near ${c.near}, far ${c.far}, target at ${d}`);
+      const ndc = apply(c.viewProj, tiny.target);
+      assert.ok(ndc[2] > -1 && ndc[2] < 1, `scale ${scale}: target depth ${ndc[2]}`);
+      // The same view at any scale has the same depth of the target (float32 after the division).
+      assert.ok(Math.abs(ndc[2] - apply(cameraMatrices(view, [0, 0, 0], 100).viewProj, view.target)[2]) < 1e-9);
+    }
+    // Outside the scene's sphere the near plane sits half-way to it; inside, at 1e-4 of far.
+    const c = cameraMatrices(view, [0, 0, 0], 10);
+    const dist = Math.hypot(...view.position);
+    assert.ok(Math.abs(c.far - (dist + 20)) < 1e-9 && Math.abs(c.near - 0.5 * (dist - 10)) < 1e-9);
+    const inside = cameraMatrices(view, [0, 0, 0], 100);
+    assert.equal(inside.near, inside.far * 1e-4);
+  });
 });
