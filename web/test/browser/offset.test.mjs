@@ -13,6 +13,9 @@
 // (CFDTILES_WEB_DIR=/path/to/copy; `origin` forced to [0, 0, 0] in renderer.js and near/far taken
 // from the distance to the target in camera-math.js), the first comparison fails: most pixels
 // differ (at 200 x 150: 19,870 in iso, 25,278 in volume mode, of 30,000), the offset view being blank.
+// With that copy and an offset of 1e4 m (float32 spacing ~1 mm there) the image is blocky (7,500 of
+// 19,200 pixels differ) and jitters: per step it changes by 2-3 (origin) against 0.7-28 (offset)
+// per pixel, frozen one step and jumping the next, which the step check catches.
 // CFDTILES_OFFSET_SHOTS=DIR keeps the screenshots.
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
