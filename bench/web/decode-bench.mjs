@@ -152,6 +152,10 @@ try {
       const inner = Math.max(1, Math.ceil(MIN_SAMPLE_MS / Math.max(warm.ms[0], 1e-3)));
       const r = await page.evaluate(({repeat, inner}) => window.bench.time(repeat, inner), {repeat, inner});
       if (r.error) throw new Error(`${d.dir} LoD ${lod}: ${r.error}`);
+      // Every value of every tile came out (the timed work is the whole decode, not a short cut).
+      const expected = tiles.reduce((a, t) => a + t.shape.reduce((x, y) => x * y, 1), 0);
+      if (r.values !== expected)
+        throw new Error(`${d.dir} LoD ${lod}: ${r.values} values decoded, expected ${expected}`);
       const sorted = [...r.ms].sort((a, b) => a - b);
       const best = sorted[0];
       const floatBytes = r.values * 4;
