@@ -142,7 +142,7 @@ export function dequantise(bytes, encoding, min, max) {
  * Decodes one tile.
  * @param stored      Uint8Array: the zstd frame as stored
  * @param meta        {shape: [N,N,N,C], encoding, shuffle, min, max}
- * @param decompress  (Uint8Array, outBuffer Uint8Array) => Uint8Array (fzstd.decompress)
+ * @param decompress  (Uint8Array) => Uint8Array (fzstd.decompress), called with the frame only
  * @param expected    optional {shape, encoding}: what the manifest says the tile must be
  * @returns {{ok: true, tile: {data, shape, min, max, encoding}} | {ok: false, error}}
  */
@@ -171,7 +171,10 @@ export function decodeTile(stored, meta, decompress, expected = null) {
   if (fcs.size !== rawSize) return {ok: false, error: `zstd frame holds ${fcs.size} bytes, expected ${rawSize}`};
   let raw;
   try {
-    raw = decompress(stored, new Uint8Array(rawSize));
+    // No output buffer: fzstd 0.1.1 tests it with `w == 1`, which turns a typed array into a
+    // string of all its bytes; that took 86 % of the decode time (14x slower on LoD 5 tiles).
+    // Without one, fzstd allocates the content size of the frame header, checked just above.
+    raw = decompress(stored);
   } catch (e) {
     return {ok: false, error: `zstd: ${e && e.message ? e.message : e}`};
   }

@@ -154,3 +154,23 @@ test('parseTileHeaders', () => {
       parseTileHeaders(h({'X-Tile-Shape': '3,3,3,1', 'X-Tile-Encoding': 'f32', 'X-Tile-Min': 'abc'})).error,
       /not numbers/);
 });
+
+test('decompress gets the frame only: fzstd 0.1.1 stringifies an output buffer (14x slower)', () => {
+  const values = new Float32Array(4 * 4 * 4).map((_, i) => i * 0.5);
+  const calls = [];
+  const spy = (...a) => {
+    calls.push(a.length);
+    return decompress(...a);
+  };
+  const r = decodeTile(zstdFrame(le(values)), {shape: [4, 4, 4, 1], encoding: 'f32', shuffle: false}, spy);
+  assert.ok(r.ok, r.error);
+  assert.deepEqual(calls, [1]);
+  assert.deepEqual(Array.from(r.tile.data), Array.from(values));
+  // fzstd returns a view 12 bytes into its own buffer; flags (u8) must come back as a whole array.
+  const flags = new Uint8Array(27).map((_, i) => i & 3);
+  const f = decodeTile(zstdFrame(flags), {shape: [3, 3, 3, 1], encoding: 'u8', shuffle: false}, spy);
+  assert.ok(f.ok, f.error);
+  assert.equal(f.tile.data.byteOffset, 0);
+  assert.equal(f.tile.data.buffer.byteLength, 27);
+  assert.deepEqual(Array.from(f.tile.data), Array.from(flags));
+});
