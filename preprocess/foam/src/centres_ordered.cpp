@@ -188,7 +188,7 @@ class OrderedCentreStream : public CentreStream {
           int64_t none = -1;
           if (e >= 0) empty.compare_exchange_strong(none, e);
         },
-        4096);
+        4096, 1);
     if (empty >= 0)
       throw FoamError(mesh_dir_.string() + ": cell " + std::to_string(range_first_ + empty.load()) +
                       " has no faces (owner/neighbour never name it), expected every cell below " +

@@ -1,10 +1,11 @@
 #pragma once
-// A fixed team of threads for the reader's data-parallel loops (face geometry of a chunk):
-// run(n, fn) splits [0, n) into one contiguous part per thread, the caller's thread takes the
-// first, and returns when all are done. Each part's work depends only on its indices, so the
+// A fixed team of threads for the reader's data-parallel loops (face geometry of a chunk, the
+// cells of a range): run(n, fn) splits [0, n) into blocks that the caller's thread and the
+// workers take in turn, and returns when all are done. Each part's work depends only on its indices, so the
 // results are identical for every thread count. Workers are started once and sleep between
 // runs (a chunk is about a millisecond of work: a thread per chunk would cost too much).
 #include <algorithm>
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
@@ -18,7 +19,7 @@ namespace cfdtiles::foam {
 class ParallelFor {
  public:
   explicit ParallelFor(unsigned threads) {
-    for (unsigned t = 1; t < std::max(1u, threads); ++t) workers_.emplace_back([this, t] { work(t); });
+    for (unsigned t = 1; t < std::max(1u, threads); ++t) workers_.emplace_back([this] { work(); });
   }
   ~ParallelFor() {
     {
@@ -33,10 +34,14 @@ class ParallelFor {
 
   size_t threads() const { return workers_.size() + 1; }
 
-  // fn(begin, end) for the parts of [0, n); parts below `min_part` items are not split off.
-  void run(size_t n, const std::function<void(size_t, size_t)>& fn, size_t min_part = 2048) {
-    size_t parts = std::clamp<size_t>(n / std::max<size_t>(min_part, 1), 1, threads());
-    if (parts == 1) {
+  // fn(begin, end) over blocks of [0, n): about `per_thread` blocks per thread, at least
+  // `min_block` items each (per_thread 1 where each block costs a pass over shared data). Blocks are handed out
+  // one at a time (an atomic counter), so a thread that is descheduled (a busy machine) does
+  // not hold the others up: the caller's thread alone can finish the whole loop.
+  void run(size_t n, const std::function<void(size_t, size_t)>& fn, size_t min_block = 2048, size_t per_thread = 8) {
+    const size_t parts = std::max<size_t>(per_thread, 1) * threads();
+    const size_t block = std::max<size_t>(std::max<size_t>(min_block, 1), (n + parts - 1) / parts);
+    if (workers_.empty() || n <= block) {
       fn(0, n);
       return;
     }
@@ -44,46 +49,51 @@ class ParallelFor {
       std::lock_guard lock(mu_);
       fn_ = &fn;
       n_ = n;
-      parts_ = parts;
-      pending_ = parts - 1;
+      block_ = block;
+      next_.store(0);
+      open_ = true;
       error_ = nullptr;
       ++generation_;
     }
     wake_.notify_all();
-    std::exception_ptr mine;
-    try {
-      fn(0, n / parts);
-    } catch (...) {
-      mine = std::current_exception();
-    }
+    std::exception_ptr mine = blocks();
     std::unique_lock lock(mu_);
-    done_.wait(lock, [&] { return pending_ == 0; });
+    open_ = false;  // a worker that wakes up late does not join any more
+    done_.wait(lock, [&] { return active_ == 0; });
     fn_ = nullptr;
     if (mine) std::rethrow_exception(mine);
     if (error_) std::rethrow_exception(error_);
   }
 
  private:
-  void work(unsigned t) {
+  // Runs blocks until none is left; the first exception stops this thread's share.
+  std::exception_ptr blocks() {
+    try {
+      for (;;) {
+        size_t b = next_.fetch_add(block_);
+        if (b >= n_) return nullptr;
+        (*fn_)(b, std::min(n_, b + block_));
+      }
+    } catch (...) {
+      next_.store(n_);  // the others stop too
+      return std::current_exception();
+    }
+  }
+
+  void work() {
     size_t seen = 0;
     for (;;) {
       std::unique_lock lock(mu_);
       wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
       if (stop_) return;
       seen = generation_;
-      if (t >= parts_) continue;  // this run has fewer parts than threads
-      const auto* fn = fn_;
-      size_t b = n_ * t / parts_, e = n_ * (t + 1) / parts_;
+      if (!open_) continue;
+      ++active_;
       lock.unlock();
-      std::exception_ptr err;
-      try {
-        (*fn)(b, e);
-      } catch (...) {
-        err = std::current_exception();
-      }
+      std::exception_ptr err = blocks();
       lock.lock();
       if (err && !error_) error_ = err;
-      if (--pending_ == 0) done_.notify_one();
+      if (--active_ == 0) done_.notify_one();
     }
   }
 
@@ -91,7 +101,9 @@ class ParallelFor {
   std::mutex mu_;
   std::condition_variable wake_, done_;
   const std::function<void(size_t, size_t)>* fn_ = nullptr;
-  size_t n_ = 0, parts_ = 1, pending_ = 0, generation_ = 0;
+  size_t n_ = 0, block_ = 1, generation_ = 0, active_ = 0;
+  std::atomic<size_t> next_{0};
+  bool open_ = false;
   std::exception_ptr error_;
   bool stop_ = false;
 };
