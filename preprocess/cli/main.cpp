@@ -1,6 +1,8 @@
 // cfdtiles-preprocess: turns an OpenFOAM case into a dataset of LoD tiles.
 // The only place that catches exceptions: they become a message on stderr and an exit code
 // (0 ok, 1 error in the data or the environment, 2 usage error).
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -26,6 +28,12 @@ void print_overview() {
 
 int main(int argc, char** argv) {
   using namespace cfdtiles::cli;
+  // The builder allocates and frees per-region arrays of a few MB hundreds of times. glibc
+  // would hand each one back to the kernel (munmap or heap trim) and fault it in afresh for the
+  // next region: 60% of the page faults and a third of the CPU time of a build. Keeping freed
+  // memory for reuse costs ~1 MiB of peak RSS (bench/build measures both).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h") {
     print_overview();

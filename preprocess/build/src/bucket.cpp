@@ -1,7 +1,12 @@
 #include "cfdtiles/build/bucket.hpp"
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cerrno>
+#include <cstring>
+#include <new>
+#include <span>
 #include <string>
 #include <system_error>
 
@@ -24,44 +29,47 @@ BucketWriter::BucketWriter(std::filesystem::path dir, size_t piece, const Partit
   per = std::max(per - per % record_, record_);
   per_part_capacity_ = per;
   keep_open_ = parts_.parts() <= kMaxOpenParts;
-  buffers_.resize(n);
+  arena_bytes_ = std::max<size_t>(1, n * per);
+  void* m = ::mmap(nullptr, arena_bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (m == MAP_FAILED) throw std::bad_alloc();
+  ::madvise(m, arena_bytes_, MADV_HUGEPAGE);
+  arena_ = static_cast<uint8_t*>(m);
+  fill_.assign(n, 0);
   files_.resize(n);
   records_.assign(n, 0);
 }
 
+BucketWriter::~BucketWriter() { ::munmap(arena_, arena_bytes_); }
+
 void BucketWriter::add(uint32_t region, const std::array<uint16_t, 3>& voxel, const double* values) {
-  const int64_t part = parts_.part_of(region);
-  auto& buf = buffers_[static_cast<size_t>(part)];
-  if (buf.capacity() == 0) buf.reserve(per_part_capacity_);
-  const size_t at = buf.size();
-  buf.resize(at + record_);
-  uint8_t* p = buf.data() + at;
+  const auto part = static_cast<size_t>(parts_.part_of(region));
+  uint8_t* p = arena_ + part * per_part_capacity_ + fill_[part];
   std::memcpy(p, &region, 4);
   std::memcpy(p + 4, voxel.data(), 6);
   std::memcpy(p + kRecordHeader, values, record_ - kRecordHeader);
-  ++records_[static_cast<size_t>(part)];
-  if (buf.size() + record_ > per_part_capacity_) flush(part);
+  fill_[part] += record_;
+  ++records_[part];
+  if (fill_[part] + record_ > per_part_capacity_) flush(static_cast<int64_t>(part));
 }
 
 void BucketWriter::flush(int64_t part) {
-  auto& buf = buffers_[static_cast<size_t>(part)];
-  if (buf.empty()) return;
-  auto& file = files_[static_cast<size_t>(part)];
+  const auto k = static_cast<size_t>(part);
+  if (fill_[k] == 0) return;
+  auto& file = files_[k];
   if (!file.is_open()) file = ScratchFile(bucket_path(dir_, piece_, part), ScratchFile::Mode::append);
-  file.write(buf);
-  bytes_written_ += buf.size();
-  buf.clear();
+  file.write(std::span<const uint8_t>(arena_ + k * per_part_capacity_, fill_[k]));
+  bytes_written_ += fill_[k];
+  fill_[k] = 0;
   if (!keep_open_) file.close();
 }
 
 void BucketWriter::finish() {
   for (int64_t part = 0; part < parts_.parts(); ++part) {
     flush(part);
-    auto& buf = buffers_[static_cast<size_t>(part)];
-    buf.clear();
-    buf.shrink_to_fit();
     files_[static_cast<size_t>(part)].close();
   }
+  // The buffers' memory goes back now (the writer may live on while the next pass runs).
+  ::madvise(arena_, arena_bytes_, MADV_DONTNEED);
 }
 
 void scan_partition(const std::filesystem::path& dir, const std::vector<std::vector<uint64_t>>& records, int64_t part,

@@ -8,8 +8,8 @@
 // its records, exactly as in the general stream (face_records.hpp), and handed out while the
 // faces of the following ranges are still being read.
 //
-// Memory: the boundary records (in memory up to a quarter of the record budget, the highest
-// ranges spill beyond it), the records of the open ranges (the current owner's and those its
+// Memory: the boundary records (in memory up to a sixteenth of the record budget, the
+// highest ranges spill beyond it: they grow with the case, and RSS should not), the records of the open ranges (the current owner's and those its
 // neighbours reach ahead; half the budget, spilling the farthest), one chunk of faces, and a
 // range of output. A banded mesh writes nothing to disk. Face geometry of a chunk is computed
 // by all reader threads (each face on its own: the output does not depend on the count).
@@ -79,7 +79,7 @@ class OrderedCentreStream : public CentreStream {
       return static_cast<size_t>(margin * static_cast<double>(faces) / static_cast<double>(n_ranges_)) + 1024;
     };
     boundary_ = std::make_unique<RangeRecords<FaceRec>>(
-        n_ranges_, avail / 4, share(mesh_.n_faces - mesh_.n_internal_faces, 1.0), opt_.temp_dir);
+        n_ranges_, avail / 16, share(mesh_.n_faces - mesh_.n_internal_faces, 1.0), opt_.temp_dir);
     internal_ = std::make_unique<RangeRecords<FaceRec>>(n_ranges_, avail / 2, share(mesh_.n_internal_faces, 1.2),
                                                         opt_.temp_dir);
     read_boundary();

@@ -47,6 +47,9 @@ class BucketWriter {
  public:
   // buffer_bytes: total write buffer of this writer over all partitions.
   BucketWriter(std::filesystem::path dir, size_t piece, const Partitioning& parts, int values, size_t buffer_bytes);
+  ~BucketWriter();
+  BucketWriter(const BucketWriter&) = delete;
+  BucketWriter& operator=(const BucketWriter&) = delete;
   void add(uint32_t region, const std::array<uint16_t, 3>& voxel, const double* values);
   void finish();  // flushes every buffer and closes the files
   const std::vector<uint64_t>& records_per_part() const { return records_; }
@@ -61,7 +64,12 @@ class BucketWriter {
   size_t record_;
   size_t per_part_capacity_;  // bytes
   bool keep_open_;
-  std::vector<std::vector<uint8_t>> buffers_;
+  // One mapping holds every partition's buffer (part p at p * per_part_capacity_), on huge
+  // pages: tens of MB of small per-part vectors cost thousands of page faults (~10 us each in a
+  // VM) the first time they fill, 30% of the faults of a build.
+  uint8_t* arena_ = nullptr;
+  size_t arena_bytes_ = 0;
+  std::vector<size_t> fill_;  // bytes used per part
   std::vector<ScratchFile> files_;
   std::vector<uint64_t> records_;
   uint64_t bytes_written_ = 0;
