@@ -100,25 +100,39 @@ function half() {
   return halfTable;
 }
 
+// Typed arrays use the platform's byte order; on little-endian hosts (every browser in practice)
+// aligned elements are read through a typed view (a copy at memory speed, or one load per element)
+// instead of a DataView call per element. Big-endian hosts and unaligned bytes take the DataView.
+const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
+
+function view16(bytes, n) {
+  if (LITTLE_ENDIAN && bytes.byteOffset % 2 === 0) return new Uint16Array(bytes.buffer, bytes.byteOffset, n);
+  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  return Uint16Array.from({length: n}, (_, i) => dv.getUint16(i * 2, true));
+}
+
 /**
  * Turns raw (decompressed) little-endian element bytes into values.
  * @returns Float32Array for f32/f16/q16/q8, Uint8Array for u8.
  */
 export function dequantise(bytes, encoding, min, max) {
   const n = bytes.length / ENCODINGS[encoding].size;
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   switch (encoding) {
     case 'u8':
       return bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength ? bytes : bytes.slice();
     case 'f32': {
+      if (LITTLE_ENDIAN && bytes.byteOffset % 4 === 0)
+        return new Float32Array(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + n * 4));
+      const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
       const out = new Float32Array(n);
       for (let i = 0; i < n; ++i) out[i] = view.getFloat32(i * 4, true);
       return out;
     }
     case 'f16': {
       const t = half();
+      const h = view16(bytes, n);
       const out = new Float32Array(n);
-      for (let i = 0; i < n; ++i) out[i] = t[view.getUint16(i * 2, true)];
+      for (let i = 0; i < n; ++i) out[i] = t[h[i]];
       return out;
     }
     case 'q16':
@@ -126,11 +140,9 @@ export function dequantise(bytes, encoding, min, max) {
       // max == min: every q is 0 and the value is min (nothing divides by the range).
       const Q = encoding === 'q16' ? 65535 : 255;
       const step = max > min ? (max - min) / Q : 0;
+      const q = encoding === 'q16' ? view16(bytes, n) : bytes;
       const out = new Float32Array(n);
-      if (encoding === 'q16')
-        for (let i = 0; i < n; ++i) out[i] = min + view.getUint16(i * 2, true) * step;
-      else
-        for (let i = 0; i < n; ++i) out[i] = min + bytes[i] * step;
+      for (let i = 0; i < n; ++i) out[i] = min + q[i] * step;
       return out;
     }
     default:

@@ -174,3 +174,22 @@ test('decompress gets the frame only: fzstd 0.1.1 stringifies an output buffer (
   assert.equal(f.tile.data.buffer.byteLength, 27);
   assert.deepEqual(Array.from(f.tile.data), Array.from(flags));
 });
+
+test('dequantise gives the same values from aligned and unaligned bytes', () => {
+  const f = new Float32Array([1.5, -2.25, 3e30, 1e-40, 0]);
+  const h = new Uint16Array([0x3c00, 0xc000, 0x7bff, 0x0001, 0]);
+  const q = new Uint16Array([0, 1, 32768, 65534, 65535]);
+  for (const [enc, typed, min, max] of [
+           ['f32', f, 0, 0], ['f16', h, 0, 0], ['q16', q, -1, 3], ['q8', new Uint8Array([0, 7, 255]), 2, 4]]) {
+    const bytes = le(typed);
+    const shifted = new Uint8Array(bytes.length + 1);
+    shifted.set(bytes, 1);
+    const a = dequantise(bytes, enc, min, max);
+    const b = dequantise(shifted.subarray(1), enc, min, max);
+    assert.ok(a instanceof Float32Array && b instanceof Float32Array);
+    assert.deepEqual(Array.from(b), Array.from(a), enc);
+    assert.equal(a.byteOffset, 0);
+    assert.equal(a.buffer.byteLength, typed.length * 4, `${enc}: an array of its own (transferable)`);
+  }
+  assert.deepEqual(Array.from(dequantise(le(f), 'f32', 0, 0)), Array.from(f));
+});
