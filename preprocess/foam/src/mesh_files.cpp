@@ -219,6 +219,9 @@ size_t FaceReader::next_compact(size_t n, std::vector<int64_t>& offsets, std::ve
   if (total > labels_->remaining())
     labels_sc_->fail("faces label list of at least " + std::to_string(prev) + " labels, it holds " +
                      std::to_string(labels_->size()));
+  // Headroom: after clear() a resize to a few labels more than the capacity would reallocate
+  // to exactly that size, and every new MB of labels costs 256 page faults again.
+  if (labels.capacity() < static_cast<size_t>(total)) labels.reserve(static_cast<size_t>(total) * 5 / 4);
   labels.resize(static_cast<size_t>(total));
   labels_->read_labels(labels.data(), labels.size(), 0, n_points_);
   last_offset_ = prev;
