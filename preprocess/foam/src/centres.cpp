@@ -248,9 +248,12 @@ class FallbackCentreStream : public CentreStream {
 
 bool ordered_stream_applies(const std::filesystem::path& mesh_dir, const MeshInfo& mesh, const ReadOptions& opt) {
   if (opt.centres != CentreMethod::openfoam || mesh.n_cells == 0) return false;
-  FaceReader faces(find_file(mesh_dir, "faces"), mesh.n_points);
+  // The header says it all (opening a FaceReader would also move its second cursor past the
+  // offsets list: a decompression of it for a .gz file).
+  Scanner sc(find_file(mesh_dir, "faces"), 1 << 16);
+  const FoamHeader h = read_header(sc);
   // A text faceList cannot be skipped to its boundary part without parsing it.
-  return faces.compact() && faces.header().binary;
+  return h.binary && h.cls == "faceCompactList";
 }
 
 }  // namespace

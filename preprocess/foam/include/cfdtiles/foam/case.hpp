@@ -96,11 +96,17 @@ class PatchFaceStream {
 // Memory bound of centres() (the only step that needs more than a chunk): the points of the
 // piece (24 B each, in memory up to budget/4, beyond that in an mmapped temp file of which at
 // most ~budget/8 stays resident), one 1 MiB read buffer per open file, and per-face records
-// (56 B: face centre, area vector, the two cells) grouped by cell range. When all records plus
-// ~60 B per cell fit 90% of the budget they stay in memory as one range; otherwise cell ranges
-// are sized to 80% of what the budget leaves for records after points and read buffers
-// (centres.cpp), and their records spill to anonymous temp files in temp_dir, read back one
-// range at a time (disk use ~56 B per face). Fields and patch faces are streamed in chunks.
+// (56 B: face centre, area vector, the two cells) grouped by cell range. Two streams:
+// - ordered (binary faceCompactList in OpenFOAM's upper-triangular face order, i.e. every mesh
+//   OpenFOAM writes): boundary faces first, then the internal faces in one pass; a cell range
+//   is finished as soon as the owners have passed it, so only the records of the ranges the
+//   current faces reach are held (a banded mesh spills nothing; boundary records beyond
+//   budget/16 and open-range records beyond budget/2 spill, farthest range first);
+// - general (ascii, faceList, or a mesh that breaks the order, detected while reading): all
+//   records are binned by cell range first; when they fit 90% of the budget they stay in
+//   memory, otherwise ranges are sized to 80% of the budget and spill to anonymous temp files
+//   in temp_dir (disk ~56 B per face), read back one range at a time.
+// Both give OpenFOAM's centres (to rounding order). Fields and patch faces stream in chunks.
 struct ReadOptions {
   // Memory the reader may use for its own buffers (cell-centre computation spills to temp
   // files beyond it). Default 256 MiB.
