@@ -172,7 +172,8 @@ class OrderedCentreStream : public CentreStream {
   }
 
   void finalize(size_t r) {
-    range_ = {};
+    // range_ keeps its capacity: the previous range was copied out by next(), and a fresh
+    // buffer per range would be faulted in and zeroed again.
     range_first_ = static_cast<int64_t>(r) * per_range_;
     size_t n = static_cast<size_t>(std::min(mesh_.n_cells, range_first_ + per_range_) - range_first_);
     internal_->take(r, recs_);

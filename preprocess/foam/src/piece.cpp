@@ -37,6 +37,9 @@ class PatchFaceStreamImpl : public PatchFaceStream {
         continue;
       }
       if (pos_ == chunk_n_) {
+        // Jump to the patch: a binary faceCompactList skips the faces before it by length
+        // instead of reading them (they are all internal faces for the first patch).
+        if (faces_.done() < p.start_face) faces_.skip(p.start_face - faces_.done());
         chunk_first_ = faces_.done();
         chunk_n_ = faces_.next(1 << 14, offsets_, labels_);
         pos_ = 0;
