@@ -74,7 +74,10 @@ std::map<int, LodTiming> time_decode(const std::string& dir, int repeat) {
 double nrmse(const json& dataset, const std::string& metric, int lod, const char* cls = "all") {
   for (const auto& m : dataset["metrics"])
     if (m["name"] == metric) {
-      const json& v = m["lods"][lod]["trilinear"][cls]["nrmse"];
+      // The client's default sampling is the GPU's LINEAR filter: "trilinear_plain" (the tool's
+      // "trilinear" is the flag-aware sampler since it has one; older reports only have that).
+      const json& l = m["lods"][lod];
+      const json& v = (l.contains("trilinear_plain") ? l["trilinear_plain"] : l["trilinear"])[cls]["nrmse"];
       return v.is_number() ? v.get<double>() : -1;
     }
   return -1;
