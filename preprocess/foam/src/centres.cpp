@@ -74,19 +74,14 @@ class CentreStreamImpl : public CentreStream {
   bool next(std::vector<glm::dvec3>& out, size_t max_cells) override {
     out.clear();
     if (!started_) start();
-    while (pos_ == range_.size()) {
+    while (out_.done()) {
       if (next_range_ >= range_count()) return false;
       finalize(next_range_++);
-      pos_ = 0;
     }
-    size_t n = std::min(std::max<size_t>(1, max_cells), range_.size() - pos_);
-    out.assign(range_.begin() + static_cast<std::ptrdiff_t>(pos_),
-               range_.begin() + static_cast<std::ptrdiff_t>(pos_ + n));
-    first_ = range_first_ + static_cast<int64_t>(pos_);
-    pos_ += n;
+    out_.hand_out(out, max_cells);
     return true;
   }
-  int64_t first_cell() const override { return first_; }
+  int64_t first_cell() const override { return out_.handed; }
 
  private:
   size_t range_count() const { return faces_ ? faces_->ranges() : point_recs_ ? point_recs_->ranges() : 0; }
@@ -94,9 +89,7 @@ class CentreStreamImpl : public CentreStream {
   void start() {
     started_ = true;
     if (mesh_.n_cells == 0) return;
-    points_ = std::make_unique<PointStore>(find_file(mesh_dir_, "points"), opt_.memory_budget, opt_.temp_dir);
-    if (static_cast<int64_t>(points_->size()) != mesh_.n_points)
-      throw FoamError(mesh_dir_.string() + ": the points file changed while reading");
+    points_ = open_points(mesh_dir_, mesh_, opt_);
     const glm::dvec3* pts = points_->data();
     const uint64_t avail = record_budget(opt_.memory_budget, points_->resident_bytes());
     const uint64_t buffers = avail / 2;
@@ -160,35 +153,37 @@ class CentreStreamImpl : public CentreStream {
   }
 
   void finalize_openfoam(size_t r) {
-    range_ = {};  // the previous range was handed out: not part of this one's peak
-    range_first_ = faces_->begin(r);
-    size_t n = static_cast<size_t>(faces_->end(r) - range_first_);
+    out_.cells = {};  // the previous range was handed out: not part of this one's peak
+    out_.pos = 0;
+    out_.first = faces_->begin(r);
+    size_t n = static_cast<size_t>(faces_->end(r) - out_.first);
     HugeVector<FaceRec> recs = faces_->take(r);
-    size_for_range(n, range_, scratch_);
-    int64_t empty = centres_from_records({std::span<const FaceRec>(recs)}, 0, n, range_, scratch_);
-    if (empty >= 0) fail_empty_cell(range_first_ + empty);
+    size_for_range(n, out_.cells, scratch_);
+    int64_t empty = centres_from_records({std::span<const FaceRec>(recs)}, 0, n, out_.cells, scratch_);
+    if (empty >= 0) fail_empty_cell(out_.first + empty);
   }
 
   void finalize_vertex_average(size_t r) {
-    range_ = {};
-    range_first_ = point_recs_->begin(r);
-    size_t n = static_cast<size_t>(point_recs_->end(r) - range_first_);
+    out_.cells = {};
+    out_.pos = 0;
+    out_.first = point_recs_->begin(r);
+    size_t n = static_cast<size_t>(point_recs_->end(r) - out_.first);
     HugeVector<PointRec> recs = point_recs_->take(r);
     std::sort(recs.begin(), recs.end(), [](const PointRec& a, const PointRec& b) {
       return a.cell != b.cell ? a.cell < b.cell : a.point < b.point;
     });
-    range_.assign(n, glm::dvec3(0.0));
+    out_.cells.assign(n, glm::dvec3(0.0));
     std::vector<int32_t> count(n, 0);
     const glm::dvec3* pts = points_->data();
     for (size_t i = 0; i < recs.size(); ++i) {
       if (i > 0 && recs[i].cell == recs[i - 1].cell && recs[i].point == recs[i - 1].point) continue;
       points_->touch(&recs[i].point, 1);
-      range_[recs[i].cell] += pts[recs[i].point];
+      out_.cells[recs[i].cell] += pts[recs[i].point];
       ++count[recs[i].cell];
     }
     for (size_t c = 0; c < n; ++c) {
-      if (count[c] == 0) fail_empty_cell(range_first_ + static_cast<int64_t>(c));
-      range_[c] /= static_cast<double>(count[c]);
+      if (count[c] == 0) fail_empty_cell(out_.first + static_cast<int64_t>(c));
+      out_.cells[c] /= static_cast<double>(count[c]);
     }
     points_->release_pages();
   }
@@ -201,11 +196,8 @@ class CentreStreamImpl : public CentreStream {
   std::unique_ptr<Buckets<FaceRec>> faces_;
   std::unique_ptr<Buckets<PointRec>> point_recs_;
   size_t next_range_ = 0;
-  HugeVector<glm::dvec3> range_;
+  RangeOutput out_;
   CentreScratch scratch_;
-  int64_t range_first_ = 0;
-  size_t pos_ = 0;
-  int64_t first_ = 0;
 };
 
 // Starts with the ordered stream; on OrderViolation replaces it by the general one and skips
@@ -257,6 +249,14 @@ bool ordered_stream_applies(const std::filesystem::path& mesh_dir, const MeshInf
 }
 
 }  // namespace
+
+std::unique_ptr<PointStore> open_points(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
+                                        const ReadOptions& opt) {
+  auto points = std::make_unique<PointStore>(find_file(mesh_dir, "points"), opt.memory_budget, opt.temp_dir);
+  if (static_cast<int64_t>(points->size()) != mesh.n_points)
+    throw FoamError(mesh_dir.string() + ": the points file changed while reading");
+  return points;
+}
 
 std::unique_ptr<CentreStream> make_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
                                                  const ReadOptions& opt) {

@@ -44,29 +44,22 @@ class OrderedCentreStream : public CentreStream {
   bool next(std::vector<glm::dvec3>& out, size_t max_cells) override {
     out.clear();
     if (!started_) start();
-    while (pos_ == range_.size()) {
+    while (out_.done()) {
       if (next_range_ >= n_ranges_) return false;
       while (owner_range_ <= next_range_ && read_internal_chunk()) {
       }
       finalize(next_range_++);
-      pos_ = 0;
     }
-    size_t n = std::min(std::max<size_t>(1, max_cells), range_.size() - pos_);
-    out.assign(range_.begin() + static_cast<std::ptrdiff_t>(pos_),
-               range_.begin() + static_cast<std::ptrdiff_t>(pos_ + n));
-    first_ = range_first_ + static_cast<int64_t>(pos_);
-    pos_ += n;
+    out_.hand_out(out, max_cells);
     return true;
   }
-  int64_t first_cell() const override { return first_; }
+  int64_t first_cell() const override { return out_.handed; }
 
  private:
   void start() {
     started_ = true;
     if (mesh_.n_cells == 0) return;
-    points_ = std::make_unique<PointStore>(find_file(mesh_dir_, "points"), opt_.memory_budget, opt_.temp_dir);
-    if (static_cast<int64_t>(points_->size()) != mesh_.n_points)
-      throw FoamError(mesh_dir_.string() + ": the points file changed while reading");
+    points_ = open_points(mesh_dir_, mesh_, opt_);
     const uint64_t avail = record_budget(opt_.memory_budget, points_->resident_bytes());
     // A range's records (about 2 per face) in an eighth of what records may use.
     double per_cell = 2.0 * sizeof(FaceRec) * static_cast<double>(mesh_.n_faces) / static_cast<double>(mesh_.n_cells);
@@ -158,26 +151,27 @@ class OrderedCentreStream : public CentreStream {
   }
 
   void finalize(size_t r) {
-    // range_ keeps its capacity: the previous range was copied out by next(), and a fresh
+    // out_.cells keeps its capacity: the previous range was copied out by next(), and a fresh
     // buffer per range would be faulted in and zeroed again.
-    range_first_ = static_cast<int64_t>(r) * per_range_;
-    size_t n = static_cast<size_t>(std::min(mesh_.n_cells, range_first_ + per_range_) - range_first_);
+    out_.pos = 0;
+    out_.first = static_cast<int64_t>(r) * per_range_;
+    size_t n = static_cast<size_t>(std::min(mesh_.n_cells, out_.first + per_range_) - out_.first);
     internal_->take(r, recs_);
     boundary_->take(r, brecs_);
-    size_for_range(n, range_, scratch_);
+    size_for_range(n, out_.cells, scratch_);
     // Cells split between the threads; each scans all the records for its own cells.
     std::atomic<int64_t> empty{-1};
     team_.run(
         n,
         [&](size_t lo, size_t hi) {
           int64_t e = centres_from_records({std::span<const FaceRec>(recs_), std::span<const FaceRec>(brecs_)}, lo, hi,
-                                           range_, scratch_);
+                                           out_.cells, scratch_);
           int64_t none = -1;
           if (e >= 0) empty.compare_exchange_strong(none, e);
         },
         4096, 1);
     if (empty >= 0)
-      throw FoamError(mesh_dir_.string() + ": cell " + std::to_string(range_first_ + empty.load()) +
+      throw FoamError(mesh_dir_.string() + ": cell " + std::to_string(out_.first + empty.load()) +
                       " has no faces (owner/neighbour never name it), expected every cell below " +
                       std::to_string(mesh_.n_cells) + " to have faces");
     if (r + 1 == n_ranges_) points_.reset();
@@ -205,10 +199,7 @@ class OrderedCentreStream : public CentreStream {
   HugeVector<FaceRec> recs_, brecs_;
   CentreScratch scratch_;
   size_t next_range_ = 0;
-  HugeVector<glm::dvec3> range_;
-  int64_t range_first_ = 0;
-  size_t pos_ = 0;
-  int64_t first_ = 0;
+  RangeOutput out_;
 };
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 // Face records and the last step of OpenFOAM's cell-centre computation, shared by the two
 // centre streams (centres.cpp: any face order; centres_ordered.cpp: upper-triangular order).
+#include <algorithm>
 #include <cstdint>
 #include <glm/vec3.hpp>
 #include <span>
@@ -34,6 +35,22 @@ inline uint64_t record_budget(uint64_t budget, uint64_t point_bytes) {
   uint64_t fixed = point_bytes + kIoReserve;
   return fixed < budget * 3 / 4 ? budget - fixed : budget / 4;
 }
+
+// The centres of the range being handed out and the cursor into them (both streams): next()
+// gives out chunks of them until done(), then the stream computes the next range.
+struct RangeOutput {
+  HugeVector<glm::dvec3> cells;
+  int64_t first = 0;   // cell index of cells[0]
+  size_t pos = 0;      // next cell to hand out
+  int64_t handed = 0;  // cell index of the first cell of the last chunk handed out
+  bool done() const { return pos == cells.size(); }
+  void hand_out(std::vector<glm::dvec3>& out, size_t max_cells) {
+    size_t n = std::min(std::max<size_t>(1, max_cells), cells.size() - pos);
+    out.assign(cells.begin() + static_cast<std::ptrdiff_t>(pos), cells.begin() + static_cast<std::ptrdiff_t>(pos + n));
+    handed = first + static_cast<int64_t>(pos);
+    pos += n;
+  }
+};
 
 // Per-range work arrays, kept between ranges so that their pages are faulted in once.
 struct CentreScratch {
