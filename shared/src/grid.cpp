@@ -1,11 +1,13 @@
 // Region grid maths (DESIGN.md "Region grid"). Everything is double precision; the region
 // boundaries are computed by one function (edge()) that both locate() and region_box() use,
-// so a point on a boundary always lands in the region whose box contains it, even with
-// large coordinate offsets (1e7 m) and small regions.
+// and every comparison with a boundary (or with a half-integer region count) allows the axis'
+// coordinate tolerance, with ties going up, so that a translated case (1e7 m offsets, 1 mm
+// regions) is cut and binned exactly as the original.
 #include "cfdtiles/grid.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -20,21 +22,33 @@ double edge(double min, double max, int64_t n, int64_t i) {
   return min + (max - min) * static_cast<double>(i) / static_cast<double>(n);
 }
 
-// Index of x among n half-open slabs [edge(i), edge(i+1)) (the last one closed), clamped.
-int64_t locate_axis(double x, double min, double max, int64_t n) {
+// Index of x among n slabs [edge(i) - tol, edge(i+1) - tol) (the last one closed), clamped:
+// the last i with x >= edge(i) - tol. edge() does not decrease with i, so that is one index.
+int64_t locate_axis(double x, double min, double max, int64_t n, double tol) {
   const double length = max - min;
   if (n <= 1 || !(length > 0)) return 0;
-  const double t = (x - min) / length * static_cast<double>(n);
+  const double t = (x - min + tol) / length * static_cast<double>(n);
   // !(t >= 0) also catches NaN, so the cast below never sees a non-finite value.
   int64_t i = !(t >= 0) ? 0 : (t >= static_cast<double>(n) ? n - 1 : static_cast<int64_t>(std::floor(t)));
   i = std::clamp<int64_t>(i, 0, n - 1);
   // The division may be off by one ulp at a boundary; settle against the exact edges.
-  while (i < n - 1 && x >= edge(min, max, n, i + 1)) ++i;
-  while (i > 0 && x < edge(min, max, n, i)) --i;
+  while (i < n - 1 && x >= edge(min, max, n, i + 1) - tol) ++i;
+  while (i > 0 && x < edge(min, max, n, i) - tol) --i;
   return i;
 }
 
+// round_half_away(q) for q >= 0, with fractional parts within tol_q below 1/2 taken as 1/2.
+// q - floor(q) is exact, so only the tolerance decides near a tie.
+double round_with_tolerance(double q, double tol_q) {
+  const double whole = std::floor(q);
+  return q - whole + tol_q >= 0.5 ? whole + 1 : whole;
+}
+
 }  // namespace
+
+double coordinate_tolerance(double min, double max) {
+  return kCoordinateUlps * std::numeric_limits<double>::epsilon() * std::max(std::fabs(min), std::fabs(max));
+}
 
 RegionGrid RegionGrid::make(const Box& bounds, double m) {
   if (!std::isfinite(m) || m <= 0) {
@@ -59,8 +73,10 @@ RegionGrid RegionGrid::make(const Box& bounds, double m) {
   double n[3];
   for (int d = 0; d < 3; ++d) {
     if (!std::isfinite(length[d])) throw std::invalid_argument("study area extent overflows a double");
-    // std::round rounds half away from zero, as DESIGN.md asks.
-    n[d] = std::max(1.0, std::round(length[d] / m));
+    // Half away from zero, as DESIGN.md asks; near-ties (within what the bounds' rounding
+    // can move L) count as ties, so the count does not depend on where the case lies.
+    const double tol = coordinate_tolerance(bounds.min[d], bounds.max[d]);
+    n[d] = std::max(1.0, round_with_tolerance(length[d] / m, tol / m));
   }
   // In double: the product of three huge axis counts would overflow int64.
   const double total = n[0] * n[1] * n[2];
@@ -83,9 +99,23 @@ std::array<int64_t, 3> RegionGrid::index(int64_t region) const {
   return {region % dims[0], (region / dims[0]) % dims[1], region / nxy};
 }
 
+glm::dvec3 RegionGrid::tolerance() const {
+  glm::dvec3 t;
+  for (int d = 0; d < 3; ++d) t[d] = coordinate_tolerance(bounds.min[d], bounds.max[d]);
+  return t;
+}
+
+bool RegionGrid::contains(const glm::dvec3& p) const {
+  const glm::dvec3 t = tolerance();
+  for (int d = 0; d < 3; ++d)
+    if (!(p[d] >= bounds.min[d] - t[d] && p[d] <= bounds.max[d] + t[d])) return false;
+  return true;
+}
+
 std::array<int64_t, 3> RegionGrid::locate(const glm::dvec3& p) const {
+  const glm::dvec3 t = tolerance();
   std::array<int64_t, 3> i{};
-  for (int d = 0; d < 3; ++d) i[d] = locate_axis(p[d], bounds.min[d], bounds.max[d], dims[d]);
+  for (int d = 0; d < 3; ++d) i[d] = locate_axis(p[d], bounds.min[d], bounds.max[d], dims[d], t[d]);
   return i;
 }
 
@@ -106,9 +136,11 @@ Box RegionGrid::region_box(int64_t region) const {
 
 std::array<int64_t, 3> voxel_of(const RegionGrid& g, int64_t region, int lod, const glm::dvec3& p) {
   const Box b = g.region_box(region);
+  // The grid's tolerance, not one scaled to the region or voxel: the same at every LoD.
+  const glm::dvec3 t = g.tolerance();
   const int64_t n = int64_t{1} << lod;
   std::array<int64_t, 3> v{};
-  for (int d = 0; d < 3; ++d) v[d] = locate_axis(p[d], b.min[d], b.max[d], n);
+  for (int d = 0; d < 3; ++d) v[d] = locate_axis(p[d], b.min[d], b.max[d], n, t[d]);
   return v;
 }
 

@@ -1,5 +1,5 @@
 # Tests of cfdtiles_shared (grid maths, codecs, hash, pack, manifest) and of `plan`.
-cfdtiles_add_gtest(shared_grid_test grid_test.cpp)
+cfdtiles_add_gtest(shared_grid_test grid_test.cpp grid_translation_test.cpp)
 target_link_libraries(shared_grid_test PRIVATE cfdtiles_shared)
 
 cfdtiles_add_gtest(shared_hash_test hash_test.cpp)

@@ -109,9 +109,13 @@ TEST(RegionGrid, HugeOffsetsWithMillimetreRegionsDoNotMisplacePoints) {
     const glm::dvec3 inside = b.min + glm::dvec3{frac(rng), frac(rng), frac(rng)} * (b.max - b.min);
     ASSERT_EQ(g.locate(inside), (std::array<int64_t, 3>{i, j, k})) << "point inside region " << id;
     ASSERT_EQ(g.region_of(b.min), id) << "lower corner of region " << id;
-    // The largest double below the region's lower corner belongs to the previous region.
+    // Within the coordinate tolerance below the lower corner (the largest double below it,
+    // ~1.9e-9 m here) a point still counts as on the boundary: this region. Past it, the
+    // previous region.
     if (i > 0) {
-      ASSERT_EQ(g.locate({std::nextafter(b.min.x, -INFINITY), b.min.y, b.min.z})[0], i - 1);
+      const double tol = g.tolerance().x;
+      ASSERT_EQ(g.locate({std::nextafter(b.min.x, -INFINITY), b.min.y, b.min.z})[0], i);
+      ASSERT_EQ(g.locate({b.min.x - 2 * tol, b.min.y, b.min.z})[0], i - 1);
     }
   }
 }
