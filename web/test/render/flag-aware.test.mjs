@@ -158,8 +158,8 @@ describe('flag-aware trilinear reference (flagAwareTrilinear)', () => {
     }
     const v = new Float32Array(edge ** 3).fill(5), fl = new Uint8Array(edge ** 3).fill(INFERRED);
     const centre = 3 + 8 * (3 + 8 * 3);
-    v[centre] = 100;        // inferred, at texel (3,3,3)
-    fl[centre + 1] = 0;     // its +x neighbour (4,3,3) is measured, value 5
+    v[centre] = 100;     // inferred, at texel (3,3,3)
+    fl[centre + 1] = 0;  // its +x neighbour (4,3,3) is measured, value 5
     const tc = [3.5 / 8, 3.5 / 8, 3.5 / 8];
     assert.equal(flagAwareTrilinear(v, fl, edge, tc), 100);
     assert.ok(close(flagAwareTrilinear(v, fl, edge, [(3.5 + 1e-6) / 8, tc[1], tc[2]]), 5));
@@ -191,7 +191,8 @@ describe('flag-aware trilinear reference (flagAwareTrilinear)', () => {
     assert.deepEqual(mismatches(brokenVariant({renormalise: true, skipInferred: true}), opts), []);
     const noRenorm = mismatches(brokenVariant({renormalise: false, skipInferred: true}), opts);
     const keepsInferred = mismatches(brokenVariant({renormalise: true, skipInferred: false}), opts);
-    // 800 samples each; most (about 650 of 800: a clamped axis halves the texels) have some inferred texel with a non-zero weight among the 8.
+    // 800 samples each; most (about 650 of 800: a clamped axis halves the texels) have some inferred texel with a
+    // non-zero weight among the 8.
     assert.ok(noRenorm.length > 400, `without renormalisation: ${noRenorm.length} of 800 differ`);
     assert.ok(keepsInferred.length > 400, `with inferred texels kept: ${keepsInferred.length} of 800 differ`);
     // Without renormalisation the value shrinks by the measured weight sum (here < 1).
