@@ -27,9 +27,19 @@ double edge(double min, double max, int64_t n, int64_t i) {
 int64_t locate_axis(double x, double min, double max, int64_t n, double tol) {
   const double length = max - min;
   if (n <= 1 || !(length > 0)) return 0;
-  const double t = (x - min + tol) / length * static_cast<double>(n);
+  const double slabs = static_cast<double>(n);
+  const double t = (x - min + tol) / length * slabs;
+  // Fast path (most points): t farther from a slab end than rounding can move it or the edge.
+  // t's four roundings are <= 3 eps * n in slab units, an edge's (min + L*i/n, minus tol)
+  // <= 3 eps * max(|min|,|max|) in length, i.e. * n / L in slab units; 16 covers both twice.
+  const double margin =
+      16 * std::numeric_limits<double>::epsilon() * slabs * (1 + std::max(std::fabs(min), std::fabs(max)) / length);
+  if (t >= margin && t < slabs - margin) {  // false for NaN
+    const double whole = std::floor(t);
+    if (t - whole >= margin && t - whole <= 1 - margin) return static_cast<int64_t>(whole);
+  }
   // !(t >= 0) also catches NaN, so the cast below never sees a non-finite value.
-  int64_t i = !(t >= 0) ? 0 : (t >= static_cast<double>(n) ? n - 1 : static_cast<int64_t>(std::floor(t)));
+  int64_t i = !(t >= 0) ? 0 : (t >= slabs ? n - 1 : static_cast<int64_t>(std::floor(t)));
   i = std::clamp<int64_t>(i, 0, n - 1);
   // The division may be off by one ulp at a boundary; settle against the exact edges.
   while (i < n - 1 && x >= edge(min, max, n, i + 1) - tol) ++i;

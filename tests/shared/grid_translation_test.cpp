@@ -164,6 +164,65 @@ TEST(GridTranslation, VoxelOfCoarserLodIsTheFinerOneHalved) {
   }
 }
 
+// locate() and voxel_of() (a fast path when a point is clear of every face, a settle against the
+// exact faces otherwise) against the rule written out: the last index whose face, as region_box()
+// has it, minus the tolerance, is <= x. Points anywhere, near faces (within 0..20 tolerances), on
+// faces and on the next doubles beside them; boxes at the origin and up to 1e7 away.
+TEST(GridTranslation, LocateAndVoxelOfFollowTheRuleExactly) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1);
+  const glm::dvec3 origins[] = {{0, 0, 0}, {0.1, -0.3, 2}, {1e5, 1e3, 0}, {1e7, -1e7, 5e6}};
+  for (const glm::dvec3& o : origins) {
+    const Box box{o, o + glm::dvec3{0.02, 0.03, 0.012}};
+    const RegionGrid g = RegionGrid::make(box, 0.004);
+    const glm::dvec3 tol = g.tolerance();
+    for (int n = 0; n < 20000; ++n) {
+      glm::dvec3 p;
+      Index face_index{};
+      for (int d = 0; d < 3; ++d) {
+        face_index[d] = static_cast<int64_t>(unit(rng) * static_cast<double>(g.dims[d]));
+        const double face =
+            g.region_box(g.id(d == 0 ? face_index[0] : 0, d == 1 ? face_index[1] : 0, d == 2 ? face_index[2] : 0))
+                .min[d];
+        switch (n % 4) {
+          case 0:
+            p[d] = box.min[d] + box.extent()[d] * (1.2 * unit(rng) - 0.1);
+            break;
+          case 1:
+            p[d] = face + (unit(rng) - 0.5) * 40 * tol[d];
+            break;
+          case 2:
+            p[d] = face;
+            break;
+          default:
+            p[d] = std::nextafter(face - tol[d], n % 8 < 4 ? -INFINITY : INFINITY);
+            break;
+        }
+      }
+      Index want{};
+      for (int d = 0; d < 3; ++d) {
+        for (int64_t i = 1; i < g.dims[d]; ++i) {
+          const double face = g.region_box(g.id(d == 0 ? i : 0, d == 1 ? i : 0, d == 2 ? i : 0)).min[d];
+          if (p[d] >= face - tol[d]) want[d] = i;
+        }
+      }
+      ASSERT_EQ(g.locate(p), want) << "point " << n << " origin " << o.x;
+      const int64_t r = g.region_of(p);
+      const Box b = g.region_box(r);
+      for (int lod = 0; lod <= 4; ++lod) {
+        const int64_t cells = int64_t{1} << lod;
+        Index vwant{};
+        for (int d = 0; d < 3; ++d)
+          for (int64_t j = 1; j < cells; ++j) {
+            const double face = b.min[d] + (b.max[d] - b.min[d]) * static_cast<double>(j) / static_cast<double>(cells);
+            if (p[d] >= face - tol[d]) vwant[d] = j;
+          }
+        ASSERT_EQ(cfdtiles::voxel_of(g, r, lod, p), vwant) << "point " << n << " LoD " << lod << " origin " << o.x;
+      }
+    }
+  }
+}
+
 TEST(GridTranslation, ToleranceScalesWithTheCoordinatesAndContainsUsesIt) {
   EXPECT_EQ(cfdtiles::coordinate_tolerance(0, 0), 0.0);
   EXPECT_DOUBLE_EQ(cfdtiles::coordinate_tolerance(-1e7, 3), 32 * std::numeric_limits<double>::epsilon() * 1e7);
