@@ -19,7 +19,6 @@
 #include <string>
 
 #include "centres.hpp"
-#include "face_loader.hpp"
 #include "face_records.hpp"
 #include "mesh_files.hpp"
 #include "parallel_for.hpp"
@@ -76,23 +75,29 @@ class OrderedCentreStream : public CentreStream {
     internal_ = std::make_unique<RangeRecords<FaceRec>>(n_ranges_, avail / 2, share(mesh_.n_internal_faces, 1.2),
                                                         opt_.temp_dir);
     read_boundary();
-    loader_ = std::make_unique<InternalFaceLoader>(mesh_dir_, mesh_, kChunk);
+    faces_ = std::make_unique<FaceReader>(find_file(mesh_dir_, "faces"), mesh_.n_points);
+    owner_ = std::make_unique<ListFile>(find_file(mesh_dir_, "owner"), Elem::label,
+                                        std::vector<std::string>{"labelList"}, "owner");
+    neighbour_ = std::make_unique<ListFile>(find_file(mesh_dir_, "neighbour"), Elem::label,
+                                            std::vector<std::string>{"labelList"}, "neighbour");
+    if (neighbour_->list().size() != mesh_.n_internal_faces)
+      throw FoamError(mesh_dir_.string() + ": the polyMesh files changed while reading");
   }
 
   // Centre and area vector of every face of the chunk.
-  void geometry(size_t n, const std::vector<int64_t>& offsets, const std::vector<int64_t>& labels) {
+  void geometry(size_t n) {
     geo_.resize(n);
     const glm::dvec3* pts = points_->data();
     auto compute = [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i)
-        face_centre_area(pts, labels.data() + offsets[i], static_cast<size_t>(offsets[i + 1] - offsets[i]),
+        face_centre_area(pts, labels_.data() + offsets_[i], static_cast<size_t>(offsets_[i + 1] - offsets_[i]),
                          geo_[i].centre, geo_[i].area);
     };
     if (points_->mapped()) {
       // The page accounting of the mapped points is not thread-safe, and must see every face
       // before it is read: one thread, touching face by face.
       for (size_t i = 0; i < n; ++i) {
-        points_->touch(labels.data() + offsets[i], static_cast<size_t>(offsets[i + 1] - offsets[i]));
+        points_->touch(labels_.data() + offsets_[i], static_cast<size_t>(offsets_[i + 1] - offsets_[i]));
         compute(i, i + 1);
       }
       return;
@@ -113,7 +118,7 @@ class OrderedCentreStream : public CentreStream {
       if (n == 0) break;
       own_.resize(n);
       owner.list().read_labels(own_.data(), n, 0, mesh_.n_cells);
-      geometry(n, offsets_, labels_);
+      geometry(n);
       for (size_t i = 0; i < n; ++i) {
         size_t r = range_of(own_[i]);
         boundary_->add(r, FaceRec{geo_[i].centre, geo_[i].area, local(own_[i], r), kNoCell});
@@ -126,26 +131,34 @@ class OrderedCentreStream : public CentreStream {
 
   // One chunk of internal faces into the open ranges; false when there were none left.
   bool read_internal_chunk() {
-    if (!loader_) return false;
-    const FaceChunk& c = loader_->next();
-    if (c.n == 0) {
-      loader_.reset();
+    if (face_ >= mesh_.n_internal_faces) {
+      if (!neighbour_done_) {
+        neighbour_->list().finish();
+        neighbour_done_ = true;
+      }
       owner_range_ = n_ranges_;  // every range is complete
       return false;
     }
-    const size_t n = c.n;
+    size_t want = static_cast<size_t>(std::min<int64_t>(static_cast<int64_t>(kChunk), mesh_.n_internal_faces - face_));
+    size_t n = faces_->next(want, offsets_, labels_);
+    if (n != want) throw FoamError(mesh_dir_.string() + ": the faces file changed while reading");
+    own_.resize(n);
+    nei_.resize(n);
+    owner_->list().read_labels(own_.data(), n, 0, mesh_.n_cells);
+    neighbour_->list().read_labels(nei_.data(), n, 0, mesh_.n_cells);
     for (size_t i = 0; i < n; ++i)
-      if (c.own[i] < last_owner_ || c.nei[i] <= c.own[i])
+      if (own_[i] < last_owner_ || nei_[i] <= own_[i])
         throw OrderViolation{};
       else
-        last_owner_ = c.own[i];
-    geometry(n, c.offsets, c.labels);
+        last_owner_ = own_[i];
+    geometry(n);
     for (size_t i = 0; i < n; ++i) {
-      size_t ro = range_of(c.own[i]), rn = range_of(c.nei[i]);
-      FaceRec rec{geo_[i].centre, geo_[i].area, local(c.own[i], ro), rn == ro ? local(c.nei[i], rn) : kNoCell};
+      size_t ro = range_of(own_[i]), rn = range_of(nei_[i]);
+      FaceRec rec{geo_[i].centre, geo_[i].area, local(own_[i], ro), rn == ro ? local(nei_[i], rn) : kNoCell};
       internal_->add(ro, rec);
-      if (rn != ro) internal_->add(rn, FaceRec{rec.centre, rec.area, kNoCell, local(c.nei[i], rn)});
+      if (rn != ro) internal_->add(rn, FaceRec{rec.centre, rec.area, kNoCell, local(nei_[i], rn)});
     }
+    face_ += static_cast<int64_t>(n);
     owner_range_ = range_of(last_owner_);
     return true;
   }
@@ -191,10 +204,13 @@ class OrderedCentreStream : public CentreStream {
   int64_t per_range_ = 1;
   size_t n_ranges_ = 0;
   std::unique_ptr<RangeRecords<FaceRec>> boundary_, internal_;
-  std::unique_ptr<InternalFaceLoader> loader_;   // null once every internal face was read
-  int64_t last_owner_ = 0;                       // owner of the last internal face read
-  size_t owner_range_ = 0;                       // its range: every range below it is complete
-  std::vector<int64_t> offsets_, labels_, own_;  // boundary chunks
+  std::unique_ptr<FaceReader> faces_;
+  std::unique_ptr<ListFile> owner_, neighbour_;
+  bool neighbour_done_ = false;
+  int64_t face_ = 0;        // internal faces read
+  int64_t last_owner_ = 0;  // owner of the last internal face read
+  size_t owner_range_ = 0;  // its range: every range below it is complete
+  std::vector<int64_t> offsets_, labels_, own_, nei_;
   std::vector<FaceGeometry> geo_;
   HugeVector<FaceRec> recs_, brecs_;
   CentreScratch scratch_;
