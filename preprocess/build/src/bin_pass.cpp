@@ -17,10 +17,6 @@ namespace cfdtiles::build {
 namespace {
 using clock = std::chrono::steady_clock;
 
-bool inside(const Box& b, const glm::dvec3& p) {
-  return p.x >= b.min.x && p.x <= b.max.x && p.y >= b.min.y && p.y <= b.max.y && p.z >= b.min.z && p.z <= b.max.z;
-}
-
 // What one piece contributes; merged in piece order afterwards.
 struct PieceStats {
   std::vector<uint64_t> records;
@@ -104,7 +100,8 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
           ++st.skipped;
           continue;
         }
-        if (settings.drop_outside && !inside(grid.bounds, p)) {
+        // With the grid's coordinate tolerance: a centre on the study-area edge is kept at any offset.
+        if (settings.drop_outside && !grid.contains(p)) {
           ++st.outside;
           continue;
         }

@@ -31,7 +31,7 @@ const DEFAULTS = {
   barbColor: 'xyz',
   barbFilter: {},
   showInferred: false,
-  flagAware: true,  // ray-march with the flag-aware sampler where the `_flags` tile is loaded
+  flagAware: true,  // with params.flags: ray-march with the flag-aware sampler where `_flags` is loaded
   slice: null,
   nanColor: [1, 0, 1, 1],
   transfer: 'flat',
@@ -300,7 +300,10 @@ export function createRenderer(canvas, opts = {}) {
       gl.activeTexture(gl.TEXTURE0);
       gl.bindTexture(gl.TEXTURE_3D, e.tex);
       // Flag-aware sampling needs the region's flags tile at the same LoD and shape.
-      const flags = params.flagAware && it.flags && it.flags.flagTex && it.flags.n === e.n ? it.flags : null;
+      // Only when asked for (params.flags): barbs mode loads flags tiles for its own filter, and
+      // tiles stay resident after flags are turned off; neither should change the sampling.
+      const flags =
+          params.flagAware && params.flags === true && it.flags && it.flags.flagTex && it.flags.n === e.n ? it.flags : null;
       gl.activeTexture(gl.TEXTURE3);
       gl.bindTexture(gl.TEXTURE_3D, flags ? flags.flagTex : noFlags);
       p.i1('u_flagAware', flags ? 1 : 0);
