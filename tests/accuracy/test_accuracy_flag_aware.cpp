@@ -26,10 +26,13 @@ constexpr int kMaxLod = 5;
 // case per m (ctest runs each case in its own process, so nothing is shared between them).
 class Report {
  public:
-  explicit Report(const std::string& m) : tmp_("flag-aware-" + m) {
+  // `bounds`: the study area, when it should not be the points' bounding box.
+  explicit Report(const std::string& m, const std::string& bounds = "") : tmp_("flag-aware-" + m) {
     synth_case(tmp_ / "case", "--cells 30,30,30 --size 300,300,300");
     const ToolResult b =
-        build_dataset(tmp_ / "case", tmp_ / "ds", "--region-size " + m + " --max-lod " + std::to_string(kMaxLod));
+        build_dataset(tmp_ / "case", tmp_ / "ds",
+                      "--region-size " + m + " --max-lod " + std::to_string(kMaxLod) +
+                          (bounds.empty() ? "" : " --bounds=" + bounds));
     if (b.exit_code != 0) throw std::runtime_error("build failed:\n" + b.output);
     json_ = run_accuracy(tmp_ / "case", shell_quote(tmp_ / "ds"), tmp_ / "acc.json");
   }
@@ -48,8 +51,11 @@ bool no_worse(double a, double b) { return a <= b * (1 + 1e-9) + 1e-12; }
 }  // namespace
 
 TEST(FlagAware, NoWorseThanNearestAtEveryLodWhenNoVoxelIsNearTheCellSize) {
-  // m = 100: voxels 100, 50, 25, 12.5, 6.25, 3.125 m: none in (6.67, 10].
-  const Report r("100");
+  // Study area [-3, 303]^3, m = 100: 3 regions of 102 m, voxels 102, 51, 25.5, 12.75, 6.375,
+  // 3.19 m: none in (6.67, 10]. The 3 m margin keeps every cell centre (5 + 10k) off the voxel
+  // faces (-3 + 12.75 j, ...): on a face, which voxel gets the centre is a convention (the grid
+  // puts it in the upper one), and the sampler, evaluated right on that face, is not a fair test.
+  const Report r("100", "-3,-3,-3,303,303,303");
   EXPECT_EQ(r.raw().at("cells").get<int64_t>(), 27000);
   EXPECT_TRUE(r.raw().at("datasets")[0]["flags"].get<bool>());
   EXPECT_EQ(accuracy_entry(r.raw(), "p", 0, "trilinear_plain")["count"].get<int64_t>(), 27000);

@@ -94,13 +94,24 @@ class OrderedCentreStream : public CentreStream {
                          geo_[i].centre, geo_[i].area);
     };
     if (points_->mapped()) {
-      // The page accounting of the mapped points is not thread-safe, and must see every face
-      // before it is read: one thread, touching face by face.
-      for (size_t i = 0; i < n; ++i) {
-        points_->touch(labels_.data() + offsets_[i], static_cast<size_t>(offsets_[i + 1] - offsets_[i]));
-        compute(i, i + 1);
+      // The page accounting of the mapped points must see every page before it is read, and is
+      // not thread-safe: the chunk's labels are touched first, on this thread. If the pages were
+      // dropped meanwhile, the first faces' pages are no longer counted: touch again (counted
+      // afresh); a chunk that alone passes the cap goes face by face, touching as it reads.
+      const size_t n_labels = static_cast<size_t>(offsets_[n]);
+      const uint64_t before = points_->releases();
+      points_->touch(labels_.data(), n_labels);
+      if (points_->releases() != before) {
+        const uint64_t again = points_->releases();
+        points_->touch(labels_.data(), n_labels);
+        if (points_->releases() != again) {
+          for (size_t i = 0; i < n; ++i) {
+            points_->touch(labels_.data() + offsets_[i], static_cast<size_t>(offsets_[i + 1] - offsets_[i]));
+            compute(i, i + 1);
+          }
+          return;
+        }
       }
-      return;
     }
     team_.run(n, compute);
   }

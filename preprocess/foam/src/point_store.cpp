@@ -109,6 +109,7 @@ PointStore::PointStore(const std::filesystem::path& points_file, uint64_t memory
 void PointStore::release_pages() {
   if (!map_) return;
   ::madvise(map_, map_bytes_, MADV_DONTNEED);
+  ++releases_;
   std::fill(touched_.begin(), touched_.end(), 0);
   pages_ = 0;
 }

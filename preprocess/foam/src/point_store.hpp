@@ -59,6 +59,9 @@ class PointStore {
       if (++pages_ > page_cap_) release_pages();
     }
   }
+  // How many times the pages were dropped (a caller can tell whether touches it made since
+  // are all still counted).
+  uint64_t releases() const { return releases_; }
   // Drops the touched pages of the map from this process (they stay in the page cache, so a
   // later access is a minor fault); no-op when in memory.
   void release_pages();
@@ -69,6 +72,7 @@ class PointStore {
   std::vector<uint64_t> touched_;  // one bit per block of the map
   uint64_t pages_ = 0;             // bits set in touched_ (blocks)
   uint64_t page_cap_ = 0;
+  uint64_t releases_ = 0;
   void* reserve_ = nullptr;  // address space the map lies in (see the constructor)
   size_t reserve_bytes_ = 0;
   void* map_ = nullptr;
