@@ -92,27 +92,21 @@ TEST(FlagAwareSampler, MatchesBruteForceOnRandomScalarTiles) {
 
 TEST(FlagAwareSampler, MatchesBruteForceOnARandomVectorTile) { expect_matches_reference(Tile(2, 3, 5u, 0.6), 3u); }
 
-TEST(FlagAwareSampler, NoInferredTexelIsPlainTrilinear) {
-  Tile t(2, 1, 21u, 0.0);
+// Flag-aware sampling equals plain trilinear on `t` at 200 random points, to `tol`.
+void expect_plain(const Tile& t, unsigned seed, double tol) {
   double a[1], b[1];
-  for (const glm::dvec3& p : points(4u, 200)) {
+  for (const glm::dvec3& p : points(seed, 200)) {
     const SamplePoint sp = t.at(p);
     sample_trilinear(t.values, t.g, sp, a);
     sample_trilinear_measured(t.values, t.flags, t.g, sp, b);
-    EXPECT_NEAR(a[0], b[0], 1e-12);
+    EXPECT_NEAR(a[0], b[0], tol);
   }
 }
 
-TEST(FlagAwareSampler, AllInferredFallsBackToPlainTrilinear) {
-  Tile t(1, 1, 9u, 1.0);
-  double a[1], b[1];
-  for (const glm::dvec3& p : points(5u, 200)) {
-    const SamplePoint sp = t.at(p);
-    sample_trilinear(t.values, t.g, sp, a);
-    sample_trilinear_measured(t.values, t.flags, t.g, sp, b);
-    EXPECT_EQ(a[0], b[0]);
-  }
-}
+TEST(FlagAwareSampler, NoInferredTexelIsPlainTrilinear) { expect_plain(Tile(2, 1, 21u, 0.0), 4u, 1e-12); }
+
+// All inferred: the fallback is the plain sampler itself, bit for bit.
+TEST(FlagAwareSampler, AllInferredFallsBackToPlainTrilinear) { expect_plain(Tile(1, 1, 9u, 1.0), 5u, 0.0); }
 
 TEST(FlagAwareSampler, OneMeasuredTexelAmongInferredGivesItsValue) {
   // LoD 1, halo 1: texel (2,2,2) is region voxel (1,1,1), centre (0.75, 0.75, 0.75).

@@ -14,6 +14,7 @@
 
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
+#include "run_program.hpp"
 #include "test_cells.hpp"
 
 namespace cfdtiles::build {
@@ -24,39 +25,17 @@ namespace fs = std::filesystem;
 // (~2e-9 m at 1e7 in a 0.02 m box: ~6e-7 in p); the tiles are float32 means of them.
 constexpr double kValueTolerance = 1e-5;
 
-// Runs a program from CFDTILES_BIN_DIR with stdout/stderr in `logs`; returns its exit status
-// and stderr.
-std::pair<int, std::string> run(std::vector<std::string> argv, const fs::path& logs) {
-  argv[0] = std::string(CFDTILES_BIN_DIR) + "/" + argv[0];
-  const fs::path err = logs / "stderr.txt";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open("/dev/null", O_WRONLY);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    std::vector<char*> args;
-    for (auto& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), testing::read_file(err)};
-}
-
 // synth + build of the case moved by `offset`; returns the dataset folder.
 fs::path make_dataset(const fs::path& root, const std::string& name, const std::string& offset) {
   const fs::path c = root / (name + "-case"), out = root / (name + "-ds");
   auto s = run(
       {"cfdtiles-synth", c.string(), "--quiet", "--cells", "20,20,12", "--size", "0.02,0.02,0.012", "--offset", offset},
       root);
-  EXPECT_EQ(s.first, 0) << s.second;
+  EXPECT_EQ(s.status, 0) << s.err;
   auto b = run({"cfdtiles-preprocess", "build", c.string(), out.string(), "--quiet", "--region-size", "0.008",
                 "--max-lod", "3", "--fields", "p,U"},
                root);
-  EXPECT_EQ(b.first, 0) << b.second;
+  EXPECT_EQ(b.status, 0) << b.err;
   return out;
 }
 
