@@ -2,10 +2,13 @@
 // An allocator for the big per-range arrays of the centre computation: blocks of 2 MiB and
 // more are mmapped and marked MADV_HUGEPAGE, so filling hundreds of MB of records costs a few
 // hundred page faults instead of tens of thousands (the faults dominated the profile).
+// resize() leaves new elements default-initialised (see construct()).
 #include <sys/mman.h>
 
 #include <cstddef>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace cfdtiles::foam {
@@ -33,6 +36,17 @@ struct HugePageAllocator {
       return;
     }
     ::munmap(p, (bytes + kHuge - 1) / kHuge * kHuge);
+  }
+  // resize() default-initialises instead of zeroing: every user fills what it resizes (points
+  // read from the file, records read back, range arrays computed), and a memset of tens of MB
+  // the kernel has just zeroed is pure cost. assign()/insert() with a value are unaffected.
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
   }
   template <class U>
   bool operator==(const HugePageAllocator<U>&) const {
