@@ -1,11 +1,12 @@
 #pragma once
 // Cell centres of one piece, with bounded memory.
 //
-// General stream (any face order). Face pass: the faces, owner and neighbour files are streamed together in chunks;
-// each face's centre and area vector (OpenFOAM's formula, geometry.hpp) is computed from the point store and emitted as
-// one record per adjacent cell into the bucket of that cell's range. Finalise: the buckets are taken one cell range at
-// a time, in cell order: the records give cEst (the mean of the face centres) and then the pyramid-weighted centre of
-// every cell.
+// General stream (any face order). Face pass: the faces, owner and neighbour files are
+// streamed together in chunks; each face's centre and area vector (OpenFOAM's formula,
+// geometry.hpp) is computed from the point store and emitted as one record per adjacent cell
+// into the bucket of that cell's range. Finalise: the buckets are taken one cell range at a
+// time, in cell order: the records give cEst (the mean of the face centres) and then the
+// pyramid-weighted centre of every cell.
 //
 // Memory bound: points (24 B each; spilled to an mmapped temp file beyond budget/4) + one
 // chunk of each input file (1 MiB scanner buffers) + the records of one cell range (56 B per

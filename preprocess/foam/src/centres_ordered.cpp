@@ -1,4 +1,4 @@
-// Cell centres of a mesh in OpenFOAM's own face order, streamed: no pass spills the mesh.
+// Cell centres of a mesh in OpenFOAM's own face order, in one pass over the faces.
 //
 // OpenFOAM keeps internal faces in upper-triangular order (owner non-decreasing, neighbour >
 // owner; the solvers' LDU addressing relies on it) and puts the boundary faces after them. So
@@ -8,12 +8,14 @@
 // its records, exactly as in the general stream (face_records.hpp), and handed out while the
 // faces of the following ranges are still being read.
 //
-// Memory: the boundary records (in memory up to a sixteenth of the record budget, the
-// highest ranges spill beyond it: they grow with the case, and RSS should not), the records of the open ranges (the
-// current owner's and those its neighbours reach ahead; half the budget, spilling the farthest), one chunk of faces,
-// and a range of output. A banded mesh writes nothing to disk. Face geometry of a chunk is computed by all reader
-// threads (each face on its own: the output does not depend on the count). A mesh that breaks the order is detected
-// while it is read: OrderViolation, and centres.cpp restarts with the general stream.
+// Memory: the boundary records (in memory up to a sixteenth of the record budget, the highest
+// ranges spill beyond it: they grow with the case, and RSS should not), the records of the
+// open ranges (the current owner's and those its neighbours reach ahead; half the budget,
+// spilling the farthest), one chunk of faces and a range of output. A banded mesh writes
+// nothing to disk. Face geometry and range finalisation run on all reader threads (each face
+// and each cell on its own: the output does not depend on the count). A mesh that breaks the
+// order is detected while it is read: OrderViolation, and centres.cpp restarts with the
+// general stream.
 #include <algorithm>
 #include <atomic>
 #include <string>

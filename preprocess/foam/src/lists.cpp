@@ -208,15 +208,16 @@ void ListReader::skip(size_t n) {
     done_ += static_cast<int64_t>(n);
     return;
   }
-  // Text: every element is parsed (and so checked) all the same.
-  std::vector<double> d(std::min<size_t>(n, 4096) * (elem_ == Elem::vector ? 3 : 1));
-  std::vector<int64_t> l(std::min<size_t>(n, 4096));
+  // Text: every element is parsed (and so checked) all the same, a block at a time.
+  constexpr size_t kBlock = 4096;
+  std::vector<int64_t> labels(elem_ == Elem::label ? std::min(n, kBlock) : 0);
+  std::vector<double> values(elem_ == Elem::label ? 0 : std::min(n, kBlock) * static_cast<size_t>(components(elem_)));
   for (size_t done = 0; done < n;) {
-    size_t m = std::min<size_t>(n - done, 4096);
+    size_t m = std::min(n - done, kBlock);
     if (elem_ == Elem::label) {
-      read_labels(l.data(), m, INT64_MIN, INT64_MAX);
+      read_labels(labels.data(), m, INT64_MIN, INT64_MAX);
     } else {
-      read_scalars(d.data(), m);
+      read_scalars(values.data(), m);
     }
     done += m;
   }

@@ -86,15 +86,7 @@ FaceReader::FaceReader(const std::filesystem::path& path, int64_t n_points)
   read_header(*labels_sc_);
   {
     ListReader skip(*labels_sc_, labels_header, Elem::label, "faces offsets");
-    if (header_.binary) {
-      labels_sc_->skip_raw(static_cast<uint64_t>(skip.size()) * static_cast<uint64_t>(labels_header.label_bytes),
-                           "faces offsets");
-    } else {
-      for (int64_t i = 0; i < skip.size(); ++i) {
-        int64_t v;
-        if (!labels_sc_->try_int(v)) labels_sc_->fail("an integer (faces offset " + std::to_string(i) + ")");
-      }
-    }
+    skip.skip(static_cast<size_t>(skip.size()));
     labels_sc_->expect(')', "closing the faces offsets list");
   }
   labels_.emplace(*labels_sc_, labels_header, Elem::label, "faces labels");

@@ -45,7 +45,6 @@ class FaceReader {
   // labels are not checked), anything else by reading them.
   void skip(int64_t n);
   const FoamHeader& header() const { return header_; }
-  bool compact() const { return compact_; }
 
  private:
   size_t next_list(size_t n, std::vector<int64_t>& offsets, std::vector<int64_t>& labels);

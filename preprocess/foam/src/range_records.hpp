@@ -39,8 +39,6 @@ class RangeRecords {
     v.push_back(rec);
     if (++held_ > cap_) spill();
   }
-  uint64_t held() const { return held_; }  // records in memory
-  uint64_t spilled_bytes() const { return spilled_; }
 
   // All records of range r in the order they were added, into `out` (its capacity is kept:
   // the caller recycles one vector for every range). The range's memory goes to the pool.
@@ -68,7 +66,6 @@ class RangeRecords {
       if (mem_[r].empty()) continue;
       if (!files_[r]) files_[r] = std::make_unique<TempFile>(temp_dir_);
       files_[r]->append(mem_[r].data(), mem_[r].size() * sizeof(Rec));
-      spilled_ += mem_[r].size() * sizeof(Rec);
       held_ -= mem_[r].size();
       HugeVector<Rec>().swap(mem_[r]);
     }
@@ -79,8 +76,7 @@ class RangeRecords {
   std::vector<HugeVector<Rec>> pool_;
   uint64_t cap_;  // records
   uint64_t expected_;
-  uint64_t held_ = 0;
-  uint64_t spilled_ = 0;
+  uint64_t held_ = 0;  // records in memory
   std::filesystem::path temp_dir_;
 };
 
