@@ -18,6 +18,7 @@
 // general stream.
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <string>
 
 #include "centres.hpp"
@@ -32,9 +33,13 @@ namespace {
 
 constexpr size_t kChunk = 1 << 15;
 
-struct FaceGeometry {
-  glm::dvec3 centre;
-  glm::dvec3 area;
+// One chunk of faces as read from the files: CSR point labels, owners and (internal faces)
+// neighbours, and where each face's records go (make_room()).
+struct FaceChunk {
+  std::vector<int64_t> offsets, labels, own, nei;
+  std::vector<uint32_t> slot_own, slot_nei;
+  size_t n = 0;
+  int64_t last_owner = 0;
 };
 
 class OrderedCentreStream : public CentreStream {
@@ -60,13 +65,15 @@ class OrderedCentreStream : public CentreStream {
   void start() {
     started_ = true;
     if (mesh_.n_cells == 0) return;
-    points_ = open_points(mesh_dir_, mesh_, opt_);
+    points_ = open_points(mesh_dir_, mesh_, opt_, &team_);
     const uint64_t avail = record_budget(opt_.memory_budget, points_->resident_bytes());
     // A range's records (about 2 per face) in an eighth of what records may use.
     double per_cell = 2.0 * sizeof(FaceRec) * static_cast<double>(mesh_.n_faces) / static_cast<double>(mesh_.n_cells);
     per_range_ = std::clamp<int64_t>(static_cast<int64_t>(static_cast<double>(avail) / 8 / std::max(per_cell, 1.0)), 64,
                                      int64_t{1} << 22);
     n_ranges_ = static_cast<size_t>((mesh_.n_cells + per_range_ - 1) / per_range_);
+    count_.assign(n_ranges_, 0);
+    dest_.assign(n_ranges_, nullptr);
     // Expected records per range: its share of the faces, and a fifth more for the internal
     // faces whose neighbour lies in the next range (a record on each side).
     auto share = [&](int64_t faces, double margin) {
@@ -86,36 +93,78 @@ class OrderedCentreStream : public CentreStream {
       throw FoamError(mesh_dir_.string() + ": the polyMesh files changed while reading");
   }
 
-  // Centre and area vector of every face of the chunk.
-  void geometry(size_t n) {
-    geo_.resize(n);
+  // Counts, on this thread and in face order, the records each face of the chunk adds to each
+  // range (a range's records must stay in face order: the sums of finalize() keep it), and
+  // makes room for them, so that start_geometry() can write them from any thread.
+  void make_room(RangeRecords<FaceRec>& recs, FaceChunk& c, bool internal) {
+    const size_t n = c.n;
+    c.slot_own.resize(n);
+    c.slot_nei.resize(internal ? n : 0);
+    touched_.clear();
+    auto count = [&](size_t r) {
+      if (count_[r] == 0) touched_.push_back(r);
+      return count_[r]++;
+    };
+    for (size_t i = 0; i < n; ++i) {
+      const size_t ro = range_of(c.own[i]);
+      c.slot_own[i] = count(ro);
+      if (internal) {
+        const size_t rn = range_of(c.nei[i]);
+        c.slot_nei[i] = rn == ro ? 0 : count(rn);
+      }
+    }
+    for (size_t r : touched_) {
+      dest_[r] = recs.extend(r, count_[r]);
+      count_[r] = 0;
+    }
+  }
+
+  // Starts computing the centre and area vector of every face of the chunk, written as its
+  // records (make_room()), on the team's workers; team_.wait() (or a Join) finishes it, with
+  // the caller's help. The chunk and its records must not change until then.
+  void start_geometry(const FaceChunk& c, bool internal) {
     const glm::dvec3* pts = points_->data();
-    auto compute = [&](size_t b, size_t e) {
-      for (size_t i = b; i < e; ++i)
-        face_centre_area(pts, labels_.data() + offsets_[i], static_cast<size_t>(offsets_[i + 1] - offsets_[i]),
-                         geo_[i].centre, geo_[i].area);
+    compute_ = [this, &c, pts, internal](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) {
+        FaceRec rec;
+        face_centre_area(pts, c.labels.data() + c.offsets[i], static_cast<size_t>(c.offsets[i + 1] - c.offsets[i]),
+                         rec.centre, rec.area);
+        const size_t ro = range_of(c.own[i]);
+        rec.own = local(c.own[i], ro);
+        rec.nei = kNoCell;
+        if (internal) {
+          const size_t rn = range_of(c.nei[i]);
+          if (rn == ro) {
+            rec.nei = local(c.nei[i], ro);
+          } else {
+            dest_[rn][c.slot_nei[i]] = FaceRec{rec.centre, rec.area, kNoCell, local(c.nei[i], rn)};
+          }
+        }
+        dest_[ro][c.slot_own[i]] = rec;
+      }
     };
     if (points_->mapped()) {
       // The page accounting of the mapped points must see every page before it is read, and is
       // not thread-safe: the chunk's labels are touched first, on this thread. If the pages were
       // dropped meanwhile, the first faces' pages are no longer counted: touch again (counted
       // afresh); a chunk that alone passes the cap goes face by face, touching as it reads.
-      const size_t n_labels = static_cast<size_t>(offsets_[n]);
+      const size_t n_labels = static_cast<size_t>(c.offsets[c.n]);
       const uint64_t before = points_->releases();
-      points_->touch(labels_.data(), n_labels);
+      points_->touch(c.labels.data(), n_labels);
       if (points_->releases() != before) {
         const uint64_t again = points_->releases();
-        points_->touch(labels_.data(), n_labels);
+        points_->touch(c.labels.data(), n_labels);
         if (points_->releases() != again) {
-          for (size_t i = 0; i < n; ++i) {
-            points_->touch(labels_.data() + offsets_[i], static_cast<size_t>(offsets_[i + 1] - offsets_[i]));
-            compute(i, i + 1);
+          for (size_t i = 0; i < c.n; ++i) {
+            points_->touch(c.labels.data() + c.offsets[i], static_cast<size_t>(c.offsets[i + 1] - c.offsets[i]));
+            compute_(i, i + 1);
           }
+          team_.start(0, compute_);  // nothing left: wait() returns at once
           return;
         }
       }
     }
-    team_.run(n, compute);
+    team_.start(c.n, compute_);
   }
 
   void read_boundary() {
@@ -126,25 +175,27 @@ class OrderedCentreStream : public CentreStream {
       throw FoamError(mesh_dir_.string() + ": the polyMesh files changed while reading");
     faces.skip(mesh_.n_internal_faces);
     owner.list().skip(static_cast<size_t>(mesh_.n_internal_faces));
+    FaceChunk& c = chunk_;
     for (int64_t done = 0; done < n_boundary;) {
-      size_t n = faces.next(kChunk, offsets_, labels_);
-      if (n == 0) break;
-      own_.resize(n);
-      owner.list().read_labels(own_.data(), n, 0, mesh_.n_cells);
-      geometry(n);
-      for (size_t i = 0; i < n; ++i) {
-        size_t r = range_of(own_[i]);
-        boundary_->add(r, FaceRec{geo_[i].centre, geo_[i].area, local(own_[i], r), kNoCell});
-      }
-      done += static_cast<int64_t>(n);
+      c.n = faces.next(kChunk, c.offsets, c.labels);
+      if (c.n == 0) break;
+      c.own.resize(c.n);
+      owner.list().read_labels(c.own.data(), c.n, 0, mesh_.n_cells);
+      make_room(*boundary_, c, false);
+      start_geometry(c, false);
+      team_.wait();
+      boundary_->settle();
+      done += static_cast<int64_t>(c.n);
     }
-    faces.next(kChunk, offsets_, labels_);  // the closing checks of the faces file
+    faces.next(kChunk, c.offsets, c.labels);  // the closing checks of the faces file
     owner.list().finish();
   }
 
-  // One chunk of internal faces into the open ranges; false when there were none left.
+  // One chunk of internal faces into the open ranges; false when there were none left. The
+  // next chunk is read from the files while the workers compute this one's geometry (on 2
+  // cores the reading was a third of the stream and ran alone).
   bool read_internal_chunk() {
-    if (face_ >= mesh_.n_internal_faces) {
+    if (!ahead_ && !parse_internal(chunk_)) {
       if (!neighbour_done_) {
         neighbour_->list().finish();
         neighbour_done_ = true;
@@ -152,27 +203,36 @@ class OrderedCentreStream : public CentreStream {
       owner_range_ = n_ranges_;  // every range is complete
       return false;
     }
+    if (ahead_) std::swap(chunk_, ahead_chunk_);
+    make_room(*internal_, chunk_, true);
+    start_geometry(chunk_, true);
+    {
+      ParallelFor::Join join(team_);
+      ahead_ = parse_internal(ahead_chunk_);
+      join.wait();
+    }
+    internal_->settle();
+    owner_range_ = range_of(chunk_.last_owner);
+    return true;
+  }
+
+  // Reads the next chunk of internal faces and checks their order; false when none is left.
+  bool parse_internal(FaceChunk& c) {
+    if (face_ >= mesh_.n_internal_faces) return false;
     size_t want = static_cast<size_t>(std::min<int64_t>(static_cast<int64_t>(kChunk), mesh_.n_internal_faces - face_));
-    size_t n = faces_->next(want, offsets_, labels_);
-    if (n != want) throw FoamError(mesh_dir_.string() + ": the faces file changed while reading");
-    own_.resize(n);
-    nei_.resize(n);
-    owner_->list().read_labels(own_.data(), n, 0, mesh_.n_cells);
-    neighbour_->list().read_labels(nei_.data(), n, 0, mesh_.n_cells);
-    for (size_t i = 0; i < n; ++i)
-      if (own_[i] < last_owner_ || nei_[i] <= own_[i])
+    c.n = faces_->next(want, c.offsets, c.labels);
+    if (c.n != want) throw FoamError(mesh_dir_.string() + ": the faces file changed while reading");
+    c.own.resize(c.n);
+    c.nei.resize(c.n);
+    owner_->list().read_labels(c.own.data(), c.n, 0, mesh_.n_cells);
+    neighbour_->list().read_labels(c.nei.data(), c.n, 0, mesh_.n_cells);
+    for (size_t i = 0; i < c.n; ++i)
+      if (c.own[i] < last_owner_ || c.nei[i] <= c.own[i])
         throw OrderViolation{};
       else
-        last_owner_ = own_[i];
-    geometry(n);
-    for (size_t i = 0; i < n; ++i) {
-      size_t ro = range_of(own_[i]), rn = range_of(nei_[i]);
-      FaceRec rec{geo_[i].centre, geo_[i].area, local(own_[i], ro), rn == ro ? local(nei_[i], rn) : kNoCell};
-      internal_->add(ro, rec);
-      if (rn != ro) internal_->add(rn, FaceRec{rec.centre, rec.area, kNoCell, local(nei_[i], rn)});
-    }
-    face_ += static_cast<int64_t>(n);
-    owner_range_ = range_of(last_owner_);
+        last_owner_ = c.own[i];
+    c.last_owner = last_owner_;
+    face_ += static_cast<int64_t>(c.n);
     return true;
   }
 
@@ -222,9 +282,16 @@ class OrderedCentreStream : public CentreStream {
   bool neighbour_done_ = false;
   int64_t face_ = 0;        // internal faces read
   int64_t last_owner_ = 0;  // owner of the last internal face read
-  size_t owner_range_ = 0;  // its range: every range below it is complete
-  std::vector<int64_t> offsets_, labels_, own_, nei_;
-  std::vector<FaceGeometry> geo_;
+  size_t owner_range_ = 0;  // range of the last owner whose records are in: every range below is complete
+  FaceChunk chunk_;         // the chunk whose records are being written
+  FaceChunk ahead_chunk_;   // the next one, read meanwhile
+  bool ahead_ = false;      // ahead_chunk_ holds a chunk
+  std::function<void(size_t, size_t)> compute_;  // start_geometry()'s loop body
+  // make_room(): records per range in the chunk (zero between chunks), the ranges it reached,
+  // and where their new records go.
+  std::vector<uint32_t> count_;
+  std::vector<size_t> touched_;
+  std::vector<FaceRec*> dest_;
   HugeVector<FaceRec> recs_, brecs_;
   CentreScratch scratch_;
   size_t next_range_ = 0;

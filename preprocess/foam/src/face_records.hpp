@@ -25,9 +25,11 @@ struct FaceRec {
 static_assert(sizeof(FaceRec) == 56, "the spill files and the memory plan assume 56 B per record");
 
 // Read buffers of the files open during a face pass (faces and its second cursor, owner,
-// neighbour, and in the ordered stream a second faces/owner pair for the boundary; 1 MiB each)
-// and the face chunk arrays: not available to records.
-inline constexpr uint64_t kIoReserve = 8ull << 20;
+// neighbour, and in the ordered stream a second faces/owner pair for the boundary; 1 MiB each),
+// the face chunk arrays, and the ordered stream's overshoot of the record cap (a chunk's
+// records are placed before the cap is checked: up to 2 x 32k records, 3.5 MiB): not
+// available to records.
+inline constexpr uint64_t kIoReserve = 12ull << 20;
 
 // Memory the records may use: the budget less the points held in memory and the read buffers,
 // never less than a quarter of the budget (a budget that small is exceeded by the buffers).

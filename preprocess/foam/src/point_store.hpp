@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "huge_pages.hpp"
+#include "parallel_for.hpp"
 
 namespace cfdtiles::foam {
 
@@ -37,7 +38,11 @@ std::filesystem::path temp_dir_or_default(const std::filesystem::path& dir);
 
 class PointStore {
  public:
-  PointStore(const std::filesystem::path& points_file, uint64_t memory_budget, const std::filesystem::path& temp_dir);
+  // With a team of threads, points that stay in memory and lie in a plain binary file as
+  // doubles are read by all of them at once (pread of one part each): the read is a copy into
+  // fresh memory, and faulting that memory in dominated it.
+  PointStore(const std::filesystem::path& points_file, uint64_t memory_budget, const std::filesystem::path& temp_dir,
+             ParallelFor* team = nullptr);
   ~PointStore();
   PointStore(const PointStore&) = delete;
   PointStore& operator=(const PointStore&) = delete;

@@ -3,7 +3,8 @@
 // needed last (the highest) are flushed to their own anonymous temp file. The ordered centre
 // stream takes the ranges in increasing order while it is still adding to the higher ones, so
 // with a banded mesh nothing is ever written; a mesh whose faces jump far ahead spills only
-// the far ranges. take(r) returns the file part and then the memory part: the add order.
+// the far ranges. take(r) returns the file part and then the memory part: the order of the
+// extends.
 #include <algorithm>
 #include <cstdint>
 #include <memory>
@@ -26,18 +27,27 @@ class RangeRecords {
         expected_(std::min<uint64_t>(expected, cap_)),
         temp_dir_(std::move(temp_dir)) {}
 
-  void add(size_t r, const Rec& rec) {
+  // Room for n more records at the end of range r; returns where they go. The pointer stays
+  // valid until the next extend(r), take(r) or settle(): the caller makes room in every range
+  // it needs first, then fills them (from any thread, each slot once), then calls settle().
+  Rec* extend(size_t r, size_t n) {
     HugeVector<Rec>& v = mem_[r];
     if (v.capacity() == 0) {
       if (!pool_.empty()) {
         v.swap(pool_.back());
         pool_.pop_back();
       } else {
-        v.reserve(expected_);
+        v.reserve(std::max<size_t>(expected_, n));
       }
     }
-    v.push_back(rec);
-    if (++held_ > cap_) spill();
+    const size_t old = v.size();
+    v.resize(old + n);  // not initialised (huge_pages.hpp): the caller fills every slot
+    held_ += n;
+    return v.data() + old;
+  }
+  // Spills once the records in memory pass the cap (so by at most one batch of extends).
+  void settle() {
+    if (held_ > cap_) spill();
   }
 
   // All records of range r in the order they were added, into `out` (its capacity is kept:
