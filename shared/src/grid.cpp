@@ -22,18 +22,30 @@ double edge(double min, double max, int64_t n, int64_t i) {
   return min + (max - min) * static_cast<double>(i) / static_cast<double>(n);
 }
 
-// Index of x among n slabs [edge(i) - tol, edge(i+1) - tol) (the last one closed), clamped:
-// the last i with x >= edge(i) - tol. edge() does not decrease with i, so that is one index.
-int64_t locate_axis(double x, double min, double max, int64_t n, double tol) {
-  const double length = max - min;
-  if (n <= 1 || !(length > 0)) return 0;
-  const double slabs = static_cast<double>(n);
-  const double t = (x - min + tol) / length * slabs;
-  // Fast path (most points): t farther from a slab end than rounding can move it or the edge.
+// round_half_away(q) for q >= 0, with fractional parts within tol_q below 1/2 taken as 1/2.
+// q - floor(q) is exact, so only the tolerance decides near a tie.
+double round_with_tolerance(double q, double tol_q) {
+  const double whole = std::floor(q);
+  return q - whole + tol_q >= 0.5 ? whole + 1 : whole;
+}
+
+}  // namespace
+
+AxisSlabs::AxisSlabs(double min_, double max_, int64_t n_, double tol_) : min(min_), max(max_), tol(tol_), n(n_) {
+  length = max - min;
+  slabs = static_cast<double>(n);
   // t's four roundings are <= 3 eps * n in slab units, an edge's (min + L*i/n, minus tol)
   // <= 3 eps * max(|min|,|max|) in length, i.e. * n / L in slab units; 16 covers both twice.
-  const double margin =
-      16 * std::numeric_limits<double>::epsilon() * slabs * (1 + std::max(std::fabs(min), std::fabs(max)) / length);
+  if (length > 0)
+    margin =
+        16 * std::numeric_limits<double>::epsilon() * slabs * (1 + std::max(std::fabs(min), std::fabs(max)) / length);
+}
+
+// The last i with x >= edge(i) - tol, clamped: edge() does not decrease with i, so that is one index.
+int64_t AxisSlabs::locate(double x) const {
+  if (n <= 1 || !(length > 0)) return 0;
+  const double t = (x - min + tol) / length * slabs;
+  // Fast path (most points): t farther from a slab end than rounding can move it or the edge.
   if (t >= margin && t < slabs - margin) {  // false for NaN
     const double whole = std::floor(t);
     if (t - whole >= margin && t - whole <= 1 - margin) return static_cast<int64_t>(whole);
@@ -46,15 +58,6 @@ int64_t locate_axis(double x, double min, double max, int64_t n, double tol) {
   while (i > 0 && x < edge(min, max, n, i) - tol) --i;
   return i;
 }
-
-// round_half_away(q) for q >= 0, with fractional parts within tol_q below 1/2 taken as 1/2.
-// q - floor(q) is exact, so only the tolerance decides near a tie.
-double round_with_tolerance(double q, double tol_q) {
-  const double whole = std::floor(q);
-  return q - whole + tol_q >= 0.5 ? whole + 1 : whole;
-}
-
-}  // namespace
 
 double coordinate_tolerance(double min, double max) {
   return kCoordinateUlps * std::numeric_limits<double>::epsilon() * std::max(std::fabs(min), std::fabs(max));
@@ -125,7 +128,7 @@ bool RegionGrid::contains(const glm::dvec3& p) const {
 std::array<int64_t, 3> RegionGrid::locate(const glm::dvec3& p) const {
   const glm::dvec3 t = tolerance();
   std::array<int64_t, 3> i{};
-  for (int d = 0; d < 3; ++d) i[d] = locate_axis(p[d], bounds.min[d], bounds.max[d], dims[d], t[d]);
+  for (int d = 0; d < 3; ++d) i[d] = AxisSlabs(bounds.min[d], bounds.max[d], dims[d], t[d]).locate(p[d]);
   return i;
 }
 
@@ -150,8 +153,26 @@ std::array<int64_t, 3> voxel_of(const RegionGrid& g, int64_t region, int lod, co
   const glm::dvec3 t = g.tolerance();
   const int64_t n = int64_t{1} << lod;
   std::array<int64_t, 3> v{};
-  for (int d = 0; d < 3; ++d) v[d] = locate_axis(p[d], b.min[d], b.max[d], n, t[d]);
+  for (int d = 0; d < 3; ++d) v[d] = AxisSlabs(b.min[d], b.max[d], n, t[d]).locate(p[d]);
   return v;
+}
+
+PointBinner::PointBinner(const RegionGrid& g, int lod) : grid_(g), lod_(lod), tol_(g.tolerance()) {
+  for (int d = 0; d < 3; ++d) regions_[d] = AxisSlabs(g.bounds.min[d], g.bounds.max[d], g.dims[d], tol_[d]);
+}
+
+PointBinner::Bin PointBinner::bin(const glm::dvec3& p) {
+  std::array<int64_t, 3> r{};
+  for (int d = 0; d < 3; ++d) r[d] = regions_[d].locate(p[d]);
+  const int64_t region = grid_.id(r[0], r[1], r[2]);
+  if (region != last_region_) {
+    const Box b = grid_.region_box(region);
+    for (int d = 0; d < 3; ++d) voxels_[d] = AxisSlabs(b.min[d], b.max[d], int64_t{1} << lod_, tol_[d]);
+    last_region_ = region;
+  }
+  Bin out{region, {}};
+  for (int d = 0; d < 3; ++d) out.voxel[d] = voxels_[d].locate(p[d]);
+  return out;
 }
 
 void check_max_lod(int max_lod, int halo, int components) {

@@ -168,7 +168,7 @@ TEST(GridTranslation, VoxelOfCoarserLodIsTheFinerOneHalved) {
 // exact faces otherwise) against the rule written out: the last index whose face, as region_box()
 // has it, minus the tolerance, is <= x. Points anywhere, near faces (within 0..20 tolerances), on
 // faces and on the next doubles beside them; boxes at the origin and up to 1e7 away.
-TEST(GridTranslation, LocateAndVoxelOfFollowTheRuleExactly) {
+TEST(GridTranslation, LocateVoxelOfAndThePointBinnerFollowTheRuleExactly) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> unit(0, 1);
   const glm::dvec3 origins[] = {{0, 0, 0}, {0.1, -0.3, 2}, {1e5, 1e3, 0}, {1e7, -1e7, 5e6}};
@@ -176,6 +176,10 @@ TEST(GridTranslation, LocateAndVoxelOfFollowTheRuleExactly) {
     const Box box{o, o + glm::dvec3{0.02, 0.03, 0.012}};
     const RegionGrid g = RegionGrid::make(box, 0.004);
     const glm::dvec3 tol = g.tolerance();
+    // The streaming binner (one per LoD, kept across points: its last-region cache is
+    // exercised by points of the same and of other regions) must agree bit for bit.
+    std::vector<cfdtiles::PointBinner> binners;
+    for (int lod = 0; lod <= 4; ++lod) binners.emplace_back(g, lod);
     for (int n = 0; n < 20000; ++n) {
       glm::dvec3 p;
       Index face_index{};
@@ -218,6 +222,9 @@ TEST(GridTranslation, LocateAndVoxelOfFollowTheRuleExactly) {
             if (p[d] >= face - tol[d]) vwant[d] = j;
           }
         ASSERT_EQ(cfdtiles::voxel_of(g, r, lod, p), vwant) << "point " << n << " LoD " << lod << " origin " << o.x;
+        const auto bin = binners[static_cast<size_t>(lod)].bin(p);
+        ASSERT_EQ(bin.region, r) << "point " << n << " LoD " << lod << " origin " << o.x;
+        ASSERT_EQ(bin.voxel, vwant) << "point " << n << " LoD " << lod << " origin " << o.x;
       }
     }
   }

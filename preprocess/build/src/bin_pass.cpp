@@ -67,6 +67,7 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
     PrefetchReader reader(source.open_piece(piece, plan.reader_budget, plan.reader_threads), plan.chunk_cells);
     CellChunk chunk;
     std::vector<double> vals(slots);
+    PointBinner binner(grid, settings.max_lod);
     for (;;) {
       throw_if_cancelled();
       const auto r0 = clock::now();
@@ -105,8 +106,7 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
           ++st.outside;
           continue;
         }
-        const int64_t region = grid.region_of(p);
-        const auto vx = voxel_of(grid, region, settings.max_lod, p);
+        const auto [region, vx] = binner.bin(p);
         writer.add(static_cast<uint32_t>(region),
                    {static_cast<uint16_t>(vx[0]), static_cast<uint16_t>(vx[1]), static_cast<uint16_t>(vx[2])},
                    vals.data());

@@ -76,6 +76,39 @@ constexpr int64_t tile_voxels(int lod, int halo) {
 // of LoD d+1 bit for bit, so voxel_of(d) == voxel_of(d+1) / 2 for every point.
 std::array<int64_t, 3> voxel_of(const RegionGrid& g, int64_t region, int lod, const glm::dvec3& p);
 
+// n slabs of one axis, [edge(i) - tol, edge(i+1) - tol) with edge(i) = min + (max-min)*i/n
+// (edge(0) = min, edge(n) = max exactly; the last slab is closed): the rule of locate() and
+// voxel_of(), with the constants of an axis computed once.
+struct AxisSlabs {
+  AxisSlabs() = default;
+  AxisSlabs(double min, double max, int64_t n, double tol);
+  // The slab of x, clamped to [0, n) (NaN: 0).
+  int64_t locate(double x) const;
+  double min = 0, max = 0, tol = 0, length = 0, slabs = 1, margin = 0;
+  int64_t n = 1;
+};
+
+// region_of() and voxel_of(g, region, lod, p) for a stream of points, identical to them: the
+// axes are set up once, and the voxel axes of the last region are kept (cells come in mesh
+// order, and most follow one of the same region).
+class PointBinner {
+ public:
+  PointBinner(const RegionGrid& g, int lod);
+  struct Bin {
+    int64_t region;
+    std::array<int64_t, 3> voxel;
+  };
+  Bin bin(const glm::dvec3& p);
+
+ private:
+  const RegionGrid& grid_;
+  int lod_;
+  glm::dvec3 tol_;
+  std::array<AxisSlabs, 3> regions_;
+  std::array<AxisSlabs, 3> voxels_;
+  int64_t last_region_ = -1;
+};
+
 // Checks a max LoD against kMaxLod; throws std::invalid_argument naming the tile size.
 void check_max_lod(int max_lod, int halo, int components);
 
