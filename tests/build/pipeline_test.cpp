@@ -1,5 +1,5 @@
-// The whole pipeline on cells held in memory: output independent of threads and of the
-// split into pieces (decomposed == reconstructed), pack + manifest round-trip through
+// The whole pipeline on cells held in memory: output independent of threads, of the split
+// into pieces (decomposed == reconstructed) and of the pyramids kept between passes, pack + manifest round-trip through
 // PackReader/parse_manifest, LoD-0 values and halos against the cells, lossy encodings.
 #include <gtest/gtest.h>
 
@@ -9,6 +9,7 @@
 #include <set>
 
 #include "cfdtiles/build/build_pipeline.hpp"
+#include "cfdtiles/build/lod_builder.hpp"
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
 #include "test_cells.hpp"
@@ -63,7 +64,7 @@ std::vector<std::vector<Cell>> split(std::vector<Cell> cells, size_t pieces, uns
   return out;
 }
 
-TEST(Pipeline, OutputIsIdenticalForAnyThreadCountAndPieceSplit) {
+TEST(Pipeline, OutputIsIdenticalForAnyThreadCountPieceSplitAndPyramidCache) {
   testing::TempDir tmp;
   const auto cells = area_cells(6000);
   const testing::MemorySource one_src(testing::p_and_u(), {cells});
@@ -79,6 +80,14 @@ TEST(Pipeline, OutputIsIdenticalForAnyThreadCountAndPieceSplit) {
   }
   outs.push_back(tmp.path() / "pieces");
   run_build(three, nullptr, info, options(outs.back(), 2));
+  // The tile pass rebuilding every pyramid, and reusing only some of the halo pass' ones (a
+  // cap of about two partitions of 3 regions), gives the same bytes as reusing them all.
+  for (uint64_t cap : {uint64_t{0}, 7 * pyramid_bytes(3, 4)}) {
+    outs.push_back(tmp.path() / std::string("cache").append(std::to_string(cap)));
+    BuildOptions o = options(outs.back(), 2);
+    o.pyramid_cache_bytes = cap;
+    run_build(one_src, nullptr, info, o);
+  }
   for (size_t i = 1; i < outs.size(); ++i) {
     SCOPED_TRACE(outs[i].string());
     EXPECT_EQ(testing::read_file(outs[0] / "tiles.pack"), testing::read_file(outs[i] / "tiles.pack"));

@@ -142,7 +142,9 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   // Pass 2: halo parts; pass 3: tiles.
   std::optional<PartStore> store;
   double parts_seconds = 0;
+  PyramidCache cache(o.pyramid_cache_bytes.value_or(plan.pyramid_cache_bytes));
   if (o.halo) {
+    ctx.cache = &cache;
     store.emplace(scratch.path() / "parts.bin", o.max_lod, layout.slots);
     parts_seconds = publish_parts(ctx, *store, progress);
   }

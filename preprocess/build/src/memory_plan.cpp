@@ -54,6 +54,7 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
   // Enough partitions that the workers share the load; partitioning does not change output.
   const int64_t balanced = (regions + 4 * p.lod_threads - 1) / (4 * p.lod_threads);
   p.regions_per_part = std::clamp<int64_t>(std::min(per_part, balanced), 1, std::max<int64_t>(1, regions));
+  p.pyramid_cache_bytes = halo ? budget / 4 : 0;
   return p;
 }
 

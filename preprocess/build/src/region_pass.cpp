@@ -72,6 +72,11 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
         if (partition_empty(ctx, part)) return;
         auto acc = accumulate(ctx, part);
         const int64_t first = ctx.parts->first_region(part);
+        const uint64_t keep_bytes =
+            static_cast<uint64_t>(std::count_if(acc.begin(), acc.end(), [](const auto& a) { return a != nullptr; })) *
+            pyramid_bytes(ctx.max_lod, ctx.layout->slots);
+        const bool keep = ctx.cache && ctx.cache->reserve(keep_bytes);
+        std::vector<PyramidCache::Entry> kept;
         for (size_t i = 0; i < acc.size(); ++i) {
           if (!acc[i] || loop.failed()) continue;
           throw_if_cancelled();
@@ -79,8 +84,10 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
           RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
           acc[i].reset();
           store.put(ctx.slot_of[static_cast<size_t>(region)], extract_parts(pyr, *ctx.layout));
+          if (keep) kept.emplace_back(region, std::move(pyr));
           done.fetch_add(1);
         }
+        if (keep) ctx.cache->put(part, keep_bytes, std::move(kept));
       },
       [&] { progress.update(static_cast<uint64_t>(done.load())); });
   progress.end();
@@ -108,23 +115,35 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
       [&](int64_t part) {
         std::vector<EncodedRegion> encoded;
         if (!partition_empty(ctx, part)) {
-          auto t0 = clock::now();
-          auto acc = accumulate(ctx, part);
-          double lod = since(t0), write = 0;
-          const int64_t first = ctx.parts->first_region(part);
           NeighbourParts nb;
-          for (size_t i = 0; i < acc.size(); ++i) {
-            if (!acc[i] || loop.failed()) continue;
-            throw_if_cancelled();
-            const int64_t region = first + static_cast<int64_t>(i);
-            t0 = clock::now();
-            RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
-            acc[i].reset();
-            lod += since(t0);
-            t0 = clock::now();
+          double lod = 0, write = 0;
+          auto encode = [&](int64_t region, const RegionPyramid& pyr) {
+            const auto t0 = clock::now();
             if (store) load_neighbours(ctx, *store, region, nb);
             encoded.push_back(encode_region(region, *ctx.grid, pyr, *ctx.layout, nb, settings));
             write += since(t0);
+          };
+          if (auto kept = ctx.cache ? ctx.cache->take(part) : std::nullopt) {
+            for (auto& [region, pyr] : *kept) {
+              if (loop.failed()) break;
+              throw_if_cancelled();
+              encode(region, pyr);
+              pyr = RegionPyramid{};  // freed as soon as it is encoded
+            }
+          } else {
+            auto t0 = clock::now();
+            auto acc = accumulate(ctx, part);
+            lod += since(t0);
+            const int64_t first = ctx.parts->first_region(part);
+            for (size_t i = 0; i < acc.size(); ++i) {
+              if (!acc[i] || loop.failed()) continue;
+              throw_if_cancelled();
+              t0 = clock::now();
+              RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
+              acc[i].reset();
+              lod += since(t0);
+              encode(first + static_cast<int64_t>(i), pyr);
+            }
           }
           add_time(lod_time, lod);
           add_time(write_time, write);

@@ -6,7 +6,8 @@
 //   encoded tiles of one partition (a run of consecutive regions) plus one region's
 //   pyramid and halo buffers. The partition size follows from that; if even one region does
 //   not fit, fewer workers run, and if one worker cannot hold one region the build is
-//   refused with the numbers (raise the budget or lower the max LoD).
+//   refused with the numbers (raise the budget or lower the max LoD). With a halo, another
+//   quarter (pass 1's, free by then) keeps the pyramids the halo pass built for the tile pass.
 #include <cstddef>
 #include <cstdint>
 
@@ -21,8 +22,9 @@ struct MemoryPlan {
   size_t chunk_cells = 0;       // cells per read chunk
   size_t scan_chunk_bytes = 0;  // read buffer when scanning a partition
   int64_t regions_per_part = 1;
-  uint64_t region_bytes = 0;        // pass-2 memory per region of a partition
-  uint64_t worker_fixed_bytes = 0;  // pass-2 memory per worker besides the partition
+  uint64_t region_bytes = 0;         // pass-2 memory per region of a partition
+  uint64_t worker_fixed_bytes = 0;   // pass-2 memory per worker besides the partition
+  uint64_t pyramid_cache_bytes = 0;  // pyramids kept from the halo pass for the tile pass
 };
 
 MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo);

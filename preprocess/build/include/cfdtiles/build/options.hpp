@@ -26,6 +26,9 @@ struct BuildOptions {
   bool skip_invalid = false;       // drop cells with NaN/Inf instead of failing
   std::filesystem::path temp_dir;  // scratch files; default: inside the temporary dataset dir
   bool progress = true;            // progress bar / lines on stderr
+  // Pyramids the halo pass keeps for the tile pass (pyramid_cache.hpp). The memory plan's
+  // share by default; 0 makes the tile pass rebuild them all (tests compare the two).
+  std::optional<uint64_t> pyramid_cache_bytes;
 };
 
 struct SourceInfo {

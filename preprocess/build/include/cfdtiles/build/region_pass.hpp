@@ -1,7 +1,7 @@
 #pragma once
 // Pass 2 (and 3): regions from their buckets, in parallel by partition.
 //   publish_parts: each region's pyramid → its boundary parts into the PartStore (only
-//                  needed with a halo).
+//                  needed with a halo); the pyramids are kept in ctx.cache while it has room.
 //   write_tiles:   each region's pyramid + its neighbours' parts → encoded tiles, handed to
 //                  the PackWriter strictly in region order (a worker that finishes early
 //                  waits for its turn), so the pack is byte-identical for any thread count.
@@ -11,6 +11,7 @@
 
 #include "cfdtiles/build/bin_pass.hpp"
 #include "cfdtiles/build/part_store.hpp"
+#include "cfdtiles/build/pyramid_cache.hpp"
 #include "cfdtiles/build/tile_encoder.hpp"
 #include "cfdtiles/pack.hpp"
 
@@ -26,6 +27,7 @@ struct RegionPassContext {
   int max_lod = 0;
   std::vector<int64_t> slot_of;  // per region id: index among non-empty regions, -1 if empty
   int64_t nonempty = 0;
+  PyramidCache* cache = nullptr;  // publish_parts keeps pyramids there for write_tiles
 };
 
 struct TilePassResult {
