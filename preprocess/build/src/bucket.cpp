@@ -15,6 +15,7 @@ namespace {
 // Past this many partitions a writer does not keep one descriptor per partition open
 // (the default RLIMIT_NOFILE is 1024 and other stages need descriptors too).
 constexpr int64_t kMaxOpenParts = 256;
+constexpr size_t kMaxPartBuffer = size_t{1} << 20;
 }  // namespace
 
 std::filesystem::path bucket_path(const std::filesystem::path& dir, size_t piece, int64_t part) {
@@ -25,7 +26,10 @@ BucketWriter::BucketWriter(std::filesystem::path dir, size_t piece, const Partit
                            size_t buffer_bytes)
     : dir_(std::move(dir)), piece_(piece), parts_(parts), record_(record_size(values)) {
   const auto n = static_cast<size_t>(parts_.parts());
-  size_t per = buffer_bytes / std::max<size_t>(1, n);
+  // At most 1 MiB per partition: that already makes the writes large, and every byte of the
+  // arena is fresh memory the kernel zeroes on first touch (32 MiB of it cost the binner
+  // ~30 ms on a 1 M-cell case with 8 partitions).
+  size_t per = std::min(buffer_bytes / std::max<size_t>(1, n), kMaxPartBuffer);
   per = std::max(per - per % record_, record_);
   per_part_capacity_ = per;
   keep_open_ = parts_.parts() <= kMaxOpenParts;
