@@ -118,10 +118,9 @@ PointStore::PointStore(const std::filesystem::path& points_file, uint64_t memory
   }
   list.finish();
   if (bytes == 0) return;
-  // The map starts one page past a 2 MiB boundary: the page cache holds the file in large
-  // folios, and a fault on a PMD-aligned mapping maps a whole 2 MiB folio at once, which would
-  // make RSS jump by 2 MiB per touched block. Off alignment, a fault maps at most the kernel's
-  // fault-around window (64 KiB), which is what touch() counts.
+  // The map starts one page past a 2 MiB boundary, so that no fault maps a PMD (a whole 2 MiB
+  // page table entry at once); a fault may still map the whole large folio around the page,
+  // which is why touch() counts 2 MiB blocks of the file.
   constexpr size_t kPmd = size_t{2} << 20, kSmall = 4096;
   reserve_bytes_ = bytes + kPmd + kSmall;
   reserve_ = ::mmap(nullptr, reserve_bytes_, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);

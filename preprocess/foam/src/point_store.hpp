@@ -6,8 +6,10 @@
 // until they are dropped, so users report the labels they use with touch(): once the pages
 // touched since the last drop exceed budget/8 they are all dropped (MADV_DONTNEED), which keeps
 // RSS bounded even for boundary faces, whose points lie all over the file. Pages are counted in
-// aligned 64 KiB blocks: a read fault maps the cached pages around it too (the kernel's
-// fault_around_bytes, 64 KiB by default), so counting 4 KiB pages undercounts up to 16x.
+// aligned 2 MiB blocks: a read fault maps the cached pages around it too, and a recent kernel
+// maps the whole large folio the page lies in (up to 2 MiB, aligned in the file; measured on
+// Linux 6.18: 64 KiB blocks, the fault-around window, let the map reach 67 MiB of RSS against
+// a 16 MiB cap on a 7.9 M-cell case).
 #include <cstdint>
 #include <filesystem>
 #include <glm/vec3.hpp>
@@ -72,7 +74,7 @@ class PointStore {
   void release_pages();
 
  private:
-  static constexpr uint64_t kBlock = 64 << 10;
+  static constexpr uint64_t kBlock = uint64_t{2} << 20;  // the largest folio with 4 KiB pages
   HugeVector<glm::dvec3> memory_;  // huge pages: 34 MB of points in ~17 faults, not 8,000
   std::vector<uint64_t> touched_;  // one bit per block of the map
   uint64_t pages_ = 0;             // bits set in touched_ (blocks)
