@@ -25,6 +25,8 @@ class PatchFaceStreamImpl : public PatchFaceStream {
     }
     std::sort(selected_.begin(), selected_.end(),
               [&](size_t a, size_t b) { return mesh.patches[a].start_face < mesh.patches[b].start_face; });
+    // Points past 64 MiB stay in a map whose touched pages are counted (touch() below) and
+    // dropped past the cap: wall faces reach points all over the file.
     if (!selected_.empty()) points_ = std::make_unique<PointStore>(find_file(mesh_dir, "points"), 256ull << 20, "");
   }
 
@@ -49,6 +51,7 @@ class PatchFaceStreamImpl : public PatchFaceStream {
       size_t i = pos_++;
       if (face_ < p.start_face) continue;
       points.clear();
+      points_->touch(labels_.data() + offsets_[i], static_cast<size_t>(offsets_[i + 1] - offsets_[i]));
       for (int64_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
         points.push_back(points_->data()[labels_[static_cast<size_t>(k)]]);
       patch_index = selected_[sel_];
