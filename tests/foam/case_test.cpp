@@ -115,6 +115,43 @@ TEST(CaseVariants, EveryFormatGivesIdenticalCentresAndFields) {
   EXPECT_EQ(base_u[3 * 5 + 1], -5.0);
 }
 
+// The bounds are the exact extremes of the points file, wherever in it they lie, in binary and
+// gzip; a truncated points file fails with a message that says so.
+TEST(CaseVariants, PointBoundsAreTheExactExtremesAndATruncatedFileFails) {
+  auto mesh = testing::hex_block(20, 20, 20);
+  // Extremes inside the list (the box corners are its first and last points).
+  const size_t n = mesh.points.size();
+  mesh.points[n / 2 + 11] = {-1.5, 100.25, -2};
+  mesh.points[n / 3 + 7] = {200, -3.125, 150.5};
+  glm::dvec3 lo(INFINITY), hi(-INFINITY);
+  for (const auto& p : mesh.points) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  Variant binary;
+  binary.binary = true;
+  Variant gz = binary;
+  gz.gz = true;
+  for (const Variant& v : {binary, gz}) {
+    SCOPED_TRACE(v.name());
+    TempDir dir;
+    testing::write_case(dir.path(), mesh, v);
+    const Bounds b = Case::open(dir.path()).point_bounds();
+    EXPECT_EQ(b.min, lo);
+    EXPECT_EQ(b.max, hi);
+    if (v.binary && !v.gz) {
+      const auto points = dir.path() / "constant" / "polyMesh" / "points";
+      std::filesystem::resize_file(points, std::filesystem::file_size(points) / 2);
+      try {
+        Case::open(dir.path()).point_bounds();
+        ADD_FAILURE() << "a truncated points file gave bounds";
+      } catch (const FoamError& e) {
+        EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+      }
+    }
+  }
+}
+
 TEST(CaseVariants, TinyMemoryBudgetSpillsAndGivesTheSameCentres) {
   auto mesh = testing::hex_block(10, 9, 8);
   TempDir dir;
