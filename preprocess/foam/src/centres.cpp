@@ -251,8 +251,8 @@ bool ordered_stream_applies(const std::filesystem::path& mesh_dir, const MeshInf
 }  // namespace
 
 std::unique_ptr<PointStore> open_points(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
-                                        const ReadOptions& opt, ParallelFor* team) {
-  auto points = std::make_unique<PointStore>(find_file(mesh_dir, "points"), opt.memory_budget, opt.temp_dir, team);
+                                        const ReadOptions& opt) {
+  auto points = std::make_unique<PointStore>(find_file(mesh_dir, "points"), opt.memory_budget, opt.temp_dir);
   if (static_cast<int64_t>(points->size()) != mesh.n_points)
     throw FoamError(mesh_dir.string() + ": the points file changed while reading");
   return points;

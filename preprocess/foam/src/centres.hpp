@@ -24,7 +24,7 @@ namespace cfdtiles::foam {
 
 // The points of the piece for a centre stream, checked against the mesh's point count.
 std::unique_ptr<PointStore> open_points(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
-                                        const ReadOptions& opt, ParallelFor* team = nullptr);
+                                        const ReadOptions& opt);
 
 // Thrown by the ordered stream when the internal faces are not in upper-triangular order (not
 // an error: make_centre_stream's stream then restarts with the general one).

@@ -65,7 +65,7 @@ class OrderedCentreStream : public CentreStream {
   void start() {
     started_ = true;
     if (mesh_.n_cells == 0) return;
-    points_ = open_points(mesh_dir_, mesh_, opt_, &team_);
+    points_ = open_points(mesh_dir_, mesh_, opt_);
     const uint64_t avail = record_budget(opt_.memory_budget, points_->resident_bytes());
     // A range's records (about 2 per face) in an eighth of what records may use.
     double per_cell = 2.0 * sizeof(FaceRec) * static_cast<double>(mesh_.n_faces) / static_cast<double>(mesh_.n_cells);

@@ -37,13 +37,6 @@ class ListReader {
   void read_scalars(double* out, size_t n);
   // Moves past the next n elements: binary payloads by length (a seek), text by parsing them.
   void skip(size_t n);
-  // Absolute file offset of the next element when the rest of the payload can be read in place
-  // by offset (binary, not uniform, a plain file, 8-byte scalars: the bytes are the doubles);
-  // -1 otherwise. A big list is then pread on several threads (Scanner::plain_fd) and skip()ped.
-  int64_t raw_offset() {
-    if (!fmt_.binary || uniform_ || elem_ == Elem::label || fmt_.scalar_bytes != 8 || sc_.plain_fd() < 0) return -1;
-    return static_cast<int64_t>(sc_.offset());
-  }
   // Expects the closing ')' or '}' once every element was read.
   void finish();
 

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <string>
@@ -58,33 +57,8 @@ void TempFile::read_at(uint64_t offset, void* dst, size_t bytes) const {
   }
 }
 
-namespace {
-
-// Reads bytes [0, n) of the file at `offset` into dst with pread on the team's threads; false
-// if the file ends first (the caller then reads serially, which reports where it ends).
-bool pread_parallel(int fd, uint64_t offset, char* dst, size_t n, ParallelFor& team) {
-  std::atomic<bool> short_read{false};
-  team.run(
-      n,
-      [&](size_t b, size_t e) {
-        while (b < e && !short_read) {
-          ssize_t got = ::pread(fd, dst + b, e - b, static_cast<off_t>(offset + b));
-          if (got < 0 && errno == EINTR) continue;
-          if (got <= 0) {
-            short_read = true;
-            return;
-          }
-          b += static_cast<size_t>(got);
-        }
-      },
-      size_t{4} << 20, 2);
-  return !short_read;
-}
-
-}  // namespace
-
 PointStore::PointStore(const std::filesystem::path& points_file, uint64_t memory_budget,
-                       const std::filesystem::path& temp_dir, ParallelFor* team) {
+                       const std::filesystem::path& temp_dir) {
   ListFile file(points_file, Elem::vector, {"vectorField"}, "points");
   ListReader& list = file.list();
   n_ = static_cast<size_t>(list.size());
@@ -92,15 +66,6 @@ PointStore::PointStore(const std::filesystem::path& points_file, uint64_t memory
   constexpr size_t kChunk = 1 << 16;
   if (bytes <= memory_budget / 4) {
     memory_.resize(n_);
-    const int64_t at = list.raw_offset();
-    if (team && team->threads() > 1 && at >= 0 && n_ > 0 &&
-        pread_parallel(list.scanner().plain_fd(), static_cast<uint64_t>(at), reinterpret_cast<char*>(memory_.data()),
-                       bytes, *team)) {
-      list.skip(n_);
-      list.finish();
-      data_ = memory_.data();
-      return;
-    }
     for (size_t done = 0; done < n_; done += kChunk) {
       size_t m = std::min(kChunk, n_ - done);
       list.read_scalars(&memory_[done].x, m);

@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "huge_pages.hpp"
-#include "parallel_for.hpp"
 
 namespace cfdtiles::foam {
 
@@ -40,11 +39,7 @@ std::filesystem::path temp_dir_or_default(const std::filesystem::path& dir);
 
 class PointStore {
  public:
-  // With a team of threads, points that stay in memory and lie in a plain binary file as
-  // doubles are read by all of them at once (pread of one part each): the read is a copy into
-  // fresh memory, and faulting that memory in dominated it.
-  PointStore(const std::filesystem::path& points_file, uint64_t memory_budget, const std::filesystem::path& temp_dir,
-             ParallelFor* team = nullptr);
+  PointStore(const std::filesystem::path& points_file, uint64_t memory_budget, const std::filesystem::path& temp_dir);
   ~PointStore();
   PointStore(const PointStore&) = delete;
   PointStore& operator=(const PointStore&) = delete;
@@ -75,9 +70,9 @@ class PointStore {
 
  private:
   static constexpr uint64_t kBlock = uint64_t{2} << 20;  // the largest folio with 4 KiB pages
-  HugeVector<glm::dvec3> memory_;  // huge pages: 34 MB of points in ~17 faults, not 8,000
-  std::vector<uint64_t> touched_;  // one bit per block of the map
-  uint64_t pages_ = 0;             // bits set in touched_ (blocks)
+  HugeVector<glm::dvec3> memory_;                        // huge pages: 34 MB of points in ~17 faults, not 8,000
+  std::vector<uint64_t> touched_;                        // one bit per block of the map
+  uint64_t pages_ = 0;                                   // bits set in touched_ (blocks)
   uint64_t page_cap_ = 0;
   uint64_t releases_ = 0;
   void* reserve_ = nullptr;  // address space the map lies in (see the constructor)

@@ -51,10 +51,6 @@ class Scanner {
   // Binary payload: exactly n bytes from the cursor (no whitespace skipping).
   void read_raw(void* dst, size_t n, const char* what);
   void skip_raw(uint64_t n, const char* what);
-  // The descriptor of a plain (not gzip) file, for pread() of a big payload on several threads
-  // at offset()-relative positions; -1 for gzip. pread does not move the cursor: skip_raw()
-  // past what was read that way.
-  int plain_fd() const { return gz_ ? -1 : fd_; }
   // Repositions to an absolute byte offset (line numbers are unknown afterwards).
   void seek(uint64_t abs_offset);
   // The byte at the cursor without skipping anything; -1 at the end.
