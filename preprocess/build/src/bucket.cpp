@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <memory>
 #include <new>
 #include <span>
 #include <string>
@@ -80,7 +81,10 @@ void scan_partition(const std::filesystem::path& dir, const std::vector<std::vec
                     int values, size_t chunk_bytes, const std::function<void(const BucketRecord&)>& fn) {
   const size_t rec = record_size(values);
   const size_t chunk = std::max(rec, chunk_bytes - chunk_bytes % rec);
-  std::vector<uint8_t> buf(chunk);
+  // Not zero-filled: read() writes every byte that is used (a zeroed buffer cost a memset of
+  // the whole chunk per partition and pass).
+  std::unique_ptr<uint8_t[]> storage(new uint8_t[chunk]);
+  const std::span<uint8_t> buf(storage.get(), chunk);
   for (size_t piece = 0; piece < records.size(); ++piece) {
     const uint64_t expected = records[piece][static_cast<size_t>(part)];
     if (expected == 0) continue;

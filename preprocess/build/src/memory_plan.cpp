@@ -31,7 +31,8 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
   // chunk being binned, the reader's own, and the read-ahead queue (prefetch_reader.hpp).
   const uint64_t cell_bytes = 5 * (24 + 8 * static_cast<uint64_t>(slots));
   p.chunk_cells = static_cast<size_t>(std::clamp<uint64_t>(budget / 64 / cell_bytes, 1024, 65536));
-  p.scan_chunk_bytes = static_cast<size_t>(std::clamp<uint64_t>(budget / 64, 64 << 10, 4 << 20));
+  // 1 MiB reads are large already; more is fresh memory per worker to fault in.
+  p.scan_chunk_bytes = static_cast<size_t>(std::clamp<uint64_t>(budget / 64, 64 << 10, 1 << 20));
 
   uint64_t tiles = 0;  // encoded tiles of one region, worst case (incompressible)
   for (int d = 0; d <= max_lod; ++d) tiles += static_cast<uint64_t>(tile_voxels(d, halo)) * (4 * slots + 1) + 64;
