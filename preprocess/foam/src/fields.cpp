@@ -82,8 +82,8 @@ class FieldStreamImpl : public FieldStream {
 
   bool next(std::vector<double>& out, size_t max_cells) override {
     const size_t comps = static_cast<size_t>(head_.info.components);
-    out.clear();
     if (done_ == n_cells_) {
+      out.clear();
       if (list_ && !closed_) {
         list_->finish();
         head_.sc->expect(';', "ending the internalField entry");
@@ -93,7 +93,7 @@ class FieldStreamImpl : public FieldStream {
     }
     size_t n =
         static_cast<size_t>(std::min<int64_t>(static_cast<int64_t>(std::max<size_t>(1, max_cells)), n_cells_ - done_));
-    out.resize(n * comps);
+    out.resize(n * comps);  // not cleared first: that would zero-fill it for every chunk
     if (list_) {
       list_->read_scalars(out.data(), n);
     } else {

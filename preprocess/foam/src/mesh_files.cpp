@@ -122,10 +122,14 @@ void FaceReader::skip(int64_t n) {
 
 size_t FaceReader::next(size_t max_faces, std::vector<int64_t>& offsets, std::vector<int64_t>& labels) {
   offsets.clear();
-  labels.clear();
   offsets.push_back(0);
+  // A faceCompactList chunk overwrites `labels` whole after one resize, so it is not cleared
+  // here: clear() + resize() would zero-fill it again for every chunk (~128 MB of memset per
+  // 1 M cells). A faceList chunk appends.
+  if (!compact_) labels.clear();
   size_t n = static_cast<size_t>(std::min<int64_t>(static_cast<int64_t>(max_faces), n_faces_ - done_));
   if (n == 0) {
+    labels.clear();
     if (done_ == n_faces_ && !closed_) {
       if (compact_) {
         if (offsets_->remaining() == 0 && labels_->remaining() > 0)
