@@ -33,6 +33,7 @@ export function renderControls(gui, api) {
   const ui = {
     barbColor: p0.barbColor || 'xyz',
     transfer: p0.transfer || 'flat',
+    interpolation: p0.interpolation || 'linear',
     stepsPerVoxel: p0.stepsPerVoxel || 2,
     nanColor: '#ff00ff',
     sliceOn: false,
@@ -54,6 +55,10 @@ export function renderControls(gui, api) {
   };
   const folder = gui.addFolder('Rendering');
   folder.add(ui, 'transfer', ['flat', 'ramp']).name('volume opacity').onChange((v) => api.setParams({transfer: v}));
+  // nearest: each voxel's own value (blocks, like cell data); linear: trilinear between voxels.
+  folder.add(ui, 'interpolation', ['linear', 'nearest']).name('interpolation').onChange((v) => api.setParams({
+    interpolation: v
+  }));
   folder.add(ui, 'stepsPerVoxel', 0.5, 8, 0.5).name('ray steps / voxel').onFinishChange((v) => api.setParams({
     stepsPerVoxel: v
   }));

@@ -32,6 +32,10 @@ const DEFAULTS = {
   barbFilter: {},
   showInferred: false,
   flagAware: true,  // with params.flags: ray-march with the flag-aware sampler where `_flags` is loaded
+  // 'nearest': every sample is the value of the voxel it lies in (piecewise constant, like cell
+  // data in a CFD post-processor; at LoDs whose voxels are as small as the cells it is the
+  // cells' own values, docs/accuracy.md). 'linear': trilinear (flag-aware as above).
+  interpolation: 'linear',
   slice: null,
   nanColor: [1, 0, 1, 1],
   transfer: 'flat',
@@ -110,6 +114,13 @@ export function createRenderer(canvas, opts = {}) {
   gl.bufferData(gl.ARRAY_BUFFER, arrow, gl.STATIC_DRAW);
   const arrowVertices = arrow.length / 6;
 
+  // Bound over a value texture's own LINEAR filtering for params.interpolation 'nearest'.
+  const nearestSampler = gl.createSampler();
+  gl.samplerParameteri(nearestSampler, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+  gl.samplerParameteri(nearestSampler, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+  for (const w of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R])
+    gl.samplerParameteri(nearestSampler, w, gl.CLAMP_TO_EDGE);
+
   // A 1x1x1 "measured" flags texture for regions drawn without flags: the flags sampler
   // must always see a complete R8UI texture, even where the shader does not read it.
   const noFlags = gl.createTexture();
@@ -138,8 +149,8 @@ export function createRenderer(canvas, opts = {}) {
 
   let target = null;
   let geometry = null;  // {vao, vbo, ibo, count, offset, bytes}
-  // flagAware: regions ray-marched with the flag-aware sampler in the last frame
-  let frame = {drawCalls: 0, barbs: 0, flagAware: 0};
+  // flagAware / nearest: regions ray-marched with the flag-aware / nearest sampler in the last frame
+  let frame = {drawCalls: 0, barbs: 0, flagAware: 0, nearest: 0};
   let uploadCounter = 0;  // uid per upload: a new flags tile regenerates barb sets
 
   function barbSet(entry, flags, params, slice) {
@@ -281,6 +292,7 @@ export function createRenderer(canvas, opts = {}) {
     p.i1('u_depth', 2);
     p.i1('u_tex', 0);
     p.i1('u_flags', 3);
+    const nearest = params.interpolation === 'nearest';
     gl.bindVertexArray(cubeVao);
     // Back to front by distance of the box centre (same-size grid boxes: exact order).
     const sorted = items
@@ -299,16 +311,20 @@ export function createRenderer(canvas, opts = {}) {
       const tc = haloTexcoordTransform(e.lod, e.halo);
       gl.activeTexture(gl.TEXTURE0);
       gl.bindTexture(gl.TEXTURE_3D, e.tex);
+      gl.bindSampler(0, nearest ? nearestSampler : null);
       // Flag-aware sampling needs the region's flags tile at the same LoD and shape.
       // Only when asked for (params.flags): barbs mode loads flags tiles for its own filter, and
       // tiles stay resident after flags are turned off; neither should change the sampling.
       const flags =
-          params.flagAware && params.flags === true && it.flags && it.flags.flagTex && it.flags.n === e.n ? it.flags : null;
+          !nearest && params.flagAware && params.flags === true && it.flags && it.flags.flagTex && it.flags.n === e.n ?
+          it.flags :
+          null;
       gl.activeTexture(gl.TEXTURE3);
       gl.bindTexture(gl.TEXTURE_3D, flags ? flags.flagTex : noFlags);
       p.i1('u_flagAware', flags ? 1 : 0);
       p.i1('u_edge', e.n);
       if (flags) frame.flagAware++;
+      if (nearest) frame.nearest++;
       p.f3('u_bmin', new Float32Array(b.min));
       p.f3('u_bmax', new Float32Array(b.max));
       p.f1('u_tcScale', tc.scale);
@@ -322,6 +338,7 @@ export function createRenderer(canvas, opts = {}) {
       gl.drawElements(gl.TRIANGLES, 36, gl.UNSIGNED_SHORT, 0);
       frame.drawCalls++;
     }
+    gl.bindSampler(0, null);
     gl.bindVertexArray(null);
     gl.disable(gl.BLEND);
     gl.disable(gl.CULL_FACE);
@@ -382,7 +399,7 @@ export function createRenderer(canvas, opts = {}) {
     },
     render(view, drawList, params) {
       if (contextLost) return;
-      frame = {drawCalls: 0, barbs: 0, flagAware: 0};
+      frame = {drawCalls: 0, barbs: 0, flagAware: 0, nearest: 0};
       const p = resolveParams(params || {});
       const w = Math.max(1, Math.round(view.width)), h = Math.max(1, Math.round(view.height));
       if (canvas.width !== w) canvas.width = w;
@@ -414,6 +431,7 @@ export function createRenderer(canvas, opts = {}) {
         drawCalls: frame.drawCalls,
         barbs: frame.barbs,
         flagAwareRegions: frame.flagAware,
+        nearestRegions: frame.nearest,
         textureFormat: useFloat32 ? 'r32f' : 'r16f',
         contextLost,
         floatLinear,
@@ -434,6 +452,7 @@ export function createRenderer(canvas, opts = {}) {
       for (const p of Object.values(progs)) p.dispose();
       gl.deleteTexture(lut);
       gl.deleteTexture(noFlags);
+      gl.deleteSampler(nearestSampler);
       gl.deleteBuffer(arrowVbo);
       gl.deleteBuffer(cubeVbo);
       gl.deleteBuffer(cubeIbo);

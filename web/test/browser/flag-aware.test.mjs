@@ -107,11 +107,11 @@ describe('flag-aware sampling in the client (headless Chromium)', {skip: why || 
     if (ds) ds.cleanup();
   });
 
-  async function shot(label, {range, flags, flagAware}) {
-    const s = await page.evaluate(({range, flags, flagAware}) => {
-      window.cfdtiles.setParams({range, flags, flagAware});
+  async function shot(label, {range, flags, flagAware, interpolation = 'linear'}) {
+    const s = await page.evaluate(({range, flags, flagAware, interpolation}) => {
+      window.cfdtiles.setParams({range, flags, flagAware, interpolation});
       return window.cfdtiles.ready();
-    }, {range, flags, flagAware});
+    }, {range, flags, flagAware, interpolation});
     assert.equal(s.error, null);
     assert.equal(s.missing.length, 0, JSON.stringify(s.missing));
     const png = await page.screenshot();
@@ -131,6 +131,24 @@ describe('flag-aware sampling in the client (headless Chromium)', {skip: why || 
         if (p.some((v, c) => Math.abs(v - bg[c]) > TOL)) out.push({x, y, p});
       }
     return {bg, pixels: out};
+  }
+
+  // Expected colour of the value 0.375: the LUT at t = 0.5, i.e. halfway between entries 127 and
+  // 128 (LINEAR). A pixel is bg + A (C - bg) for some opacity A when only that value was composited.
+  const lut = colormapLUT('viridis');
+  const C = [0, 1, 2].map((c) => (lut[4 * 127 + c] + lut[4 * 128 + c]) / 2);
+  function offHue({bg, pixels}) {
+    const dir = C.map((v, c) => v - bg[c]);
+    const n2 = dir.reduce((s, v) => s + v * v, 0);
+    let worst = 0, off = 0;
+    for (const {p} of pixels) {
+      const d = p.map((v, c) => v - bg[c]);
+      const A = d.reduce((s, v, c) => s + v * dir[c], 0) / n2;
+      const r = Math.hypot(...d.map((v, c) => v - A * dir[c]));
+      worst = Math.max(worst, r);
+      if (r > HUE_TOL) ++off;
+    }
+    return {worst, off, count: pixels.length};
   }
 
   it('the dataset has the intended layout: 48 of 64 voxels inferred at LoD 2, p = the cell values', async () => {
@@ -194,26 +212,9 @@ describe('flag-aware sampling in the client (headless Chromium)', {skip: why || 
   });
 
   it('a range holding one cell value: one colour flag-aware, other colours from the ramps without', async () => {
-    // Expected colour: the LUT at t = 0.5, i.e. halfway between entries 127 and 128 (LINEAR).
-    const lut = colormapLUT('viridis');
-    const C = [0, 1, 2].map((c) => (lut[4 * 127 + c] + lut[4 * 128 + c]) / 2);
     const on = await shot('one-flagaware', {range: ONE_VALUE_RANGE, flags: true, flagAware: true});
     const off = await shot('one-plain', {range: ONE_VALUE_RANGE, flags: true, flagAware: false});
     assert.equal(on.stats.renderer.flagAwareRegions, on.stats.drawnByLod[2]);
-    // A pixel is bg + A (C - bg) for some opacity A when only the value 0.375 was composited.
-    function offHue({bg, pixels}) {
-      const dir = C.map((v, c) => v - bg[c]);
-      const n2 = dir.reduce((s, v) => s + v * v, 0);
-      let worst = 0, off = 0;
-      for (const {p} of pixels) {
-        const d = p.map((v, c) => v - bg[c]);
-        const A = d.reduce((s, v, c) => s + v * dir[c], 0) / n2;
-        const r = Math.hypot(...d.map((v, c) => v - A * dir[c]));
-        worst = Math.max(worst, r);
-        if (r > HUE_TOL) ++off;
-      }
-      return {worst, off, count: pixels.length};
-    }
     const a = offHue(coloured(on.image)), b = offHue(coloured(off.image));
     console.log(`# flag-aware test, one-value range: flag-aware ${a.count} coloured, ${a.off} off-hue (worst ${
         a.worst.toFixed(1)}); plain ${b.count} coloured, ${b.off} off-hue (worst ${b.worst.toFixed(1)})`);
@@ -224,5 +225,40 @@ describe('flag-aware sampling in the client (headless Chromium)', {skip: why || 
     // image drawn before any flags tile was loaded.
     assert.equal(compareImages(off.image, noFlagsImage).max, 0);
     assert.deepEqual(errors, []);
+  });
+
+  // params.interpolation 'nearest' (a NEAREST sampler over the value texture): every sample is
+  // one voxel's value, and every voxel here holds a cell value (inferred ones their parent's,
+  // which is the cell's), so no flags are needed for what the flag-aware sampler shows: gap
+  // ranges draw nothing, the one-value range one hue; and no fallback band, even unsliced.
+  it('nearest interpolation: only voxel values, without flags and without the slice plane', async () => {
+    await page.evaluate(() => window.cfdtiles.setParams({slice: null}));
+    try {
+      const report = [];
+      for (let g = 0; g + 1 < CELL_VALUES.length; ++g) {
+        const mid = (CELL_VALUES[g] + CELL_VALUES[g + 1]) / 2;
+        const range = [mid - 0.06, mid + 0.06];
+        const near = await shot(`gap${g}-nearest`, {range, flags: false, flagAware: true, interpolation: 'nearest'});
+        const lin = await shot(`gap${g}-linear`, {range, flags: false, flagAware: true});
+        assert.ok(near.stats.drawnByLod[2] >= 1, JSON.stringify(near.stats.drawnByLod));
+        assert.equal(near.stats.renderer.nearestRegions, near.stats.drawnByLod[2]);
+        assert.equal(near.stats.renderer.flagAwareRegions, 0);
+        assert.equal(lin.stats.renderer.nearestRegions, 0);
+        const a = coloured(near.image).pixels.length, b = coloured(lin.image).pixels.length;
+        report.push(`[${range.map((v) => v.toFixed(2))}] nearest ${a}, linear ${b}`);
+        assert.equal(a, 0, `nearest, range ${range}: ${a} coloured pixels`);
+        assert.ok(b > 200, `linear, range ${range}: only ${b} coloured pixels`);
+      }
+      const one = offHue(coloured(
+          (await shot('one-nearest', {range: ONE_VALUE_RANGE, flags: false, flagAware: true, interpolation: 'nearest'}))
+              .image));
+      console.log(`# nearest interpolation, coloured pixels: ${report.join('; ')}; one-value range ${
+          one.count} coloured, ${one.off} off-hue (worst ${one.worst.toFixed(1)})`);
+      assert.ok(one.count > 500, `nearest shows the 0.375 layer (${one.count} pixels)`);
+      assert.equal(one.off, 0, `nearest: worst distance from the expected hue ${one.worst}`);
+      assert.deepEqual(errors, []);
+    } finally {
+      await page.evaluate((slice) => window.cfdtiles.setParams({slice, interpolation: 'linear'}), SLICE);
+    }
   });
 });
