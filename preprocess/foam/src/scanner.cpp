@@ -20,6 +20,8 @@ namespace {
 constexpr size_t kMaxToken = 1 << 16;
 // Numbers are parsed in place once this many bytes are buffered (or the file ends).
 constexpr size_t kNumberWindow = 128;
+// The first read of a file (see ensure()).
+constexpr size_t kFirstFill = 64u << 10;
 
 bool is_space(char c) { return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 bool is_delim(char c) {
@@ -124,6 +126,10 @@ size_t Scanner::ensure(size_t n) {
   while (static_cast<size_t>(end_ - cur_) < n && !eof_) {
     size_t room = cap_ - static_cast<size_t>(end_ - buf_.get());
     if (room == 0) break;
+    // The first fill is small: most scanners read a header and a count, then either stop or
+    // read the payload straight into the caller's memory (read_raw); a full 1 MiB first read
+    // copied a megabyte per file opened (six files to open a case).
+    if (base_offset_ == 0 && end_ == buf_.get()) room = std::min(room, kFirstFill);
     size_t got = read_some(end_, room);
     if (got == 0) eof_ = true;
     end_ += got;
