@@ -80,6 +80,25 @@ TEST(Scanner, SpecialValuesAndIntegers) {
   EXPECT_EQ(sc.peek(), '(');
 }
 
+// read_int takes whole numbers written as doubles and refuses the rest with a FoamError; a
+// value past int64 must not reach the (undefined) cast (fuzz_foam found 5.6e50 as a count).
+TEST(Scanner, ReadIntAcceptsWholeDoublesAndRefusesHugeOnes) {
+  TempDir d;
+  write_file(d / "f", "12.0 1e3 5.55556e+50 -9.3e18 2.5 9223372036854775807");
+  Scanner sc(d / "f");
+  EXPECT_EQ(sc.read_int("a"), 12);
+  EXPECT_EQ(sc.read_int("b"), 1000);
+  for (const char* bad : {"5.55556e+50", "-9.3e18", "2.5"}) {
+    try {
+      sc.read_int("a count");
+      ADD_FAILURE() << bad << " was read as an integer";
+    } catch (const FoamError& e) {
+      EXPECT_NE(std::string(e.what()).find("an integer (a count)"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(sc.read_int("max"), INT64_MAX);
+}
+
 TEST(Header, FormatClassArch) {
   TempDir d;
   write_file(d / "h",

@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <cerrno>
+#include <cmath>
 #include <charconv>
 #include <cstring>
 #include <mutex>
@@ -280,7 +281,11 @@ int64_t Scanner::read_int(const char* what) {
   int64_t v = 0;
   if (try_int(v)) return v;
   Token t = next();
-  if (t.kind == Token::number && t.value == static_cast<double>(static_cast<int64_t>(t.value)))
+  // A whole number written as a double ("12.0", "1e3") is accepted; one outside int64 is not
+  // (casting it would be undefined: found by fuzz_foam with 5.6e50 as a list count).
+  constexpr double kInt64End = 9223372036854775808.0;  // 2^63
+  if (t.kind == Token::number && t.value >= -kInt64End && t.value < kInt64End &&
+      t.value == std::trunc(t.value))
     return static_cast<int64_t>(t.value);
   fail(std::string("an integer (") + what + "), found " + t.describe());
 }
