@@ -58,6 +58,7 @@ int64_t mapping_rss(const void* p) {
 }
 
 TEST(PointStore, MappedPointsStayWithinTheirResidentBoundForAnyAccessPattern) {
+  if (!std::ifstream("/proc/self/smaps")) GTEST_SKIP() << "no /proc/self/smaps to measure the map with";
   TempDir dir;
   constexpr size_t n = 1500000;  // 36 MB: mapped under a 64 MiB budget (more than budget/4)
   write_points(dir / "points", n);
