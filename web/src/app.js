@@ -5,16 +5,16 @@
 //
 //   import { createRenderer } from './render/renderer.js';
 //   const r = createRenderer(canvas, { manifest });  // throws Error('WebGL2 not available') without WebGL2
-//   r.uploadTile(key, tile)    // key: {region (id), quantity (name), lod}
-//                              // tile: {data: Float32Array | Uint8Array (flags), shape: [N,N,N,C] (z,y,x,c),
-//                              //        halo, min, max}; returns the GPU bytes the tile now takes
-//   r.releaseTile(key)         // frees that texture
+//   r.caps                     // {norm16, float32}: the texture formats it takes (core/gpu-tile.js)
+//   r.uploadTile(tile)         // tile: toGpuTile()'s texture bytes, made by the decode worker;
+//                              // returns the texture {uid, bytes, ...}, which the tile cache keeps
+//   r.releaseTile(texture)     // frees it
 //   r.setGeometry(arrayBuffer) // GLB from /api/datasets/{ds}/geometry (absent: 404, skipped)
 //   r.render(view, drawList, params)
 //       view: {position, target, up (world coordinates, doubles), fov (vertical, degrees), width, height}
-//       drawList: [{region, lod, quantity, bounds: {min, max} (world)}], one entry per region;
-//                 the `_flags` tile of the same region and LoD is uploaded too when params need it
-//                 (barbs without inferred voxels, or params.flags)
+//       drawList: [{tile: texture, flags: texture of the region's `_flags` tile at that LoD | null,
+//                   bounds: {min, max} (world)}], one entry per region (flags are loaded when params
+//                 need them: barbs without inferred voxels, or params.flags)
 //       params: {mode: 'iso'|'volume'|'barbs', quantity, iso, range: [a, b], colormap, opacity,
 //                barbScale, barbFilter: {x, y, z, mag: [a, b]}, showInferred, slice, flags, ...}
 //   r.stats() -> {gpuBytes, textures, drawCalls, barbs}
@@ -22,13 +22,17 @@
 //
 // window.cfdtiles (scripts, tests, the panel): stats(), getState(), setCamera({position, target,
 // up, fov}), setDataset(name), setQuantity(name), setMode(m), setIso(v), setRange(a, b),
-// setBudget(gpuBytes, cpuBytes = gpuBytes / 2), setParams(obj), setStrategy('full'|'thesis'),
-// setLods(kind, lods), setOverview(ratio), resetView(), axisView(axis, sign), setFlyMode(bool),
-// ready().
-// ready() resolves once every tile wanted for the current view (after the last change) is drawn
-// (or has failed, or cannot fit the budget); it rejects when the dataset or renderer failed.
+// setBudget(gpuBytes, cpuBytes = gpuBytes / 2), setParams(obj) (render parameters, pixelError,
+// barbSpacing, maxConcurrent), setStrategy('sse'|'finest'|'thesis'), setLods(kind, lods),
+// setOverview(ratio), resetView(), axisView(axis, sign), setFlyMode(bool), ready().
+// Calls made before the first dataset is open wait for it (they return a promise then).
+// ready() resolves once nothing for the current view is queued, in flight or waiting to upload,
+// the camera has been still for SETTLE_MS, the buildings are loaded, and the frame drawn after
+// that is on the canvas: the same URL and camera then give the same pixels. Tiles that failed or
+// cannot fit the budget do not hold it back. It rejects when the dataset or renderer failed.
 import {Camera} from './core/camera.js';
 import {validateManifest, viewableQuantities} from './core/manifest.js';
+import {DEFAULT_BARB_SPACING, DEFAULT_PIXEL_ERROR, STRATEGIES} from './core/policy.js';
 import {Session} from './core/session.js';
 import {createServerSource} from './core/source.js';
 import {createStaticSource} from './core/static-source.js';
@@ -75,16 +79,16 @@ export async function startApp(
   let datasets = [];
   let fatal = null;    // Error: renderer or dataset could not start
   let loading = null;  // promise of the dataset being opened
+  let geometryLoading = null;  // promise of the buildings being loaded
   let version = 0;     // bumps on every change that can alter what should be drawn
   let renderedVersion = -1;
-  let lastSig = '';
-  let stale = false;  // tiles changed since the last render
+  let renderedSig = '';  // the tiles of the last frame drawn
   let lastRenderT = 0;
   let frameMs = 0;
   let frames = 0;
   let lastOverlay = 0;
   let waiters = [];
-  let strategy = args.get('strategy') === 'thesis' ? 'thesis' : 'full';
+  let strategy = STRATEGIES.includes(args.get('strategy')) ? args.get('strategy') : 'sse';
   const budgetMB = Number(args.get('budget'));
   const budgets = {gpuBytes: (budgetMB > 0 ? budgetMB : 512) * MB, cpuBytes: (budgetMB > 0 ? budgetMB / 2 : 256) * MB};
   let maxConcurrent = 6;
@@ -100,6 +104,8 @@ export async function startApp(
     showInferred: false,
     slice: null,
     flags: false,
+    pixelError: num('pixelError', 0) > 0 ? num('pixelError', 0) : DEFAULT_PIXEL_ERROR,
+    barbSpacing: num('barbSpacing', 0) > 0 ? num('barbSpacing', 0) : DEFAULT_BARB_SPACING,
   };
 
   const changed = () => {
@@ -151,13 +157,10 @@ export async function startApp(
       renderer,
       budgets,
       maxConcurrent,
-      // Retry timing: worker retries (count, first back-off) and the cache's back-off after the
-      // worker gives up. Query parameters let tests shorten them.
-      retries: num('retries', 3),
-      backoffMs: num('backoff', 300),
-      retryBaseMs: num('retryAfter', 3000),
+      strategy,
+      // The first back-off after a failed request (doubling, capped); tests shorten it.
+      retryBaseMs: num('retryAfter', 500),
     });
-    session.strategy = strategy;
     const qs = viewableQuantities(manifest);
     const want = args.get('quantity');
     params = paramsFor(qs.find((q) => q.name === want) ?? qs[0], params);
@@ -166,7 +169,7 @@ export async function startApp(
     camera.aspect = viewSize().width / viewSize().height;
     camera.reset(manifest.bounds);
     changed();
-    if (manifest.geometry && manifest.geometry.length) loadGeometry(name, manifest);
+    geometryLoading = manifest.geometry && manifest.geometry.length ? loadGeometry(name, manifest) : null;
     syncPanel();
   }
 
@@ -182,6 +185,8 @@ export async function startApp(
       changed();
     } catch (e) {
       showError(`buildings not shown: ${e.message}`);
+    } finally {
+      if (session && session.name === name) geometryLoading = null;
     }
   }
 
@@ -190,13 +195,12 @@ export async function startApp(
     if (!session || fatal) return;
     const {width, height} = viewSize();
     camera.aspect = width / height;
-    const out = session.step(camera.toScheduler(width, height), params, t);
-    const sig = out.draw.map((d) => `${d.region}:${d.lod}`).join(',');
+    const out = session.step(camera.toScheduler(width, height, canvas.clientHeight), params, t);
     const versionNow = version;
-    if (out.changed || sig !== lastSig) stale = true;
     // A camera or setting change renders at once; tiles arriving render at most every
     // PROGRESS_MS (and once loading is complete), so a burst of arrivals does not cost a frame each.
-    if (versionNow !== renderedVersion || (stale && (out.complete || t - lastRenderT >= PROGRESS_MS))) {
+    const tilesChanged = out.signature !== renderedSig;
+    if (versionNow !== renderedVersion || (tilesChanged && (out.complete || t - lastRenderT >= PROGRESS_MS))) {
       const t0 = performance.now();
       try {
         renderer.render(camera.toView(width, height), out.draw, params);
@@ -208,12 +212,13 @@ export async function startApp(
       }
       frameMs = performance.now() - t0;
       frames += 1;
-      lastSig = sig;
+      renderedSig = out.signature;
       lastRenderT = t;
-      stale = false;
       renderedVersion = versionNow;
     }
-    if (out.complete && !stale && waiters.length) {
+    // The frame on the canvas is the final one for this view: resolve ready().
+    if (out.complete && !geometryLoading && renderedVersion === version && renderedSig === out.signature &&
+        waiters.length) {
       const ready = waiters.filter((w) => w.version <= renderedVersion);
       waiters = waiters.filter((w) => w.version > renderedVersion);
       for (const w of ready) w.resolve(api.stats());
@@ -270,8 +275,8 @@ export async function startApp(
         maxConcurrent,
         flyMode: controls.flyMode,
         camera: camera.toView(viewSize().width, viewSize().height),
-        lods: s ? {scalar: s.policies.full.scalar.lods, vector: s.policies.full.vector.lods} : null,
-        overview: s ? s.policies.full.scalar.overview : 0,
+        lods: s ? {scalar: s.policies.scalar.lods, vector: s.policies.vector.lods} : null,
+        overview: s ? s.policies.scalar.overview : 0,
         valueRange: q ? (q.kind === 'vector' ? [0, q.max[3]] : [q.min, q.max]) : null,
         manifest: s ? s.manifest : null,
       };
@@ -325,12 +330,16 @@ export async function startApp(
       if (!(gpuBytes > 0) || !(cpuBytes > 0)) throw new Error('budget: expected positive byte counts');
       budgets.gpuBytes = gpuBytes;
       budgets.cpuBytes = cpuBytes;
-      if (session) session.budgets = {...budgets};
+      if (session) session.setBudgets(budgets);
       changed();
       syncPanel();
     },
     setParams(obj) {
       const {maxConcurrent: mc, quantity, mode, iso, range, ...rest} = obj || {};
+      for (const f of ['pixelError', 'barbSpacing']) {
+        if (rest[f] !== undefined && !(Number.isFinite(rest[f]) && rest[f] > 0))
+          throw new Error(`${f}: expected a positive number of pixels`);
+      }
       // The fields the loader depends on go through their checked setters.
       if (quantity !== undefined) api.setQuantity(quantity);
       if (mode !== undefined) api.setMode(mode);
@@ -349,9 +358,9 @@ export async function startApp(
       syncPanel();
     },
     setStrategy(s) {
-      if (s !== 'full' && s !== 'thesis') throw new Error('strategy: expected \'full\' or \'thesis\'');
+      if (!STRATEGIES.includes(s)) throw new Error(`strategy: expected one of ${STRATEGIES.join(', ')}`);
       strategy = s;
-      if (session) session.strategy = s;
+      if (session) session.setStrategy(s);
       changed();
       syncPanel();
     },
@@ -389,6 +398,22 @@ export async function startApp(
       });
     },
   };
+  // Until the first dataset is open, calls wait for it instead of failing on a missing session
+  // or dataset list (a script may call as soon as window.cfdtiles exists).
+  let started = false;
+  let markStarted;
+  const startup = new Promise((resolve) => {
+    markStarted = () => {
+      started = true;
+      resolve();
+    };
+  });
+  const direct = {...api};
+  for (const k of Object.keys(api)) {
+    if (k === 'stats' || k === 'getState' || k === 'showError') continue;
+    const fn = api[k];
+    api[k] = (...a) => (started ? fn(...a) : startup.then(() => fn(...a)));
+  }
   window.cfdtiles = api;
 
   // The renderer is a separate module: if it cannot load, say so on screen.
@@ -432,11 +457,12 @@ export async function startApp(
     const want = args.get('dataset');
     const pick = datasets.find((d) => d.name === want) ?? datasets[0];
     try {
-      await api.setDataset(pick.name);
+      await direct.setDataset(pick.name);
     } catch (e) {
       fatal = e;
     }
   }
+  markStarted();
   if (fatal) {
     showError(fatal.message);
     if (renderMod === null || /WebGL2/.test(fatal.message)) {

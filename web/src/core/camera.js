@@ -142,14 +142,18 @@ export class Camera {
     return {position: [...this.position], target: [...this.target], up: [...this.up], fov: this.fov, width, height};
   }
 
-  /** What the scheduler takes. */
-  toScheduler(width, height) {
+  /**
+   * What the scheduler takes. width/height: the view in any unit (their ratio is the aspect);
+   * heightPx: its height in CSS pixels, the unit of the screen-space error.
+   */
+  toScheduler(width, height, heightPx = height) {
     return {
       position: this.position,
       direction: this.direction,
       up: this.up,
       fov: this.fov,
-      aspect: width / Math.max(1, height)
+      aspect: width / Math.max(1, height),
+      heightPx: Math.max(1, heightPx),
     };
   }
 }

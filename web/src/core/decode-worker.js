@@ -1,36 +1,21 @@
-// Web Worker: fetches tiles and decodes them off the main thread, then transfers the arrays.
+// Web Worker: fetches one tile, decodes it and turns it into the bytes of its texture
+// (gpu-tile.js), then transfers them, so the main thread only uploads.
 //
-// Messages in:  {type: 'config', retries, backoffMs}
-//               {type: 'fetch', req, url, range?, meta?, expected?: {shape, encoding}}
-//               {type: 'cancel', req}                 aborts the request (and any back-off wait)
-//               {type: 'time-decode', req, frames: [{body, meta, expected?}], repeat, inner}
-//                  timing hook of bench/web/decode-bench.mjs: decodes frames already in memory with
-//                  the same decodeTile + fzstd as a fetch; `repeat` timed samples, each decoding all
-//                  frames `inner` times (so a sample outlasts the coarse timer of the page);
-//                  only the times come back, so the bench measures this decode and nothing else
-// Messages out: {type: 'fetching', req, attempt}      the HTTP request (attempt n) started
-//               {type: 'tile', req, tile: {data, shape, min, max, encoding}, netBytes, ms}
-//               {type: 'error', req, error, permanent, attempts}
-//               {type: 'timed', req, ms: [per sample, all frames once], values, error?}
-// Network errors, 5xx, 408 and 429 are retried with exponential back-off; other 4xx and
-// undecodable bytes are permanent (retrying cannot help). A cancelled request sends nothing.
+// Messages in:  {type: 'fetch', req, url, range?, meta?, expected?: {shape, encoding}, plan, halo}
+//               {type: 'cancel', req}         aborts the request
+// Messages out: {type: 'fetching', req}       the HTTP request started
+//               {type: 'tile', req, tile (toGpuTile's), netBytes, ms}
+//               {type: 'error', req, error, permanent}
+// One attempt per message: retries and their back-off belong to the tile cache (tile-cache.js),
+// the one place that knows what the view still wants. Network errors, 5xx, 408 and 429 are
+// transient; other 4xx and undecodable bytes are permanent (retrying cannot help). A cancelled
+// request sends nothing.
 import {decompress} from '../../node_modules/fzstd/esm/index.mjs';
 
-import {decodeTile, parseTileHeaders} from './decode.js';
+import {decodeStored, parseTileHeaders} from './decode.js';
+import {toGpuTile} from './gpu-tile.js';
 
-const config = {
-  retries: 3,
-  backoffMs: 300
-};
 const running = new Map();  // req -> AbortController
-
-const sleep = (ms, signal) => new Promise((resolve) => {
-  const t = setTimeout(resolve, ms);
-  signal.addEventListener('abort', () => {
-    clearTimeout(t);
-    resolve();
-  }, {once: true});
-});
 
 async function errorDetail(res) {
   try {
@@ -41,99 +26,65 @@ async function errorDetail(res) {
   }
 }
 
+/** The buffers of a GPU tile, each once, for the transfer list. */
+function buffers(tile) {
+  const list = [tile.texels.buffer];
+  if (tile.cpu && tile.cpu.buffer !== tile.texels.buffer) list.push(tile.cpu.buffer);
+  return list;
+}
+
 async function run(m) {
   const ctrl = new AbortController();
   running.set(m.req, ctrl);
   const {signal} = ctrl;
   const t0 = performance.now();
-  const fail = (error, permanent, attempts) => {
-    if (!signal.aborted) postMessage({type: 'error', req: m.req, error, permanent, attempts});
+  const fail = (error, permanent) => {
+    if (!signal.aborted) postMessage({type: 'error', req: m.req, error, permanent});
   };
   try {
-    for (let attempt = 1;; ++attempt) {
-      if (signal.aborted) return;
-      postMessage({type: 'fetching', req: m.req, attempt});
-      const retry = attempt <= config.retries;
-      let res;
-      try {
-        const headers = m.range ? {Range: `bytes=${m.range[0]}-${m.range[1]}`} : undefined;
-        res = await fetch(m.url, {signal, headers});
-      } catch (e) {
-        if (signal.aborted) return;
-        if (retry) {
-          await sleep(config.backoffMs * 2 ** (attempt - 1), signal);
-          continue;
-        }
-        return fail(`network error: ${e.message}`, false, attempt);
-      }
-      if (!(res.ok || (m.range && res.status === 206))) {
-        const transient = res.status >= 500 || res.status === 408 || res.status === 429;
-        const detail = await errorDetail(res);
-        if (transient && retry) {
-          await sleep(config.backoffMs * 2 ** (attempt - 1), signal);
-          continue;
-        }
-        return fail(`HTTP ${res.status}${detail ? ` (${detail})` : ''}`, !transient, attempt);
-      }
-      let body;
-      try {
-        body = new Uint8Array(await res.arrayBuffer());
-      } catch (e) {
-        if (signal.aborted) return;
-        if (retry) continue;
-        return fail(`reading the body: ${e.message}`, false, attempt);
-      }
-      let meta = m.meta;
-      if (!meta) {
-        const h = parseTileHeaders((name) => res.headers.get(name));
-        if (!h.ok) return fail(h.error, true, attempt);
-        meta = h.meta;
-      }
-      const r = decodeTile(body, meta, decompress, m.expected);
-      if (!r.ok) return fail(`bad tile: ${r.error}`, true, attempt);
-      if (signal.aborted) return;
-      postMessage(
-          {type: 'tile', req: m.req, tile: r.tile, netBytes: body.length, ms: performance.now() - t0},
-          [r.tile.data.buffer],
-      );
-      return;
+    postMessage({type: 'fetching', req: m.req});
+    let res;
+    try {
+      const headers = m.range ? {Range: `bytes=${m.range[0]}-${m.range[1]}`} : undefined;
+      res = await fetch(m.url, {signal, headers});
+    } catch (e) {
+      return fail(`network error: ${e.message}`, false);
     }
+    if (!(res.ok || (m.range && res.status === 206))) {
+      const transient = res.status >= 500 || res.status === 408 || res.status === 429;
+      const detail = await errorDetail(res);
+      return fail(`HTTP ${res.status}${detail ? ` (${detail})` : ''}`, !transient);
+    }
+    let body;
+    try {
+      body = new Uint8Array(await res.arrayBuffer());
+    } catch (e) {
+      return fail(`reading the body: ${e.message}`, false);
+    }
+    let meta = m.meta;
+    if (!meta) {
+      const h = parseTileHeaders((name) => res.headers.get(name));
+      if (!h.ok) return fail(h.error, true);
+      meta = h.meta;
+    }
+    const r = decodeStored(body, meta, decompress, m.expected);
+    if (!r.ok) return fail(`bad tile: ${r.error}`, true);
+    const g = toGpuTile(r.stored, m.plan, m.halo);
+    if (!g.ok) return fail(`bad tile: ${g.error}`, true);
+    if (signal.aborted) return;
+    postMessage({type: 'tile', req: m.req, tile: g.tile, netBytes: body.length, ms: performance.now() - t0},
+                buffers(g.tile));
   } catch (e) {
-    fail(`decode worker: ${e && e.message ? e.message : e}`, true, 0);
+    fail(`decode worker: ${e && e.message ? e.message : e}`, true);
   } finally {
     running.delete(m.req);
   }
 }
 
-function timeDecode(m) {
-  const ms = [];
-  const inner = Math.max(1, m.inner | 0);
-  let values = 0;
-  for (let r = 0; r < Math.max(1, m.repeat | 0); ++r) {
-    let n = 0;
-    const t0 = performance.now();
-    for (let k = 0; k < inner; ++k) {
-      for (const f of m.frames) {
-        const res = decodeTile(f.body, f.meta, decompress, f.expected ?? null);
-        if (!res.ok) return postMessage({type: 'timed', req: m.req, ms, values, error: res.error});
-        n += res.tile.data.length;
-      }
-    }
-    ms.push((performance.now() - t0) / inner);
-    values = n / inner;
-  }
-  postMessage({type: 'timed', req: m.req, ms, values});
-}
-
 self.onmessage = (ev) => {
   const m = ev.data;
-  if (m.type === 'config') {
-    if (Number.isInteger(m.retries) && m.retries >= 0) config.retries = m.retries;
-    if (Number.isFinite(m.backoffMs) && m.backoffMs >= 0) config.backoffMs = m.backoffMs;
-  } else if (m.type === 'fetch') {
+  if (m.type === 'fetch') {
     run(m);
-  } else if (m.type === 'time-decode') {
-    timeDecode(m);
   } else if (m.type === 'cancel') {
     const c = running.get(m.req);
     if (c) c.abort();

@@ -2,14 +2,9 @@
 // unshuffle -> dequantise -> Float32Array (Uint8Array for `_flags`), shape [N][N][N][C] (z,y,x,c).
 // The zstd decompressor is passed in, so the same code runs in the worker and in Node tests.
 // Works on untrusted bytes: returns {ok: false, error} on any inconsistency, never throws.
-
-export const ENCODINGS = Object.freeze({
-  f32: {size: 4, dtype: 'float32'},
-  f16: {size: 2, dtype: 'float16'},
-  q16: {size: 2, dtype: 'uint16'},
-  q8: {size: 1, dtype: 'uint8'},
-  u8: {size: 1, dtype: 'uint8'},
-});
+// decodeStored stops before dequantising, at the stored elements, which gpu-tile.js turns into
+// texture bytes (q8 bytes are an R8 texture as they are); decodeTile goes on to values.
+import {encodingByName} from './encodings.js';
 
 const MAX_TILE_ELEMENTS = 1 << 28;  // 2^28 elements: a 512^3 scalar tile, far past any real LoD
 
@@ -81,7 +76,7 @@ export function unshuffle(src, elementSize) {
 
 /** IEEE 754 half -> float, via a 64k-entry table built on first use. */
 let halfTable = null;
-function half() {
+export function halfToFloatTable() {
   if (halfTable) return halfTable;
   halfTable = new Float32Array(65536);
   for (let h = 0; h < 65536; ++h) {
@@ -105,7 +100,7 @@ function half() {
 // instead of a DataView call per element. Big-endian hosts and unaligned bytes take the DataView.
 const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
 
-function view16(bytes, n) {
+export function view16(bytes, n) {
   if (LITTLE_ENDIAN && bytes.byteOffset % 2 === 0) return new Uint16Array(bytes.buffer, bytes.byteOffset, n);
   const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
   return Uint16Array.from({length: n}, (_, i) => dv.getUint16(i * 2, true));
@@ -116,7 +111,7 @@ function view16(bytes, n) {
  * @returns Float32Array for f32/f16/q16/q8, Uint8Array for u8.
  */
 export function dequantise(bytes, encoding, min, max) {
-  const n = bytes.length / ENCODINGS[encoding].size;
+  const n = bytes.length / encodingByName(encoding).size;
   switch (encoding) {
     case 'u8':
       return bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength ? bytes : bytes.slice();
@@ -129,7 +124,7 @@ export function dequantise(bytes, encoding, min, max) {
       return out;
     }
     case 'f16': {
-      const t = half();
+      const t = halfToFloatTable();
       const h = view16(bytes, n);
       const out = new Float32Array(n);
       for (let i = 0; i < n; ++i) out[i] = t[h[i]];
@@ -151,15 +146,16 @@ export function dequantise(bytes, encoding, min, max) {
 }
 
 /**
- * Decodes one tile.
+ * Decompresses and unshuffles one tile, checking it against its metadata.
  * @param stored      Uint8Array: the zstd frame as stored
  * @param meta        {shape: [N,N,N,C], encoding, shuffle, min, max}
  * @param decompress  (Uint8Array) => Uint8Array (fzstd.decompress), called with the frame only
  * @param expected    optional {shape, encoding}: what the manifest says the tile must be
- * @returns {{ok: true, tile: {data, shape, min, max, encoding}} | {ok: false, error}}
+ * @returns {{ok: true, stored: {bytes, shape, min, max, encoding}} | {ok: false, error}}
+ *   bytes: the little-endian stored elements, unshuffled
  */
-export function decodeTile(stored, meta, decompress, expected = null) {
-  const enc = ENCODINGS[meta.encoding];
+export function decodeStored(stored, meta, decompress, expected = null) {
+  const enc = encodingByName(meta.encoding);
   if (!enc) return {ok: false, error: `unknown encoding '${meta.encoding}'`};
   const shape = meta.shape;
   if (expected) {
@@ -173,8 +169,7 @@ export function decodeTile(stored, meta, decompress, expected = null) {
   if (shape[0] !== shape[1] || shape[1] !== shape[2]) return {ok: false, error: `tile not cubic: ${shape.join('x')}`};
   const elements = shape[0] * shape[1] * shape[2] * shape[3];
   if (!(elements <= MAX_TILE_ELEMENTS)) return {ok: false, error: `tile too large: ${shape.join('x')}`};
-  if ((meta.encoding === 'q16' || meta.encoding === 'q8') &&
-      !(Number.isFinite(meta.min) && Number.isFinite(meta.max))) {
+  if (enc.levels && !(Number.isFinite(meta.min) && Number.isFinite(meta.max))) {
     return {ok: false, error: `encoding ${meta.encoding} needs the tile min/max`};
   }
   const rawSize = elements * enc.size;
@@ -194,6 +189,17 @@ export function decodeTile(stored, meta, decompress, expected = null) {
     return {ok: false, error: `zstd frame holds ${raw ? raw.length : 0} bytes, expected ${rawSize}`};
   }
   const bytes = meta.shuffle ? unshuffle(raw, enc.size) : raw;
-  const data = dequantise(bytes, meta.encoding, meta.min, meta.max);
-  return {ok: true, tile: {data, shape, min: meta.min, max: meta.max, encoding: meta.encoding}};
+  return {ok: true, stored: {bytes, shape, min: meta.min, max: meta.max, encoding: meta.encoding}};
+}
+
+/**
+ * Decodes one tile to values (decodeStored, then dequantise).
+ * @returns {{ok: true, tile: {data, shape, min, max, encoding}} | {ok: false, error}}
+ */
+export function decodeTile(stored, meta, decompress, expected = null) {
+  const r = decodeStored(stored, meta, decompress, expected);
+  if (!r.ok) return r;
+  const s = r.stored;
+  const data = dequantise(s.bytes, s.encoding, s.min, s.max);
+  return {ok: true, tile: {data, shape: s.shape, min: s.min, max: s.max, encoding: s.encoding}};
 }

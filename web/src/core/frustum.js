@@ -122,3 +122,80 @@ export function pyramidRays(camera, margin = 0) {
   }
   return rays;
 }
+
+// ---- Per-frame classification of region boxes -------------------------------------------------
+
+/** How far inside the view a region is; each level includes the ones below it. */
+export const OUT = 0;       // outside even the keep-alive pyramid: requests for it are cancelled
+export const KEEP = 1;      // inside the keep-alive pyramid only: requests in flight go on
+export const PREFETCH = 2;  // inside the widened (prefetch) pyramid: a coarse tile is fetched
+export const VISIBLE = 3;   // inside the view
+
+// Boxes closer than this many region extents get the exact pyramid test on top of the plane test
+// (the plane test passes some boxes near the apex that are out of view; those are the finest,
+// largest tiles).
+const EXACT_RANGE = 3;
+
+/** The four side planes and the near plane of a pyramid, flattened for the hot loop. */
+function flatPlanes(camera, margin) {
+  const p = frustumPlanes(camera, margin);
+  const out = new Float64Array(15);
+  if (p) p.normals.forEach((n, k) => out.set(n, k * 3));
+  return out;
+}
+
+function boxPasses(P, R, i, px, py, pz) {
+  for (let k = 0; k < 15; k += 3) {
+    const nx = P[k];
+    const ny = P[k + 1];
+    const nz = P[k + 2];
+    const x = (nx >= 0 ? R.maxx[i] : R.minx[i]) - px;
+    const y = (ny >= 0 ? R.maxy[i] : R.miny[i]) - py;
+    const z = (nz >= 0 ? R.maxz[i] : R.minz[i]) - pz;
+    if (nx * x + ny * y + nz * z < 0) return false;
+  }
+  return true;
+}
+
+/**
+ * The three nested pyramids of one frame: the view, the prefetch one (tangents widened by
+ * prefetchMargin) and the keep-alive one, wider again, so camera jitter at the edge of the view
+ * does not cancel and re-request the same tiles.
+ */
+export class ViewPyramids {
+  constructor(camera, prefetchMargin) {
+    this.camera = camera;
+    this.margins = [2 * prefetchMargin + 0.1, prefetchMargin, 0];  // keep, prefetch, view
+    this.planes = this.margins.map((m) => flatPlanes(camera, m));
+    this.exact = null;  // built on first use
+  }
+
+  #exactIn(R, i, k) {
+    if (!this.exact) {
+      this.exact = this.margins.map((m) => {
+        const p = frustumPlanes(this.camera, m);
+        return {normals: p ? p.normals.slice(0, 4) : [], rays: pyramidRays(this.camera, m) ?? []};
+      });
+    }
+    const x = this.exact[k];
+    return boxInPyramidExact(
+        this.camera.position, x.rays, x.normals, [R.minx[i], R.miny[i], R.minz[i]], [R.maxx[i], R.maxy[i], R.maxz[i]]);
+  }
+
+  /** OUT, KEEP, PREFETCH or VISIBLE for region i of prepared regions R; d = its centre distance. */
+  classify(R, i, d) {
+    const [px, py, pz] = this.camera.position;
+    let level = OUT;
+    for (let k = 0; k < 3; ++k) {
+      if (!boxPasses(this.planes[k], R, i, px, py, pz)) break;
+      level = k + 1;
+    }
+    if (level === OUT || d >= EXACT_RANGE * R.ext[i]) return level;
+    let exact = OUT;
+    for (let k = 0; k < level; ++k) {
+      if (!this.#exactIn(R, i, k)) break;
+      exact = k + 1;
+    }
+    return exact;
+  }
+}

@@ -4,9 +4,8 @@
 
 export class Loader {
   /**
-   * @param opts workers: pool size; retries, backoffMs: worker retry policy;
-   *   onFetching(tileId, attempt), onTile(tileId, tile, netBytes, ms),
-   *   onError(tileId, error, permanent, attempts)
+   * @param opts workers: pool size;
+   *   onFetching(tileId), onTile(tileId, tile, netBytes, ms), onError(tileId, error, permanent)
    *   makeWorker: () => Worker (tests/other hosts); default: a module worker of decode-worker.js
    */
   constructor(opts) {
@@ -22,12 +21,14 @@ export class Loader {
       w.busy = 0;
       w.onmessage = (ev) => this.#message(w, ev.data);
       w.onerror = (ev) => this.#workerFailed(w, ev);
-      w.postMessage({type: 'config', retries: opts.retries ?? 3, backoffMs: opts.backoffMs ?? 300});
       this.workers.push(w);
     }
   }
 
-  /** Posts a fetch for tileId; request = source.tileRequest(...) plus expected shape/encoding. */
+  /**
+   * Posts a fetch for tileId; request = source.tileRequest(...) plus expected {shape, encoding},
+   * the texture plan and the halo (decode-worker.js).
+   */
   fetch(tileId, request) {
     const w = this.workers.reduce((a, b) => (b.busy < a.busy ? b : a));
     const req = this.nextReq++;
@@ -60,13 +61,13 @@ export class Loader {
     const r = this.byReq.get(m.req);
     if (!r) return;  // cancelled or superseded
     if (m.type === 'fetching') {
-      this.opts.onFetching?.(r.tileId, m.attempt);
+      this.opts.onFetching?.(r.tileId);
     } else if (m.type === 'tile') {
       this.#done(m.req);
       this.opts.onTile(r.tileId, m.tile, m.netBytes, m.ms);
     } else if (m.type === 'error') {
       this.#done(m.req);
-      this.opts.onError(r.tileId, m.error, m.permanent, m.attempts);
+      this.opts.onError(r.tileId, m.error, m.permanent);
     }
   }
 
@@ -76,7 +77,7 @@ export class Loader {
     for (const [req, r] of [...this.byReq]) {
       if (r.worker !== w) continue;
       this.#done(req);
-      this.opts.onError(r.tileId, msg, true, 0);
+      this.opts.onError(r.tileId, msg, true);
     }
     this.opts.onWorkerError?.(msg);
   }

@@ -2,7 +2,8 @@
 // Returns {ok: true, manifest} or {ok: false, error}, where error names the first bad property in
 // JSON-path form, e.g. "manifest.regions[3].bounds.min: expected 3 numbers". Never throws.
 
-const ENCODINGS = ['f32', 'f16', 'q16', 'q8', 'u8'];
+import {ENCODING_NAMES} from './encodings.js';
+
 const KINDS = ['scalar', 'vector', 'flags'];
 export const MAX_LOD_LIMIT = 15;  // LoD bits live in 16-bit masks; 2^15 voxels per axis is far past use
 
@@ -61,7 +62,7 @@ function quantity(qv, k, path) {
   if (!KINDS.includes(qv.kind)) fail(`${path}.kind`, `expected one of ${KINDS.join(', ')}`);
   const wantC = qv.kind === 'vector' ? 3 : 1;
   if (qv.components !== wantC) fail(`${path}.components`, `expected ${wantC} for kind ${qv.kind}`);
-  if (!ENCODINGS.includes(qv.encoding)) fail(`${path}.encoding`, `expected one of ${ENCODINGS.join(', ')}`);
+  if (!ENCODING_NAMES.includes(qv.encoding)) fail(`${path}.encoding`, `expected one of ${ENCODING_NAMES.join(', ')}`);
   if ((qv.kind === 'flags') !== (qv.encoding === 'u8')) {
     fail(`${path}.encoding`, qv.kind === 'flags' ? 'expected \'u8\' for flags' : '\'u8\' is only for flags');
   }

@@ -1,4 +1,5 @@
-// LoD transition policy: when a tile is loaded, drawn and unloaded (thesis 3.4.2, Tables 4.4/4.5).
+// The scheduler's policy: the strategy that picks each region's LoD, its screen-space settings, and
+// the thesis' LoD transition rules (thesis 3.4.2, Tables 4.4/4.5) that the 'thesis' strategy uses.
 //
 // All distances are ratios of the region "size", which is half the mean of the region's three
 // dimensions (thesis Fig. 3.20), so the same ratios work for any region size.
@@ -52,19 +53,36 @@ export function defaultLods(kind, maxLod) {
   return lods;
 }
 
+/** The strategies (scheduler.js): screen-space error (default), every region finest, the thesis. */
+export const STRATEGIES = Object.freeze(['sse', 'finest', 'thesis']);
+
+/** Screen-space defaults: a voxel projects to at most 1.5 px; barbs stand about 16 px apart. */
+export const DEFAULT_PIXEL_ERROR = 1.5;
+export const DEFAULT_BARB_SPACING = 16;
+
 /**
  * The scheduler's policy object.
- *  strategy: 'full' (frustum + value-range culling, fetch only what is drawn) or 'thesis'
- *            (distance rules only: every LoD within its load distance, in every direction).
+ *  strategy: 'sse' | 'finest' | 'thesis' (see scheduler.js)
+ *  pixelError: 'sse', scalars: the largest projected voxel size wanted, in CSS pixels
+ *  barbSpacing: 'sse', barbs: the smallest projected distance between barbs, in CSS pixels
  *  prefetchMargin: the frustum used for fetching is this much wider (fraction of the view's
  *            tangent) than the one used for drawing, so turning the camera a little finds tiles
  *            already loaded and small camera jitter does not cancel requests.
- *  overview: 'full' only, beyond the thesis: LoD 0 of regions in view within overview * size is
+ *  lods: 'thesis': the distance ratios of Tables 4.4/4.5
+ *  overview: 'thesis' only, beyond the thesis: LoD 0 of regions in view within overview * size is
  *            loaded and drawn even where the thesis rules show nothing (a study area seen from
  *            afar is not blank). 0 = off, the thesis behaviour; the app turns it on.
  */
-export function defaultPolicy(kind, maxLod, strategy = 'full') {
-  return {strategy, kind, prefetchMargin: 0.2, overview: 0, lods: defaultLods(kind, maxLod)};
+export function defaultPolicy(kind, maxLod, strategy = 'sse') {
+  return {
+    strategy,
+    kind,
+    pixelError: DEFAULT_PIXEL_ERROR,
+    barbSpacing: DEFAULT_BARB_SPACING,
+    prefetchMargin: 0.2,
+    overview: 0,
+    lods: defaultLods(kind, maxLod),
+  };
 }
 
 /** The overview distance the app uses (ratio of the region size, like the LoD ratios). */
@@ -81,8 +99,9 @@ function finitePositive(v) {
  */
 export function validatePolicy(policy, maxLod) {
   if (!policy || typeof policy !== 'object') return 'policy: expected an object';
-  if (policy.strategy !== 'full' && policy.strategy !== 'thesis') {
-    return 'policy.strategy: expected \'full\' or \'thesis\'';
+  if (!STRATEGIES.includes(policy.strategy)) return `policy.strategy: expected one of ${STRATEGIES.join(', ')}`;
+  for (const f of ['pixelError', 'barbSpacing']) {
+    if (!finitePositive(policy[f])) return `policy.${f}: expected a positive number of pixels`;
   }
   if (policy.kind !== 'scalar' && policy.kind !== 'vector') {
     return 'policy.kind: expected \'scalar\' or \'vector\'';

@@ -2,114 +2,59 @@
 // state) to what to fetch, draw, evict and cancel this frame. No DOM, no WebGL, no network; it
 // reads the cache and never changes it (the caller applies the result).
 //
-// Per region, with d = |camera - region centre| and s = region size (half its mean dimension):
-//   loadable(l)  d < load_l * s                                   (thesis, both kinds)
-//   drawable(l)  scalar: ext / (2 d tan(fov/2)) >= swap_l / 100    (share of the screen height,
-//                        ext = largest region dimension, as Unity's LODGroup measures it)
-//                vector: d < render_l * s
-//   unloadable(l) d > unload_l * s: a cached tile is evicted       (hysteresis: unload > load)
-//   td = finest drawable LoD; tf = min(td, finest loadable LoD) is the LoD the region should show.
-// Drawing (one LoD per region, thesis 3.4.2): the finest LoD on the GPU that is <= td; when there
-// is none, the coarsest one on the GPU above td. So a region keeps showing its coarser tile while a
-// finer one loads (no hole during refinement) and a finer one while a coarser one loads (zooming out).
-//
-// Strategies:
-//   'thesis'  fetch every loadable LoD of every region, whatever the view (the thesis' behaviour).
-//   'full'    fetch only for regions in the (slightly widened) view frustum, only tiles whose value
-//             range can contain the iso value / volume range / barb filters, only tf plus one coarse
-//             placeholder while tf is missing (regions in the widened frustum but not in view get
-//             the coarse tile only). Priority: visible before prefetch, coarse before fine,
-//             near before far. Hard budgets; a concurrency cap; requests no longer wanted are
-//             cancelled (region left the widened frustum, LoD too fine now, past unload, other
-//             quantity, or filtered out).
-// Budgets (both strategies): a fetch is admitted only when its estimated texture and decoded bytes
-// fit; to make room, cached tiles not drawn this frame are evicted, least useful first (other
-// quantity or out of view, then prefetch-only, then visible but superseded; LRU inside a class).
-// Drawn tiles are only evicted when the budget itself was lowered below what is drawn.
-import {boxInPyramidExact, pyramidRays} from './frustum.js';
+// One frame, in named phases:
+//   visitRegions    each region near enough to matter: how far inside the view it is (frustum.js:
+//                   OUT, KEEP, PREFETCH, VISIBLE) and the numbers its LoD rule needs
+//   chooseTargets   per region, the LoD it should show (lod-choice.js):
+//                     'sse'     coarsest LoD whose voxel projects to <= policy.pixelError px (barbs:
+//                               finest whose voxels are >= policy.barbSpacing px apart), with one
+//                               threshold raised for the whole view until the targets fit
+//                               TARGET_SHARE of both budgets; hysteresis while the camera moves
+//                     'finest'  every region's finest LoD, fitted to the budget the same way
+//                     'thesis'  the thesis' distance rules (Tables 4.4/4.5) and the overview
+//   chooseDraws     one LoD per visible region: the finest resident one <= its target (drawMax
+//                   for 'thesis'), else the coarsest resident one above it, so a region never
+//                   disappears while another LoD loads; nothing where the value filter (iso
+//                   value, volume range, barb filters) rules that tile out
+//   collectWants    tiles to fetch: each visible region's target, a placeholder PLACEHOLDER_STEPS
+//                   coarser while it has nothing else, the companion flags tile; a coarse tile for
+//                   regions in the prefetch pyramid. Order: visible before prefetch, coarse before
+//                   fine, near before far
+//   reviewCache, enforceBudget, admit (budget.js): cancellations, evictions and admissions
+import {admit, enforceBudget, reviewCache, WANT_PREFETCH, WANT_VISIBLE} from './budget.js';
+import {PREFETCH, ViewPyramids, VISIBLE} from './frustum.js';
+import {fitThreshold, log2Projected, NO_LOD, targetFor, thesisRules, withHysteresis} from './lod-choice.js';
 import {tilePasses} from './regions.js';
-import {decodedBytes} from './tile-key.js';
 
-const CLASS_VISIBLE = 0;
-const CLASS_PREFETCH = 1;
-const NO_LOD = -1;
-const OVERVIEW_KEEP = 1.2;  // overview tiles are unloaded past 1.2 x the overview distance
-// Boxes closer than this many region extents get the exact pyramid test on top of the plane test
-// (the plane test passes some boxes near the apex that are out of view; those are the finest,
-// largest tiles).
-const EXACT_RANGE = 3;
+export {STRATEGIES} from './policy.js';
 
-/** Planes (as [nx,ny,nz] lists) and edge rays of a view pyramid, for the exact test. */
-function exactPyramid(camera, margin) {
-  const P = pyramid(camera, margin);
-  const normals = [0, 1, 2, 3].map((k) => [P[k * 3], P[k * 3 + 1], P[k * 3 + 2]]);
-  return {normals, rays: pyramidRays(camera, margin)};
-}
-
-/** Plane normals of the view pyramid, flattened for the hot loop (see frustum.js for the maths). */
-function pyramid(camera, margin) {
-  const f = norm(camera.direction);
-  let r = [
-    f[1] * camera.up[2] - f[2] * camera.up[1], f[2] * camera.up[0] - f[0] * camera.up[2],
-    f[0] * camera.up[1] - f[1] * camera.up[0]
-  ];
-  r = norm(r);
-  const u = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
-  const tv = Math.tan((camera.fov * Math.PI) / 360) * (1 + margin);
-  const th = tv * camera.aspect;
-  const planes = new Float64Array(15);
-  const put = (k, a, b, sgn) => {
-    const v = norm([f[0] * a + b[0] * sgn, f[1] * a + b[1] * sgn, f[2] * a + b[2] * sgn]);
-    planes[k * 3] = v[0];
-    planes[k * 3 + 1] = v[1];
-    planes[k * 3 + 2] = v[2];
-  };
-  put(0, th, r, 1);
-  put(1, th, r, -1);
-  put(2, tv, u, 1);
-  put(3, tv, u, -1);
-  planes[12] = f[0];
-  planes[13] = f[1];
-  planes[14] = f[2];
-  return planes;
-}
-
-function norm(v) {
-  const n = Math.hypot(v[0], v[1], v[2]);
-  return n > 0 ? [v[0] / n, v[1] / n, v[2] / n] : [0, 0, 0];
-}
-
-function boxVisible(P, R, i, px, py, pz) {
-  for (let k = 0; k < 15; k += 3) {
-    const nx = P[k];
-    const ny = P[k + 1];
-    const nz = P[k + 2];
-    const x = (nx >= 0 ? R.maxx[i] : R.minx[i]) - px;
-    const y = (ny >= 0 ? R.maxy[i] : R.miny[i]) - py;
-    const z = (nz >= 0 ? R.maxz[i] : R.minz[i]) - pz;
-    if (nx * x + ny * y + nz * z < 0) return false;
-  }
-  return true;
-}
+const PLACEHOLDER_STEPS = 3;  // a region with nothing else first gets its target LoD minus this
+const TARGET_SHARE = 0.8;     // the view's targets fit this share of each budget; the rest is for
+                              // tiles in transition (placeholders, the LoDs being replaced)
+const OVERVIEW_KEEP = 1.2;    // thesis overview tiles are unloaded past 1.2 x the overview distance
+const ALL_LODS = 0xffff;
 
 const highestBit = (m) => 31 - Math.clz32(m);  // -1 for 0
 const lowestBit = (m) => (m === 0 ? -1 : 31 - Math.clz32(m & -m));
 
-/** Per-frame scratch memory kept on the prepared regions (allocated once per dataset). */
+/** Per-region memory kept on the prepared regions across frames (allocated once per dataset). */
 function scratch(R) {
   if (!R._scratch) {
     R._scratch = {
       frame: 0,
-      stamp: new Uint32Array(R.n),
-      td: new Int8Array(R.n),
-      tf: new Int8Array(R.n),
-      tl: new Int8Array(R.n),
-      // bit 0 visible, bit 1 inside the widened (prefetch) frustum, bit 2 inside the still wider
-      // frustum that keeps requests alive (cancel hysteresis)
-      vis: new Uint8Array(R.n),
-      dist: new Float64Array(R.n),
+      stamp: new Uint32Array(R.n),      // frame in which the region was evaluated
+      level: new Uint8Array(R.n),       // OUT .. VISIBLE
+      dist: new Float64Array(R.n),      // camera to the region's centre
+      x0: new Float64Array(R.n),        // log2 of the LoD 0 voxel's projected size (px)
+      target: new Int8Array(R.n),       // the LoD the region should show
+      drawMax: new Int8Array(R.n),      // the finest LoD it may draw
+      keep: new Uint16Array(R.n),       // LoDs it may keep (the thesis' unload rule)
       drawn: new Int8Array(R.n),
-      keep: new Uint16Array(R.n),  // bit l set while d <= unload_l * s
+      prevTarget: new Int8Array(R.n),   // last frame's target, for hysteresis
+      prevFrame: new Uint32Array(R.n),  // frame of prevTarget
+      visible: new Int32Array(R.n),     // regions in view this frame (first nVisible)
+      prefetch: new Int32Array(R.n),
+      x0Visible: new Float64Array(R.n),
     };
   }
   return R._scratch;
@@ -120,449 +65,327 @@ function scratch(R) {
  *   regions   prepareRegions(manifest)
  *   keys      KeySpace
  *   cache     TileCache (read only here)
- *   camera    {position, direction, up, fov (vertical, degrees), aspect}
+ *   camera    {position, direction, up, fov (vertical, degrees), aspect, heightPx (CSS pixels)}
  *   quantity  index of the quantity shown; companion: index of a quantity wanted alongside at the
  *             same LoD (the `_flags` tiles), or -1
- *   policy    see policy.js; filter: see regions.js tilePasses (null: no value culling)
+ *   policy    policy.js: strategy, kind, pixelError, barbSpacing, lods, prefetchMargin, overview
+ *   filter    regions.js tilePasses filter (null: no value culling)
  *   budgets   {gpuBytes, cpuBytes}; maxConcurrent: requests in flight at most
- *   gpuFactor optional: texture bytes per decoded byte, per quantity index (learned from uploads)
+ *   cost      per quantity index, per LoD: {gpu, cpu, kept} bytes of one tile (gpu-tile.js tileCost)
+ *   settled   true once the camera has been still: exact targets, no hysteresis
  * @returns {{fetch, draw, evict, cancel, complete, counts}}
- *   fetch   [{id, lod, cls, distance, est: {cpu, gpu}}] to start now, highest priority first
- *   draw    [{regionIndex, region, lod, flags}] one entry per region drawn
+ *   fetch   [{id, lod, cls, distance, est}] to start now, highest priority first
+ *   draw    [{regionIndex, region, lod, id, flagsId}] one entry per region drawn (flagsId -1: none)
  *   evict   ids of decoded/GPU tiles to free; cancel: ids of queued/fetching tiles to abort
  *   complete true when every tile wanted for the visible regions is on the GPU, failed, or
  *            refused by the budget (nothing more will change without a camera or setting change)
  */
 export function schedule(input) {
+  const f = beginFrame(input);
+  visitRegions(f);
+  chooseTargets(f);
+  chooseDraws(f);
+  collectWants(f);
+  reviewCache(f);
+  enforceBudget(f);
+  admit(f);
+  return {
+    fetch: f.fetch,
+    draw: f.draw,
+    evict: f.evict,
+    cancel: f.cancel,
+    complete: f.counts.pendingVisible === 0 && f.counts.visibleWaiting === 0,
+    counts: f.counts,
+  };
+}
+
+function beginFrame(input) {
   const {regions: R, keys, cache, camera, policy} = input;
-  const q = input.quantity;
-  const comp = input.companion ?? -1;
-  const filter = policy.strategy === 'full' ? input.filter ?? null : null;
-  const full = policy.strategy === 'full';
-  const vector = policy.kind === 'vector';
-  const L1 = keys.L1;
-  const L = L1 - 1;
-  const lods = policy.lods;
   const S = scratch(R);
   S.frame = (S.frame + 1) >>> 0 || 1;
-  const frame = S.frame;
-
-  const px = camera.position[0];
-  const py = camera.position[1];
-  const pz = camera.position[2];
-  const strict = pyramid(camera, 0);
-  const wide = pyramid(camera, policy.prefetchMargin);
-  // A request is cancelled only once its region leaves a frustum wider again than the prefetch
-  // one, so camera jitter at the edge of the view does not cancel and re-request the same tiles.
-  const keepMargin = 2 * policy.prefetchMargin + 0.1;
-  const keepAlive = pyramid(camera, keepMargin);
-  let exact = null;  // built on first use
-  const exactIn = (i, which) => {
-    if (!exact) {
-      exact = [exactPyramid(camera, 0), exactPyramid(camera, policy.prefetchMargin), exactPyramid(camera, keepMargin)];
-    }
-    const x = exact[which];
-    return boxInPyramidExact(
-        camera.position, x.rays, x.normals, [R.minx[i], R.miny[i], R.minz[i]], [R.maxx[i], R.maxy[i], R.maxz[i]]);
-  };
+  const q = input.quantity;
+  const comp = input.companion ?? -1;
+  const strategy = policy.strategy;
   const tanHalf = Math.tan((camera.fov * Math.PI) / 360);
-  // Overview (full strategy, beyond the thesis): LoD 0 of every region in the (prefetch) view
-  // within overview * size is loaded and drawn even where the thesis rules would show nothing, so
-  // a study area seen from afar is not blank. 0 turns it off.
-  const overview = full ? policy.overview || 0 : 0;
-  const maxLoad = Math.max(lods[0].load, overview);
-  const ranges = R.ranges[q];
-
-  const resident = cache.resident[q];
-  const pendingM = cache.pending[q];
-  const blockedM = cache.blocked[q];
-  const cRes = comp >= 0 ? cache.resident[comp] : null;
-  const cPend = comp >= 0 ? cache.pending[comp] : null;
-  const cBlk = comp >= 0 ? cache.blocked[comp] : null;
-
-  // Estimated bytes per LoD for the quantity and its companion.
-  const est = (qi) => {
-    const quant = R.quantities[qi];
-    const factor = input.gpuFactor?.[qi] ?? 1;
-    return lods.map((_, l) => {
-      const cpu = decodedBytes(l, R.halo, quant);
-      return {cpu, gpu: Math.ceil(cpu * factor)};
-    });
-  };
-  const estQ = est(q);
-  const estC = comp >= 0 ? est(comp) : null;
-
-  // Per-region rule evaluation, memoised for this frame (the cache pass needs it too).
-  const evaluate = (i) => {
-    if (S.stamp[i] === frame) return;
-    S.stamp[i] = frame;
-    const dx = R.cx[i] - px;
-    const dy = R.cy[i] - py;
-    const dz = R.cz[i] - pz;
-    const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
-    const s = R.size[i];
-    S.dist[i] = d;
-    let td = NO_LOD;
-    if (vector) {
-      for (let l = L; l >= 0; --l) {
-        if (d < lods[l].render * s) {
-          td = l;
-          break;
-        }
-      }
-    } else {
-      const sharePct = d > 0 ? (100 * R.ext[i]) / (2 * d * tanHalf) : Infinity;
-      for (let l = L; l >= 0; --l) {
-        if (sharePct >= lods[l].swap) {
-          td = l;
-          break;
-        }
-      }
-    }
-    let vis = 0;
-    if (boxVisible(strict, R, i, px, py, pz))
-      vis = 7;
-    else if (boxVisible(wide, R, i, px, py, pz))
-      vis = 6;
-    else if (boxVisible(keepAlive, R, i, px, py, pz))
-      vis = 4;
-    if (vis !== 0 && d < EXACT_RANGE * R.ext[i]) {
-      if (!exactIn(i, 2))
-        vis = 0;
-      else if (!exactIn(i, 1))
-        vis = 4;
-      else if (!exactIn(i, 0))
-        vis = 6;
-      else
-        vis = 7;
-    }
-    S.vis[i] = vis;
-    let keep = 0;
-    for (let l = 0; l <= L; ++l)
-      if (d <= lods[l].unload * s) keep |= 1 << l;
-    if (overview > 0 && d <= OVERVIEW_KEEP * overview * s) keep |= 1;
-    S.keep[i] = keep;
-    let tl = NO_LOD;
-    for (let l = L; l >= 0; --l) {
-      if (d < lods[l].load * s) {
-        tl = l;
-        break;
-      }
-    }
-    if (overview > 0 && (S.vis[i] & 2) !== 0 && d < overview * s) {
-      if (td < 0) td = 0;
-      if (tl < 0) tl = 0;
-    }
-    S.td[i] = td;
-    S.tl[i] = tl;
-    S.tf[i] = Math.min(td, tl);
-    S.drawn[i] = NO_LOD;
-  };
-
-  const draw = [];
-  // Wanted tiles: parallel arrays, sorted by (rank, distance) later.
-  const wId = [];
-  const wRank = [];
-  const wDist = [];
-  const wVisTarget = [];  // 1 when this want is what a visible region needs to be complete
-  let pendingVisible = 0;
-  let culledFrustum = 0;
-  let culledRange = 0;
-  let visibleRegions = 0;
-
-  const want = (id, cls, lod, isComp, d, visTarget) => {
-    wId.push(id);
-    wRank.push(((cls * L1 + lod) << 1) | isComp);
-    wDist.push(d);
-    wVisTarget.push(visTarget);
-  };
-
-  // One region: draw choice and wanted tiles.
-  const visit = (i) => {
-    const have = resident[i] | pendingM[i];
-    if (have === 0 && (comp < 0 || (cRes[i] | cPend[i]) === 0)) {
-      // Nothing cached for this region: skip it cheaply when it is beyond every load distance.
-      const dx = R.cx[i] - px;
-      const dy = R.cy[i] - py;
-      const dz = R.cz[i] - pz;
-      const lim = maxLoad * R.size[i];
-      if (dx * dx + dy * dy + dz * dz >= lim * lim) return;
-    }
-    evaluate(i);
-    const d = S.dist[i];
-    const td = S.td[i];
-    const tl = S.tl[i];
-    const tf = S.tf[i];
-    const visible = (S.vis[i] & 1) !== 0;
-    const inWide = (S.vis[i] & 2) !== 0;
-    if (visible) visibleRegions += 1;
-
-    // Draw: finest resident <= td, else coarsest resident above td (tiles past their unload
-    // distance are evicted below, so they are not drawn either).
-    if (visible && td >= 0) {
-      const res = resident[i] & S.keep[i];
-      let sel = highestBit(res & ((2 << td) - 1));
-      if (sel < 0) {
-        const above = res >> (td + 1);
-        if (above !== 0) sel = td + 1 + lowestBit(above);
-      }
-      if (sel >= 0) {
-        if (!filter || tilePasses(ranges, L1, i, sel, filter)) {
-          S.drawn[i] = sel;
-          draw.push({
-            regionIndex: i,
-            region: R.ids[i],
-            lod: sel,
-            flags: comp >= 0 && (cRes[i] & S.keep[i] & (1 << sel)) !== 0,
-          });
-        } else {
-          culledRange += 1;
-        }
-      }
-    }
-
-    const blk = blockedM[i];
-    if (!full) {
-      // Thesis: every loadable LoD, in every direction, no value culling.
-      for (let l = 0; l <= tl; ++l) {
-        const bit = 1 << l;
-        const visTarget = visible && l <= td ? 1 : 0;
-        if (((have | blk) & bit) === 0)
-          want(keys.id(i, q, l), 0, l, 0, d, visTarget);
-        else if (visTarget && (pendingM[i] & bit) !== 0)
-          pendingVisible += 1;
-        if (comp >= 0 && ((cRes[i] | cPend[i] | cBlk[i]) & bit) === 0) {
-          want(keys.id(i, comp, l), 0, l, 1, d, visTarget);
-        }
-      }
-      return;
-    }
-
-    if (tf < 0) return;
-    if (!inWide) {
-      culledFrustum += 1;
-      return;
-    }
-    if (!tilePasses(ranges, L1, i, tf, filter)) {
-      culledRange += 1;
-      return;
-    }
-    const tbit = 1 << tf;
-    if (!visible) {
-      // Prefetch (in the widened frustum only): one coarse tile, so that turning the camera shows
-      // the region at once; its target LoD is fetched when it comes into view.
-      if ((have & ((tbit << 1) - 1)) === 0) {
-        for (let l = 0; l <= tf; ++l) {
-          if (((blk >> l) & 1) === 0 && tilePasses(ranges, L1, i, l, filter)) {
-            want(keys.id(i, q, l), CLASS_PREFETCH, l, 0, d, 0);
-            break;
-          }
-        }
-      }
-      return;
-    }
-    const cls = CLASS_VISIBLE;
-    if ((resident[i] & tbit) === 0) {
-      if ((pendingM[i] & tbit) !== 0) {
-        pendingVisible += 1;
-      } else if ((blk & tbit) === 0) {
-        want(keys.id(i, q, tf), cls, tf, 0, d, 1);
-      }
-      // Placeholder: the coarsest passing LoD while nothing coarser than tf is cached.
-      if (tf > 0 && (have & (tbit - 1)) === 0) {
-        for (let l = 0; l < tf; ++l) {
-          if (((blk >> l) & 1) === 0 && tilePasses(ranges, L1, i, l, filter)) {
-            want(keys.id(i, q, l), cls, l, 0, d, 0);
-            break;
-          }
-        }
-      }
-    }
-    if (comp >= 0 && ((cRes[i] | cBlk[i]) & tbit) === 0) {
-      if ((cPend[i] & tbit) !== 0)
-        pendingVisible += 1;
-      else
-        want(keys.id(i, comp, tf), cls, tf, 1, d, 1);
-    }
-  };
-
-  // Regions that can matter lie within the largest keep distance of the camera; on a regular grid
-  // only the grid cells in that box are visited (O(nearby), whatever the region count).
-  const G = R.grid;
-  if (G) {
-    const reach = Math.max(lods[0].unload, lods[0].load, overview * OVERVIEW_KEEP) * G.maxSize;
-    const lo = [0, 1, 2].map((a) => Math.max(0, Math.floor((camera.position[a] - reach - G.min[a]) / G.size[a])));
-    const hi =
-        [0, 1, 2].map((a) => Math.min(G.dims[a] - 1, Math.floor((camera.position[a] + reach - G.min[a]) / G.size[a])));
-    for (let z = lo[2]; z <= hi[2]; ++z) {
-      for (let y = lo[1]; y <= hi[1]; ++y) {
-        const row = (z * G.dims[1] + y) * G.dims[0];
-        for (let x = lo[0]; x <= hi[0]; ++x) {
-          const i = G.slot[row + x];
-          if (i >= 0) visit(i);
-        }
-      }
-    }
-  } else {
-    for (let i = 0; i < R.n; ++i) visit(i);
-  }
-
-  // Cache pass: unload rule, cancellation, and the eviction candidates for the budget.
-  const evict = [];
-  const cancel = [];
-  const candidates = [];  // {id, cls, needed, lastUsed, gpu, cpu}
-  const drawnFlags = new Set();
-  for (const e of draw)
-    if (e.flags) drawnFlags.add(keys.id(e.regionIndex, comp, e.lod));
-  let gpuFreed = 0;
-  let cpuFreed = 0;
-  let inFlight = cache.inFlight;
-  for (const e of cache.entries.values()) {
-    if (e.state === 'failed') continue;
-    const i = e.ri;
-    evaluate(i);
-    const ours = e.q === q || e.q === comp;
-    const beyond = ((S.keep[i] >> e.lod) & 1) === 0;  // past its unload distance
-    const inFlightNow = e.state === 'queued' || e.state === 'fetching';
-    if (inFlightNow) {
-      let useful = ours && !beyond;
-      if (useful && full) {
-        useful = (S.vis[i] & 4) !== 0 && e.lod <= S.td[i] && (e.q !== q || tilePasses(ranges, L1, i, e.lod, filter));
-      }
-      if (!useful) {
-        cancel.push(e.id);
-        gpuFreed += e.estGpu;
-        cpuFreed += e.estCpu;
-        inFlight -= 1;
-      }
-      continue;
-    }
-    // decoded or gpu
-    const gpu = e.state === 'gpu' ? e.gpuBytes : e.estGpu;
-    const cpu = e.cpuBytes;
-    if (beyond || (!ours && !full)) {
-      evict.push(e.id);
-      gpuFreed += gpu;
-      cpuFreed += cpu;
-      continue;
-    }
-    const isDrawn = ours && (e.q === q ? S.drawn[i] === e.lod : drawnFlags.has(e.id));
-    if (isDrawn) continue;
-    let cls = 2;  // visible but not drawn (superseded)
-    if (!ours || (S.vis[i] & 2) === 0 || S.td[i] < 0 || e.lod > S.td[i])
-      cls = 0;
-    else if ((S.vis[i] & 1) === 0)
-      cls = 1;
-    // A tile the policy would request right now if it were missing is never evicted to make room
-    // for another fetch (it would be fetched again at once: thrashing under a tight budget); only
-    // a lowered budget frees it.
-    const needed = ours && (full ? (S.vis[i] & 1) !== 0 && e.lod === S.tf[i] : e.lod <= S.tl[i]);
-    candidates.push({id: e.id, cls, needed, lastUsed: e.lastUsed, gpu, cpu});
-  }
-  candidates.sort((a, b) => a.needed - b.needed || a.cls - b.cls || a.lastUsed - b.lastUsed);
-
-  let gpuFree = input.budgets.gpuBytes - cache.gpuCommitted() + gpuFreed;
-  let cpuFree = input.budgets.cpuBytes - cache.cpuCommitted() + cpuFreed;
-  let next = 0;  // candidates[0..next) are evicted
-  const takeCandidate = () => {
-    const c = candidates[next++];
-    evict.push(c.id);
-    gpuFree += c.gpu;
-    cpuFree += c.cpu;
-  };
-
-  // Budget lowered below what is committed: free tiles until it holds again, drawn ones last.
-  if (gpuFree < 0 || cpuFree < 0) {
-    while ((gpuFree < 0 || cpuFree < 0) && next < candidates.length) takeCandidate();
-    if (gpuFree < 0 || cpuFree < 0) {
-      for (const e of cache.entries.values()) {
-        if ((e.state === 'queued' || e.state === 'fetching') && !cancel.includes(e.id)) {
-          cancel.push(e.id);
-          gpuFree += e.estGpu;
-          cpuFree += e.estCpu;
-          inFlight -= 1;
-          if (gpuFree >= 0 && cpuFree >= 0) break;
-        }
-      }
-    }
-    if (gpuFree < 0 || cpuFree < 0) {
-      // Drop drawn tiles, finest and farthest first.
-      const order =
-          draw.map((x, k) => k)
-              .sort((a, b) => draw[b].lod - draw[a].lod || S.dist[draw[b].regionIndex] - S.dist[draw[a].regionIndex]);
-      const dropped = new Set();
-      for (const k of order) {
-        if (gpuFree >= 0 && cpuFree >= 0) break;
-        const x = draw[k];
-        const id = keys.id(x.regionIndex, q, x.lod);
-        const e = cache.get(id);
-        evict.push(id);
-        gpuFree += e.gpuBytes;
-        dropped.add(k);
-        if (x.flags) {
-          const fid = keys.id(x.regionIndex, comp, x.lod);
-          evict.push(fid);
-          gpuFree += cache.get(fid).gpuBytes;
-        }
-      }
-      for (let k = draw.length - 1; k >= 0; --k)
-        if (dropped.has(k)) draw.splice(k, 1);
-    }
-  }
-
-  // Admission in priority order.
-  const order = new Array(wId.length);
-  for (let k = 0; k < order.length; ++k) order[k] = k;
-  order.sort((a, b) => wRank[a] - wRank[b] || wDist[a] - wDist[b]);
-  const slots = Math.max(0, input.maxConcurrent - inFlight);
-  const fetch = [];
-  let refused = 0;
-  let visibleWaiting = 0;
-  for (const k of order) {
-    const id = wId[k];
-    const lod = keys.lod(id);
-    const isComp = wRank[k] & 1;
-    const cls = (wRank[k] >> 1) >= L1 ? CLASS_PREFETCH : CLASS_VISIBLE;
-    const e = isComp ? estC[lod] : estQ[lod];
-    if (fetch.length >= slots) {
-      if (wVisTarget[k]) visibleWaiting += 1;
-      continue;
-    }
-    // Room from candidates this fetch may displace: prefetch only displaces class 0.
-    const maxCls = cls === CLASS_VISIBLE ? 2 : 0;
-    let g = gpuFree;
-    let c = cpuFree;
-    let j = next;
-    while ((g < e.gpu || c < e.cpu) && j < candidates.length && !candidates[j].needed && candidates[j].cls <= maxCls) {
-      g += candidates[j].gpu;
-      c += candidates[j].cpu;
-      j += 1;
-    }
-    if (g < e.gpu || c < e.cpu) {
-      refused += 1;
-      continue;
-    }
-    while (next < j) takeCandidate();
-    gpuFree -= e.gpu;
-    cpuFree -= e.cpu;
-    fetch.push({id, lod, cls, distance: wDist[k], est: e});
-    if (wVisTarget[k]) visibleWaiting += 1;  // started now, not on the GPU yet
-  }
-
-  return {
-    fetch,
-    draw,
-    evict,
-    cancel,
-    complete: pendingVisible === 0 && visibleWaiting === 0,
+  const L = keys.L1 - 1;
+  const f = {
+    R, keys, cache, camera, policy, S, q, comp, L,
+    L1: keys.L1,
+    frame: S.frame,
+    thesis: strategy === 'thesis',
+    vector: policy.kind === 'vector',
+    filter: input.filter ?? null,
+    ranges: R.ranges[q],
+    settled: !!input.settled,
+    budgets: input.budgets,
+    maxConcurrent: input.maxConcurrent,
+    tanHalf,
+    pxPerUnit: (camera.heightPx ?? 600) / (2 * tanHalf),
+    view: new ViewPyramids(camera, policy.prefetchMargin),
+    overview: strategy === 'thesis' ? policy.overview || 0 : 0,
+    estQ: input.cost[q],
+    estC: comp >= 0 ? input.cost[comp] : null,
+    // log2 of the screen-space threshold: pixel error (at most), barb spacing (at least)
+    s0: strategy === 'finest' ? -Infinity : Math.log2(policy.kind === 'vector' ? policy.barbSpacing : policy.pixelError),
+    s: 0,
+    nVisible: 0,
+    nPrefetch: 0,
+    draw: [],
+    wants: {id: [], rank: [], dist: [], visTarget: []},
+    fetch: [],
+    evict: [],
+    cancel: [],
+    candidates: [],
+    gpuFree: 0,
+    cpuFree: 0,
+    inFlight: cache.inFlight,
     counts: {
-      visibleRegions,
-      wanted: wId.length,
-      refused,
-      culledFrustum,
-      culledRange,
-      pendingVisible,
-      visibleWaiting,
+      visibleRegions: 0,
+      wanted: 0,
+      refused: 0,
+      culledFrustum: 0,
+      culledRange: 0,
+      pendingVisible: 0,
+      visibleWaiting: 0,
+      threshold: 0,
+      budgetLimited: false,
     },
   };
+  f.evaluate = (i) => evaluate(f, i);
+  f.passes = (i, lod) => passes(f, i, lod);
+  f.finestUseful = (i) => finestUseful(f, i);
+  return f;
+}
+
+const passes = (f, i, lod) => tilePasses(f.ranges, f.L1, i, lod, f.filter);
+
+/** The geometric facts of region i this frame (memoised). */
+function evaluate(f, i) {
+  const {R, S} = f;
+  if (S.stamp[i] === f.frame) return;
+  S.stamp[i] = f.frame;
+  const [px, py, pz] = f.camera.position;
+  const dx = R.cx[i] - px;
+  const dy = R.cy[i] - py;
+  const dz = R.cz[i] - pz;
+  const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
+  S.dist[i] = d;
+  const level = f.view.classify(R, i, d);
+  S.level[i] = level;
+  S.drawn[i] = NO_LOD;
+  if (f.thesis) {
+    const r = thesisRules(
+        f.policy.lods, f.vector, d, R.size[i], R.ext[i], f.tanHalf, level >= PREFETCH, f.overview, OVERVIEW_KEEP);
+    S.drawMax[i] = r.drawMax;
+    S.target[i] = Math.min(r.drawMax, r.load);
+    S.keep[i] = r.keep;
+    return;
+  }
+  // Distance to the nearest point of the box (0 inside it).
+  const nx = Math.max(R.minx[i] - px, 0, px - R.maxx[i]);
+  const ny = Math.max(R.miny[i] - py, 0, py - R.maxy[i]);
+  const nz = Math.max(R.minz[i] - pz, 0, pz - R.maxz[i]);
+  S.x0[i] = log2Projected(R.ext[i], Math.sqrt(nx * nx + ny * ny + nz * nz), f.pxPerUnit);
+  S.keep[i] = ALL_LODS;
+  S.target[i] = S.drawMax[i] = NO_LOD;  // chooseTargets sets them once the threshold is known
+}
+
+/** The finest LoD region i may still use this frame (what reviewCache keeps in flight). */
+function finestUseful(f, i) {
+  const {S} = f;
+  if (f.thesis || S.level[i] >= PREFETCH) return Math.max(S.drawMax[i], S.target[i]);
+  return targetFor(S.x0[i] - f.s, f.vector, f.L);
+}
+
+// ---- visitRegions ---------------------------------------------------------------------------
+
+function visitRegions(f) {
+  const {R, S, cache} = f;
+  const visit = (i) => {
+    evaluate(f, i);
+    const level = S.level[i];
+    if (level === VISIBLE) {
+      S.visible[f.nVisible++] = i;
+    } else if (level === PREFETCH) {
+      S.prefetch[f.nPrefetch++] = i;
+    } else {
+      f.counts.culledFrustum += 1;
+    }
+  };
+  // The thesis rules load nothing beyond LoD 0's load distance: on a regular grid only the cells
+  // within it (and the regions with tiles) are visited, O(nearby) whatever the region count.
+  const G = R.grid;
+  if (!f.thesis || !G) {
+    for (let i = 0; i < R.n; ++i) visit(i);
+    return;
+  }
+  const lods = f.policy.lods;
+  const reach = Math.max(lods[0].unload, lods[0].load, f.overview * OVERVIEW_KEEP) * G.maxSize;
+  const p = f.camera.position;
+  const lo = [0, 1, 2].map((a) => Math.max(0, Math.floor((p[a] - reach - G.min[a]) / G.size[a])));
+  const hi = [0, 1, 2].map((a) => Math.min(G.dims[a] - 1, Math.floor((p[a] + reach - G.min[a]) / G.size[a])));
+  const maxLoad = Math.max(lods[0].load, f.overview);
+  for (let z = lo[2]; z <= hi[2]; ++z) {
+    for (let y = lo[1]; y <= hi[1]; ++y) {
+      const row = (z * G.dims[1] + y) * G.dims[0];
+      for (let x = lo[0]; x <= hi[0]; ++x) {
+        const i = G.slot[row + x];
+        if (i < 0) continue;
+        const cached = cache.resident[f.q][i] | cache.pending[f.q][i];
+        if (cached === 0) {
+          // Nothing cached and beyond every load distance: nothing to do for this region.
+          const dx = R.cx[i] - p[0];
+          const dy = R.cy[i] - p[1];
+          const dz = R.cz[i] - p[2];
+          const lim = maxLoad * R.size[i];
+          if (dx * dx + dy * dy + dz * dz >= lim * lim) continue;
+        }
+        visit(i);
+      }
+    }
+  }
+}
+
+// ---- chooseTargets --------------------------------------------------------------------------
+
+function chooseTargets(f) {
+  const {S} = f;
+  f.counts.visibleRegions = f.nVisible;
+  if (f.thesis) return;
+  const {budgets, L} = f;
+  // One region's targets as a share of the budgets: the larger of GPU and CPU (kept bytes).
+  const cost = [];
+  for (let l = 0; l <= L; ++l) {
+    let gpu = f.estQ[l].gpu;
+    let kept = f.estQ[l].kept;
+    if (f.estC) {
+      gpu += f.estC[l].gpu;
+      kept += f.estC[l].kept;
+    }
+    cost.push(Math.max(gpu / budgets.gpuBytes, kept / budgets.cpuBytes));
+  }
+  const x0 = S.x0Visible;
+  for (let k = 0; k < f.nVisible; ++k) x0[k] = S.x0[S.visible[k]];
+  const fit = fitThreshold(
+      x0, f.nVisible, (k, l) => passes(f, S.visible[k], l), cost, TARGET_SHARE, f.s0, f.vector, L);
+  f.s = fit.s;
+  f.counts.threshold = 2 ** fit.s;
+  f.counts.budgetLimited = fit.s > f.s0;
+  for (let k = 0; k < f.nVisible; ++k) {
+    const i = S.visible[k];
+    const x = S.x0[i] - f.s;
+    const prev = S.prevFrame[i] === f.frame - 1 ? S.prevTarget[i] : NO_LOD;
+    const t = f.settled ? targetFor(x, f.vector, L) : withHysteresis(prev, x, f.vector, L);
+    S.target[i] = S.drawMax[i] = t;
+    S.prevTarget[i] = t;
+    S.prevFrame[i] = f.frame;
+  }
+  for (let k = 0; k < f.nPrefetch; ++k) {
+    const i = S.prefetch[k];
+    S.target[i] = S.drawMax[i] = targetFor(S.x0[i] - f.s, f.vector, L);
+  }
+  if (!fit.fits) dropFarthest(f, cost);
+}
+
+/** Not even LoD 0 everywhere fits: the regions largest on screen keep it, the rest draw nothing. */
+function dropFarthest(f, cost) {
+  const {S} = f;
+  const order = Array.from(S.visible.subarray(0, f.nVisible)).sort((a, b) => S.x0[b] - S.x0[a]);
+  let used = 0;
+  for (const i of order) {
+    if (!passes(f, i, 0)) continue;
+    used += cost[0];
+    if (used > TARGET_SHARE) S.target[i] = S.drawMax[i] = NO_LOD;
+  }
+}
+
+// ---- chooseDraws ----------------------------------------------------------------------------
+
+function chooseDraws(f) {
+  const {S, cache, keys} = f;
+  const resident = cache.resident[f.q];
+  const cRes = f.comp >= 0 ? cache.resident[f.comp] : null;
+  for (let k = 0; k < f.nVisible; ++k) {
+    const i = S.visible[k];
+    const top = S.drawMax[i];
+    if (top < 0) continue;
+    const res = resident[i] & S.keep[i];
+    let sel = highestBit(res & ((2 << top) - 1));
+    if (sel < 0) {
+      const above = res >> (top + 1);
+      if (above !== 0) sel = top + 1 + lowestBit(above);
+    }
+    if (sel < 0 || !passes(f, i, sel)) continue;  // collectWants counts what the filter rules out
+    S.drawn[i] = sel;
+    const withFlags = cRes !== null && (cRes[i] & S.keep[i] & (1 << sel)) !== 0;
+    f.draw.push({
+      regionIndex: i,
+      region: f.R.ids[i],
+      lod: sel,
+      id: keys.id(i, f.q, sel),
+      flagsId: withFlags ? keys.id(i, f.comp, sel) : -1,
+    });
+  }
+}
+
+// ---- collectWants ---------------------------------------------------------------------------
+
+function want(f, id, cls, lod, isComp, d, visTarget) {
+  const w = f.wants;
+  w.id.push(id);
+  w.rank.push(((cls * f.L1 + lod) << 1) | isComp);
+  w.dist.push(d);
+  w.visTarget.push(visTarget);
+}
+
+/** The first LoD in [from, to] that is not blocked and can show something; -1 if none. */
+function firstUsable(f, i, from, to, blocked) {
+  for (let l = Math.max(0, from); l <= to; ++l)
+    if (((blocked >> l) & 1) === 0 && passes(f, i, l)) return l;
+  return -1;
+}
+
+function collectWants(f) {
+  const {S, cache, keys, q, comp} = f;
+  const resident = cache.resident[q];
+  const pending = cache.pending[q];
+  const blocked = cache.blocked[q];
+  for (let k = 0; k < f.nVisible; ++k) {
+    const i = S.visible[k];
+    const t = S.target[i];
+    if (t < 0) continue;
+    if (!passes(f, i, t)) {
+      if (S.drawn[i] === NO_LOD) f.counts.culledRange += 1;
+      continue;
+    }
+    const d = S.dist[i];
+    const bit = 1 << t;
+    const have = resident[i] | pending[i];
+    if ((resident[i] & bit) === 0) {
+      if ((pending[i] & bit) !== 0)
+        f.counts.pendingVisible += 1;
+      else if ((blocked[i] & bit) === 0)
+        want(f, keys.id(i, q, t), WANT_VISIBLE, t, 0, d, 1);
+      // Placeholder: something coarse to show at once while nothing else is there.
+      if (t > 0 && (have & ~bit) === 0) {
+        const l = firstUsable(f, i, t - PLACEHOLDER_STEPS, t - 1, blocked[i]);
+        if (l >= 0) want(f, keys.id(i, q, l), WANT_VISIBLE, l, 0, d, 0);
+      }
+    }
+    if (comp >= 0 && ((cache.resident[comp][i] | cache.blocked[comp][i]) & bit) === 0) {
+      if ((cache.pending[comp][i] & bit) !== 0)
+        f.counts.pendingVisible += 1;
+      else
+        want(f, keys.id(i, comp, t), WANT_VISIBLE, t, 1, d, 1);
+    }
+  }
+  // Regions next to the view: one coarse tile, so that turning the camera shows them at once.
+  for (let k = 0; k < f.nPrefetch; ++k) {
+    const i = S.prefetch[k];
+    const t = S.target[i];
+    if (t < 0 || ((resident[i] | pending[i]) & ((2 << t) - 1)) !== 0) continue;
+    const l = firstUsable(f, i, t - PLACEHOLDER_STEPS, t, blocked[i]);
+    if (l >= 0) want(f, keys.id(i, q, l), WANT_PREFETCH, l, 0, S.dist[i], 0);
+  }
+  f.counts.wanted = f.wants.id.length;
 }

@@ -1,19 +1,29 @@
 // One open dataset: its regions, tile cache and decode workers, and the per-frame step that runs
 // the scheduler and applies its answer (cancel, evict, fetch, upload). Knows the renderer only
 // through the interface documented in app.js; no DOM.
+//
+// The scheduler is the one authority on what is evicted; the cache's back-off is the one retry
+// layer; the texture plan of each quantity (gpu-tile.js) is fixed when the dataset opens, from
+// the renderer's capabilities, so every tile's cost is known before it is requested and the
+// decode worker hands over texture bytes: the main thread only uploads.
+import {texturePlan, tileCost} from './gpu-tile.js';
 import {Loader} from './loader.js';
-import {APP_OVERVIEW, defaultPolicy, validatePolicy} from './policy.js';
+import {APP_OVERVIEW, defaultPolicy, STRATEGIES, validatePolicy} from './policy.js';
 import {prepareRegions} from './regions.js';
 import {schedule} from './scheduler.js';
 import {TileCache} from './tile-cache.js';
 import {KeySpace, tileEdge} from './tile-key.js';
 
 const UPLOAD_BYTES_PER_FRAME = 32 << 20;  // keeps a frame responsive when many tiles arrive at once
+// The camera counts as still (no LoD hysteresis: each region takes its exact target, so the final
+// picture of a view does not depend on the path to it) once it has not moved for this long.
+export const SETTLE_MS = 250;
 
 export class Session {
   /**
-   * @param opts name, manifest (validated), source, renderer, budgets {gpuBytes, cpuBytes},
-   *   maxConcurrent, workers, retries, backoffMs, retryBaseMs, makeWorker (optional), onChange()
+   * @param opts name, manifest (validated), source, renderer ({caps, uploadTile, releaseTile}),
+   *   budgets {gpuBytes, cpuBytes}, maxConcurrent, workers, retryBaseMs, strategy, makeWorker
+   *   (optional), onChange()
    */
   constructor(opts) {
     this.name = opts.name;
@@ -23,34 +33,33 @@ export class Session {
     this.onChange = opts.onChange ?? (() => {});
     this.regions = prepareRegions(opts.manifest);
     this.keys = new KeySpace(this.regions);
-    this.cache = new TileCache(this.keys, {retryBaseMs: opts.retryBaseMs ?? 3000});
-    this.budgets = {...opts.budgets};
+    this.cache = new TileCache(this.keys, {retryBaseMs: opts.retryBaseMs ?? 500});
+    this.budgets = {...opts.budgets};  // setBudgets() changes them
     this.maxConcurrent = opts.maxConcurrent ?? 6;
-    this.flagsIndex = opts.manifest.quantities.findIndex((q) => q.kind === 'flags');
+    const quantities = opts.manifest.quantities;
+    this.flagsIndex = quantities.findIndex((q) => q.kind === 'flags');
+    this.plans = quantities.map((q) => texturePlan(q, opts.renderer.caps ?? {}));
+    this.cost = quantities.map(
+        (q, k) => Array.from({length: this.keys.L1}, (_, l) => tileCost(this.plans[k], q, l, opts.manifest.halo)));
     const pol = (kind) => ({...defaultPolicy(kind, opts.manifest.max_lod), overview: APP_OVERVIEW});
-    this.policies = {full: {scalar: pol('scalar'), vector: pol('vector')}};
-    this.strategy = 'full';
-    this.gpuFactor = opts.manifest.quantities.map(() => 1);  // texture bytes per decoded byte, learned
-    this.retries = 0;
+    this.policies = {scalar: pol('scalar'), vector: pol('vector')};
+    this.strategy = opts.strategy ?? 'sse';
     this.peakGpu = 0;
     this.peakCpu = 0;
     this.last = null;  // last scheduler output
     this.schedulerMs = 0;
+    this.cameraSig = '';
+    this.stillSince = 0;
     this.loader = new Loader({
       workers: opts.workers ?? 2,
-      retries: opts.retries,
-      backoffMs: opts.backoffMs,
       makeWorker: opts.makeWorker,
-      onFetching: (id, attempt) => {
-        if (this.cache.state(id) === 'queued' || this.cache.state(id) === 'fetching') {
-          this.cache.start(id, attempt);
-          if (attempt > 1) this.retries += 1;
-        }
+      onFetching: (id) => {
+        if (this.cache.state(id) === 'queued') this.cache.start(id);
       },
       onTile: (id, tile, netBytes) => {
         const s = this.cache.state(id);
         if (s !== 'queued' && s !== 'fetching') return;
-        this.cache.decoded(id, {...tile, halo: this.manifest.halo}, netBytes);
+        this.cache.decoded(id, tile, netBytes);
         this.onChange();
       },
       onError: (id, error, permanent) => {
@@ -66,40 +75,73 @@ export class Session {
     });
   }
 
-  policy(kind) {
-    return {...this.policies.full[kind], strategy: this.strategy};
+  /** New budgets; the peaks reported by stats() start again with the next step. */
+  setBudgets(budgets) {
+    this.budgets = {...budgets};
+    this.peakGpu = 0;
+    this.peakCpu = 0;
+  }
+
+  /** Sets the strategy; returns null or a message. */
+  setStrategy(s) {
+    if (!STRATEGIES.includes(s)) return `strategy: expected one of ${STRATEGIES.map((x) => `'${x}'`).join(', ')}`;
+    this.strategy = s;
+    return null;
   }
 
   /** Sets the overview distance (ratio of the region size, 0 = off) of both kinds. */
   setOverview(ratio) {
     if (!(Number.isFinite(ratio) && ratio >= 0)) return 'overview: expected a number >= 0';
-    for (const k of ['scalar', 'vector']) this.policies.full[k] = {...this.policies.full[k], overview: ratio};
+    for (const k of ['scalar', 'vector']) this.policies[k] = {...this.policies[k], overview: ratio};
     return null;
   }
 
-  /** Replaces the LoD ratios of one kind; returns null or the validation message. */
+  /** Replaces the thesis LoD ratios of one kind; returns null or the validation message. */
   setLods(kind, lods) {
-    const next = {...this.policies.full[kind], lods};
-    const err = validatePolicy({...next, strategy: this.strategy}, this.manifest.max_lod);
+    const next = {...this.policies[kind], lods};
+    const err = validatePolicy(next, this.manifest.max_lod);
     if (err) return err;
-    this.policies.full[kind] = next;
+    this.policies[kind] = next;
     return null;
   }
 
-  /** What the worker needs for one tile: the source's request plus the expected shape. */
+  /** The policy of a frame: the kind's, with the strategy and the app's screen-space settings. */
+  policy(kind, params) {
+    const p = {...this.policies[kind], strategy: this.strategy};
+    if (params.pixelError !== undefined) p.pixelError = params.pixelError;
+    if (params.barbSpacing !== undefined) p.barbSpacing = params.barbSpacing;
+    return p;
+  }
+
+  /** What the worker needs for one tile: the source's request, the expected shape, the plan. */
   #request(id) {
     const key = this.keys.toKey(id);
-    const q = this.manifest.quantities[this.keys.quantity(id)];
+    const qi = this.keys.quantity(id);
+    const q = this.manifest.quantities[qi];
     const n = tileEdge(key.lod, this.manifest.halo);
     return {
       ...this.source.tileRequest(this.name, key),
       expected: {shape: [n, n, n, q.kind === 'flags' ? 1 : q.components], encoding: q.encoding},
+      plan: this.plans[qi],
+      halo: this.manifest.halo,
     };
   }
 
+  #settled(camera, now) {
+    const c = camera;
+    const sig = [...c.position, ...c.direction, ...c.up, c.fov, c.aspect, c.heightPx].join(',');
+    if (sig !== this.cameraSig) {
+      this.cameraSig = sig;
+      this.stillSince = now;
+    }
+    return now - this.stillSince >= SETTLE_MS;
+  }
+
   /**
-   * One frame of loading. view: scheduler camera; params: app params (mode, quantity, iso, ...).
-   * Returns {draw (renderer drawList), complete, changed (GPU set changed)}.
+   * One frame of loading. camera: scheduler camera (Camera.toScheduler); params: app params.
+   * Returns {draw (renderer draw list), signature (changes whenever the picture's tiles do),
+   * complete (nothing for this view is queued, in flight or waiting to upload, the camera is
+   * still, and every wanted tile is drawn or cannot be)}.
    */
   step(camera, params, now = performance.now()) {
     const qi = this.manifest.quantities.findIndex((q) => q.name === params.quantity);
@@ -116,6 +158,7 @@ export class Session {
     const wantFlags =
         this.flagsIndex >= 0 && (params.flags === true || (params.mode === 'barbs' && !params.showInferred));
     this.cache.tick(now);
+    const settled = this.#settled(camera, now);
 
     const t0 = performance.now();
     const out = schedule({
@@ -125,94 +168,67 @@ export class Session {
       camera,
       quantity: qi,
       companion: wantFlags ? this.flagsIndex : -1,
-      policy: this.policy(kind),
+      policy: this.policy(kind, params),
       filter,
       budgets: this.budgets,
       maxConcurrent: this.maxConcurrent,
-      gpuFactor: this.gpuFactor,
+      cost: this.cost,
+      settled,
     });
     this.schedulerMs = performance.now() - t0;
     this.last = out;
 
-    let changed = false;
     for (const id of out.cancel) {
       this.loader.cancel(id);
       this.cache.evict(id);
     }
-    for (const id of out.evict) changed = this.#free(id) || changed;
+    for (const id of out.evict) this.#free(id);
     for (const f of out.fetch) {
       this.cache.queue(f.id, f.est, now);
       this.loader.fetch(f.id, this.#request(f.id));
     }
-    changed = this.#upload(out, qi, now) || changed;
-    for (const d of out.draw) this.cache.touch(this.keys.id(d.regionIndex, qi, d.lod), now);
+    this.#upload(now);
     this.peakGpu = Math.max(this.peakGpu, this.cache.gpuCommitted());
     this.peakCpu = Math.max(this.peakCpu, this.cache.cpuCommitted());
 
     const regions = this.manifest.regions;
-    const draw =
-        out.draw.filter((d) => this.cache.state(this.keys.id(d.regionIndex, qi, d.lod)) === 'gpu')
-            .map((d) => ({region: d.region, lod: d.lod, quantity: quant.name, bounds: regions[d.regionIndex].bounds}));
-    return {draw, complete: out.complete && !this.#decodedWaiting(), changed};
+    const draw = [];
+    let signature = '';
+    for (const d of out.draw) {
+      const e = this.cache.get(d.id);
+      this.cache.touch(d.id, now);
+      const flags = d.flagsId >= 0 ? this.cache.get(d.flagsId) : null;
+      if (flags) this.cache.touch(d.flagsId, now);
+      draw.push({tile: e.texture, flags: flags ? flags.texture : null, bounds: regions[d.regionIndex].bounds});
+      signature += `${e.texture.uid}:${flags ? flags.texture.uid : 0},`;
+    }
+    const idle = this.cache.inFlight === 0 && this.cache.waitingUpload === 0;
+    return {draw, signature, complete: out.complete && idle && settled};
   }
 
   #free(id) {
-    const e = this.cache.get(id);
-    if (!e) return false;
-    if (e.state === 'gpu') this.renderer.releaseTile(this.keys.toKey(id));
-    this.cache.evict(id);
-    return e.state === 'gpu';
+    const e = this.cache.evict(id);
+    if (e && e.texture) this.renderer.releaseTile(e.texture);
   }
 
-  #decodedWaiting() {
-    for (const e of this.cache.entries.values())
-      if (e.state === 'decoded') return true;
-    return false;
-  }
-
-  // Uploads decoded tiles (within a per-frame byte cap). The admission reserved an estimate of the
-  // texture size; the renderer returns the real one. The per-quantity factor learned here makes
-  // later estimates exact; if a texture came out larger than reserved and the budget is passed,
-  // tiles not drawn are released (least recently used first), then the new tile itself.
-  #upload(out, qi, now) {
+  // Uploads decoded tiles in the order they were admitted (coarse and near first), within a
+  // per-frame byte cap. Their texture sizes were reserved exactly when they were admitted.
+  #upload(now) {
     let bytes = 0;
-    let changed = false;
-    const drawn = new Set();
-    for (const d of out.draw) {
-      drawn.add(this.keys.id(d.regionIndex, qi, d.lod));
-      if (d.flags) drawn.add(this.keys.id(d.regionIndex, this.flagsIndex, d.lod));
-    }
     for (const e of [...this.cache.entries.values()]) {
-      if (e.state !== 'decoded') continue;
       if (bytes >= UPLOAD_BYTES_PER_FRAME) break;
-      const key = this.keys.toKey(e.id);
-      const decodedBytes = e.cpuBytes;
-      let gpu;
+      if (e.state !== 'decoded') continue;
+      let texture;
       try {
-        gpu = this.renderer.uploadTile(key, e.tile);
+        texture = this.renderer.uploadTile(e.tile);
       } catch (err) {
         // The renderer refused the tile (bad shape, out of GPU memory): never retry it blindly.
         this.cache.fail(e.id, `upload: ${err.message}`, {permanent: true, now});
         continue;
       }
-      bytes += decodedBytes;
-      this.gpuFactor[e.q] = decodedBytes > 0 ? gpu / decodedBytes : this.gpuFactor[e.q];
-      this.cache.uploaded(e.id, gpu, now);
-      changed = true;
-      if (this.cache.gpuCommitted() > this.budgets.gpuBytes) this.#shed(e.id, drawn);
+      bytes += texture.bytes;
+      this.cache.uploaded(e.id, texture, now);
     }
-    return changed;
-  }
-
-  #shed(justUploaded, drawn) {
-    const victims = [...this.cache.entries.values()]
-                        .filter((e) => e.state === 'gpu' && e.id !== justUploaded && !drawn.has(e.id))
-                        .sort((a, b) => a.lastUsed - b.lastUsed);
-    for (const v of victims) {
-      if (this.cache.gpuCommitted() <= this.budgets.gpuBytes) return;
-      this.#free(v.id);
-    }
-    if (this.cache.gpuCommitted() > this.budgets.gpuBytes) this.#free(justUploaded);
   }
 
   /** Tiles that failed, for the UI's "missing" list. */
@@ -241,7 +257,7 @@ export class Session {
       requests: c.counters.requests,
       cancelled: c.counters.cancelled,
       failed: c.counters.failed,
-      retries: this.retries,
+      retries: c.counters.retries,
       evicted: c.counters.evicted,
       uploaded: c.counters.uploaded,
       bytesFetched: c.counters.bytesFetched,
@@ -249,12 +265,14 @@ export class Session {
       gpuBytes: c.gpuBytes,
       gpuCommitted: c.gpuCommitted(),
       gpuBudget: this.budgets.gpuBytes,
-      peakGpuBytes: this.peakGpu,
+      peakGpuBytes: this.peakGpu,  // since the budgets were last set
       cpuBytes: c.cpuBytes,
       cpuCommitted: c.cpuCommitted(),
       cpuBudget: this.budgets.cpuBytes,
       peakCpuBytes: this.peakCpu,
       visibleRegions: counts.visibleRegions ?? 0,
+      pixelThreshold: counts.threshold ?? 0,
+      budgetLimited: counts.budgetLimited ?? false,
       refused: counts.refused ?? 0,
       culledFrustum: counts.culledFrustum ?? 0,
       culledRange: counts.culledRange ?? 0,

@@ -13,11 +13,11 @@
 // manifest instead (count, pack size, every tile present with the manifest's frame size), and the
 // decoder refuses a frame whose content size differs from the shape the manifest implies.
 
+import {ENCODINGS} from './encodings.js';
+
 const HEADER_BYTES = 64;
 const ENTRY_BYTES = 64;
 const MAX_LOD = 9;
-export const ENCODING_NAMES = ['f32', 'f16', 'q16', 'q8', 'u8'];
-const ELEMENT_BYTES = [4, 2, 2, 1, 1];
 
 async function fetchOk(url, what, signal) {
   let res;
@@ -74,19 +74,19 @@ export function parseIndex(bytes) {
     };
     const bad = (why) =>
         ({ok: false, error: `entry ${k} (region ${e.region}, quantity ${e.quantity}, lod ${e.lod}): ${why}`});
-    if (e.encodingId >= ENCODING_NAMES.length) return bad(`unknown encoding id ${e.encodingId}`);
+    if (e.encodingId >= ENCODINGS.length) return bad(`unknown encoding id ${e.encodingId}`);
     if (e.lod > MAX_LOD) return bad(`lod > ${MAX_LOD}`);
     if (e.flags & ~1) return bad(`unknown flag bits 0x${e.flags.toString(16)}`);
     if (e.stored === 0 || e.offset < HEADER_BYTES || e.offset + e.stored > packBytes)
       return bad(`frame [${e.offset}, +${e.stored}) outside the pack's [64, ${packBytes})`);
-    if (e.raw % ELEMENT_BYTES[e.encodingId] !== 0) return bad(`raw size ${e.raw} is not whole elements`);
+    if (e.raw % ENCODINGS[e.encodingId].size !== 0) return bad(`raw size ${e.raw} is not whole elements`);
     if (!(e.min <= e.max)) return bad(`min ${e.min} > max ${e.max}`);
     if (prev) {
       const order = [e.time - prev.time, e.region - prev.region, e.quantity - prev.quantity, e.lod - prev.lod];
       const first = order.find((d) => d !== 0);
       if (!(first > 0)) return bad('keys do not ascend strictly');
     }
-    e.encoding = ENCODING_NAMES[e.encodingId];
+    e.encoding = ENCODINGS[e.encodingId].name;
     e.shuffle = (e.flags & 1) === 1;
     entries[k] = e;
     prev = e;

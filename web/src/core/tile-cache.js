@@ -1,4 +1,6 @@
-// The client's tile cache: every tile the client knows about, its state, its bytes, its last use.
+// The client's tile cache: the one record of every tile the client knows about, keyed by its
+// numeric id (tile-key.js): its state, its bytes, its last use, and while it is resident the
+// renderer's texture.
 //
 // State machine (one entry per tile id; "evicted" means the entry is removed):
 //
@@ -12,19 +14,29 @@
 //
 //  queued    the scheduler admitted it (its bytes are reserved in both budgets) and it was posted
 //            to a decode worker, which has not started the request yet
-//  fetching  the worker's HTTP request (with its retries) is running
-//  decoded   the worker returned the decoded array; it sits in CPU memory until uploaded
-//  gpu       uploaded to a texture; the CPU copy is dropped
-//  failed    the worker gave up; retried after a back-off (doubling, capped), or never when the
-//            failure is permanent (404, bad data); the UI lists these as missing
+//  fetching  the worker's HTTP request is running
+//  decoded   the worker returned the tile's texture bytes (gpu-tile.js); they sit in CPU memory
+//            until uploaded
+//  gpu       uploaded: `texture` is the renderer's handle; only what the tile keeps on the CPU
+//            (vector components, flags bytes) stays in CPU memory
+//  failed    the request failed; the scheduler asks again once the back-off has passed (doubling
+//            from retryBaseMs, capped), never when the failure is permanent (404, bad data); the
+//            UI lists these as missing. This is the client's only retry layer.
 //
-// Budgets: gpuBytes counts textures (actual sizes from the renderer) plus the reservations of
-// tiles on their way (estimates); cpuBytes counts decoded arrays plus reservations of requests in
-// flight. The scheduler only admits a fetch when both fit, so neither sum passes its budget.
+// Budgets: gpuBytes counts textures plus the reservations of tiles on their way; cpuBytes counts
+// decoded tiles and what resident tiles keep, plus the reservations of requests in flight. All
+// sizes are known before a fetch (gpu-tile.js tileCost), so a reservation is exact. The scheduler
+// only admits a fetch when both fit, so neither sum passes its budget.
 // Illegal transitions throw: they are programming errors, not bad input.
 
 export const STATES = Object.freeze(['queued', 'fetching', 'decoded', 'gpu', 'failed']);
-const PENDING = new Set(['queued', 'fetching', 'decoded']);
+
+/** Bytes a decoded tile holds: its texels and what it keeps (once if they are the same array). */
+function heldBytes(tile) {
+  if (!tile || !tile.texels) return 0;
+  const cpu = tile.cpu && tile.cpu.buffer !== tile.texels.buffer ? tile.cpu.byteLength : 0;
+  return tile.texels.byteLength + cpu;
+}
 
 export class TileCache {
   /**
@@ -47,7 +59,9 @@ export class TileCache {
     this.cpuBytes = 0;
     this.cpuReserved = 0;
     this.inFlight = 0;  // queued + fetching
-    this.counters = {requests: 0, cancelled: 0, evicted: 0, failed: 0, uploaded: 0, bytesFetched: 0};
+    this.waitingUpload = 0;  // decoded
+    // retries: requests of a tile whose last request failed
+    this.counters = {requests: 0, retries: 0, cancelled: 0, evicted: 0, failed: 0, uploaded: 0, bytesFetched: 0};
   }
 
   get(id) {
@@ -72,7 +86,10 @@ export class TileCache {
     return e;
   }
 
-  /** (none) -> queued. est = {cpu, gpu} bytes the decoded tile and its texture will take. */
+  /**
+   * (none) -> queued. est = tileCost(): {gpu, cpu, kept} bytes of its texture, of the decoded tile
+   * and of what it keeps on the CPU once uploaded.
+   */
   queue(id, est, now = 0) {
     this.#expect(id, ['evicted'], 'queue');
     const e = {
@@ -83,10 +100,12 @@ export class TileCache {
       state: 'queued',
       estCpu: est.cpu,
       estGpu: est.gpu,
+      estKept: est.kept ?? 0,
       cpuBytes: 0,
       gpuBytes: 0,
       lastUsed: now,
       tile: null,
+      texture: null,
       attempt: 0,
       error: null,
       retryAt: 0,
@@ -97,6 +116,7 @@ export class TileCache {
     this.gpuReserved += e.estGpu;
     this.inFlight += 1;
     this.counters.requests += 1;
+    if (this.failures.has(id)) this.counters.retries += 1;
     this.#bits(e, 'pending', true);
     return e;
   }
@@ -108,29 +128,38 @@ export class TileCache {
     e.attempt = attempt;
   }
 
-  /** queued|fetching -> decoded. tile = {data, shape, halo, min, max}; netBytes = bytes received. */
+  /**
+   * queued|fetching -> decoded. tile: toGpuTile()'s {texels, cpu, ...}; netBytes = bytes received.
+   */
   decoded(id, tile, netBytes = 0) {
     const e = this.#expect(id, ['queued', 'fetching'], 'accept a decoded tile');
     e.state = 'decoded';
     e.tile = tile;
-    e.cpuBytes = tile.data.byteLength;
+    e.cpuBytes = heldBytes(tile);
     this.cpuReserved -= e.estCpu;
     this.cpuBytes += e.cpuBytes;
     this.inFlight -= 1;
+    this.waitingUpload += 1;
     this.counters.bytesFetched += netBytes;
     this.failures.delete(id);
   }
 
-  /** decoded -> gpu. gpuBytes = what the renderer says the texture takes. Returns the entry. */
-  uploaded(id, gpuBytes, now = 0) {
+  /**
+   * decoded -> gpu. texture: the renderer's handle, {bytes, ...}; what the tile keeps on the CPU
+   * (its estKept) stays counted. Returns the entry.
+   */
+  uploaded(id, texture, now = 0) {
     const e = this.#expect(id, ['decoded'], 'mark uploaded');
     e.state = 'gpu';
     this.cpuBytes -= e.cpuBytes;
-    e.cpuBytes = 0;
+    e.cpuBytes = e.estKept;
+    this.cpuBytes += e.cpuBytes;
     e.tile = null;
+    e.texture = texture;
+    this.waitingUpload -= 1;
     this.gpuReserved -= e.estGpu;
-    e.gpuBytes = gpuBytes;
-    this.gpuBytes += gpuBytes;
+    e.gpuBytes = texture.bytes;
+    this.gpuBytes += e.gpuBytes;
     e.lastUsed = now;
     this.counters.uploaded += 1;
     this.#bits(e, 'pending', false);
@@ -163,6 +192,8 @@ export class TileCache {
     const e = this.entries.get(id);
     if (!e) return null;
     const was = e.state;
+    const freedCpu = e.cpuBytes;
+    const texture = e.texture;
     this.#release(e);
     if (was === 'failed') this.#bits(e, 'blocked', false);
     this.entries.delete(id);
@@ -170,7 +201,7 @@ export class TileCache {
       this.counters.cancelled += 1;
     else if (was === 'decoded' || was === 'gpu')
       this.counters.evicted += 1;
-    return {state: was, gpuBytes: e.gpuBytes, cpuBytes: e.cpuBytes};
+    return {state: was, gpuBytes: e.gpuBytes, cpuBytes: freedCpu, texture};
   }
 
   #release(e) {
@@ -185,10 +216,12 @@ export class TileCache {
       case 'decoded':
         this.cpuBytes -= e.cpuBytes;
         this.gpuReserved -= e.estGpu;
+        this.waitingUpload -= 1;
         this.#bits(e, 'pending', false);
         break;
       case 'gpu':
         this.gpuBytes -= e.gpuBytes;
+        this.cpuBytes -= e.cpuBytes;
         this.#bits(e, 'resident', false);
         break;
       default:
@@ -196,6 +229,7 @@ export class TileCache {
     }
     e.cpuBytes = 0;
     e.tile = null;
+    e.texture = null;
   }
 
   /** failed tiles whose back-off has passed become requestable again. */
@@ -213,9 +247,6 @@ export class TileCache {
     if (e) e.lastUsed = now;
   }
 
-  isPending(e) {
-    return PENDING.has(e.state);
-  }
 
   /** GPU bytes in use or promised (what admission compares with the GPU budget). */
   gpuCommitted() {

@@ -3,14 +3,7 @@
 // float32. Subtracting the origin before any float32 rounding keeps UTM-sized
 // coordinates (~1e6 m) from jittering. Matrices are column-major, as GL wants.
 
-export const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-export const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-export const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-export const length = (a) => Math.sqrt(dot(a, a));
-export function normalize(a) {
-  const l = length(a);
-  return l > 0 ? [a[0] / l, a[1] / l, a[2] / l] : [0, 0, 0];
-}
+import {cross, dot, length, normalize, sub} from '../core/vec3.js';
 
 /** Right-handed look-at view matrix (camera looks down -z). */
 export function lookAt(eye, target, up) {
@@ -108,9 +101,8 @@ export function cameraMatrices(view, origin, sceneRadius) {
   const target = sub(view.target, origin);
   const v = lookAt(eye, target, view.up || [0, 0, 1]);
   const dist = length(eye);
-  // Scale-relative only: the former fixed floors (far >= 10 m, near >= 1 mm) clipped whole datasets
-  // of sub-millimetre cells (issue 7's extremes). The last floor only avoids near == far for an
-  // empty scene at the eye.
+  // Scale-relative only: fixed floors (far >= 10 m, near >= 1 mm) would clip whole datasets of
+  // sub-millimetre cells. The last floor only avoids near == far for an empty scene at the eye.
   const far = Math.max(dist + 2 * sceneRadius, 1e-20);
   // Near as far out as is safe, for depth precision: half the gap to the scene's bounding sphere
   // when the eye is outside it; inside, 1e-4 of far (a 24-bit depth buffer then resolves ~5 cm at

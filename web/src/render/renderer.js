@@ -9,10 +9,14 @@
 // built in doubles on the CPU (camera-math.js), so UTM coordinates are exact.
 //
 //   const r = createRenderer(canvas, {manifest});
-//   r.uploadTile(key, tile); r.setGeometry(glb); r.render(view, drawList, params);
+//   const texture = r.uploadTile(gpuTile); r.setGeometry(glb); r.render(view, drawList, params);
+// r.caps says which texture formats it takes (core/gpu-tile.js texturePlan); the app interface
+// is documented in app.js.
 
 import {arrowMesh, BARB_STRIDE, generateBarbs} from './barbs.js';
-import {cameraMatrices, dot, sub} from './camera-math.js';
+import {dot, sub} from '../core/vec3.js';
+
+import {cameraMatrices} from './camera-math.js';
 import {colormapLUT} from './colormaps.js';
 import {compileProgram, createRenderTarget} from './gl-util.js';
 import {parseGLB} from './glb.js';
@@ -75,9 +79,7 @@ export function createRenderer(canvas, opts = {}) {
   canvas.addEventListener('webglcontextlost', onLost);
   const manifest = opts.manifest || {};
   const origin = manifest.origin || [0, 0, 0];
-  const floatLinear = !!gl.getExtension('OES_texture_float_linear');
-  const useFloat32 = opts.textureFormat === 'r32f' && floatLinear;
-  const store = createTileStore(gl, {useFloat32});
+  const store = createTileStore(gl, {preferFloat32: opts.textureFormat === 'r32f'});
   const sceneRadius = manifest.bounds ? 0.5 * Math.hypot(...sub(manifest.bounds.max, manifest.bounds.min)) : 1000;
   const regionSize = manifest.grid?.region_size;
 
@@ -151,9 +153,10 @@ export function createRenderer(canvas, opts = {}) {
   let geometry = null;  // {vao, vbo, ibo, count, offset, bytes}
   // flagAware / nearest: regions ray-marched with the flag-aware / nearest sampler in the last frame
   let frame = {drawCalls: 0, barbs: 0, flagAware: 0, nearest: 0};
-  let uploadCounter = 0;  // uid per upload: a new flags tile regenerates barb sets
+  let barbBytes = 0;
 
   function barbSet(entry, flags, params, slice) {
+    // A texture's uid is new for every upload: a new flags tile regenerates the barb set.
     const sig = JSON.stringify([params.barbFilter, params.showInferred, slice, flags ? flags.uid : 0]);
     if (entry.barbs && entry.barbs.sig === sig) return entry.barbs;
     if (entry.barbs) entry.barbs.dispose();
@@ -182,14 +185,17 @@ export function createRenderer(canvas, opts = {}) {
       gl.vertexAttribDivisor(loc, 1);
     }
     gl.bindVertexArray(null);
+    const bytes = instances.byteLength;
+    barbBytes += bytes;
     entry.barbs = {
       sig,
       vao,
       count,
-      bytes: instances.byteLength,
+      bytes,
       dispose() {
         gl.deleteVertexArray(vao);
         gl.deleteBuffer(vbo);
+        barbBytes -= bytes;
       },
     };
     return entry.barbs;
@@ -304,7 +310,7 @@ export function createRenderer(canvas, opts = {}) {
                        .sort((a, b) => b.d - a.d);
     for (const {it} of sorted) {
       const e = it.entry;
-      if (params.mode === 'iso' && !(params.iso >= e.valMin && params.iso <= e.valMin + e.valRange)) continue;
+      if (params.mode === 'iso' && !(params.iso >= e.lo && params.iso <= e.hi)) continue;
       const b = e.boundsRel;
       const ds = stepLength(b.min, b.max, e.lod, params.stepsPerVoxel);
       const diag = Math.hypot(...sub(b.max, b.min));
@@ -316,11 +322,11 @@ export function createRenderer(canvas, opts = {}) {
       // Only when asked for (params.flags): barbs mode loads flags tiles for its own filter, and
       // tiles stay resident after flags are turned off; neither should change the sampling.
       const flags =
-          !nearest && params.flagAware && params.flags === true && it.flags && it.flags.flagTex && it.flags.n === e.n ?
+          !nearest && params.flagAware && params.flags === true && it.flags && it.flags.flagsTexture && it.flags.n === e.n ?
           it.flags :
           null;
       gl.activeTexture(gl.TEXTURE3);
-      gl.bindTexture(gl.TEXTURE_3D, flags ? flags.flagTex : noFlags);
+      gl.bindTexture(gl.TEXTURE_3D, flags ? flags.tex : noFlags);
       p.i1('u_flagAware', flags ? 1 : 0);
       p.i1('u_edge', e.n);
       if (flags) frame.flagAware++;
@@ -330,8 +336,8 @@ export function createRenderer(canvas, opts = {}) {
       p.f1('u_tcScale', tc.scale);
       p.f1('u_tcOffset', tc.offset);
       p.f3('u_texel', [1 / e.n, 1 / e.n, 1 / e.n]);
-      p.f1('u_valMin', e.valMin);
-      p.f1('u_valRange', e.valRange);
+      p.f1('u_valMin', e.offset);
+      p.f1('u_valRange', e.scale);
       p.f1('u_step', ds);
       p.f1('u_ds0', params.opacityUnit > 0 ? params.opacityUnit : (regionSize ? Math.min(...regionSize) / 32 : ds));
       p.i1('u_maxSteps', Math.ceil(diag / ds) + 2);
@@ -359,14 +365,13 @@ export function createRenderer(canvas, opts = {}) {
   }
 
   return {
-    uploadTile(key, tile) {
-      const bytes = store.upload(key, tile);
-      const e = store.get(key);
-      e.uid = ++uploadCounter;
-      return bytes;
+    caps: store.caps,
+    /** tile: core/gpu-tile.js toGpuTile's; returns the texture (its record: uid, bytes, ...). */
+    uploadTile(tile) {
+      return store.upload(tile);
     },
-    releaseTile(key) {
-      store.release(key);
+    releaseTile(texture) {
+      store.release(texture);
     },
     setGeometry(buffer) {
       const res = parseGLB(buffer);
@@ -410,21 +415,16 @@ export function createRenderer(canvas, opts = {}) {
       const slice = p.slice ? {normal: p.slice.normal, d: p.slice.d + dot(p.slice.normal, origin)} : null;
       const items = [];
       for (const d of drawList || []) {
-        const quantity = d.quantity || p.quantity;
-        const entry = store.get({region: d.region, quantity, lod: d.lod});
-        if (!entry || entry.key.quantity === '_flags') continue;
+        const entry = d.tile;
+        if (!entry || !entry.tex || entry.flagsTexture) continue;
         entry.boundsRel = {min: sub(d.bounds.min, origin), max: sub(d.bounds.max, origin)};
-        const flags = store.get({region: d.region, quantity: '_flags', lod: d.lod}) || null;
-        items.push({entry, flags});
+        items.push({entry, flags: d.flags && d.flags.tex ? d.flags : null});
       }
       drawOpaque(cam, items, p, slice);
       copyToCanvas();
       if (p.mode === 'iso' || p.mode === 'volume') drawVolumes(cam, items.filter((i) => i.entry.tex), p, slice);
     },
     stats() {
-      let barbBytes = 0;
-      for (const e of store.entries())
-        if (e.barbs) barbBytes += e.barbs.bytes;
       return {
         gpuBytes: store.textureBytes + barbBytes + (geometry ? geometry.bytes : 0) + arrow.byteLength,
         textures: store.textureCount,
@@ -432,9 +432,8 @@ export function createRenderer(canvas, opts = {}) {
         barbs: frame.barbs,
         flagAwareRegions: frame.flagAware,
         nearestRegions: frame.nearest,
-        textureFormat: useFloat32 ? 'r32f' : 'r16f',
+        caps: store.caps,
         contextLost,
-        floatLinear,
       };
     },
     /** RGBA8 pixels of the canvas (row 0 = bottom); call right after render(). */
@@ -444,9 +443,9 @@ export function createRenderer(canvas, opts = {}) {
       gl.readPixels(x, y, w, h, gl.RGBA, gl.UNSIGNED_BYTE, out);
       return out;
     },
+    /** Frees what the renderer owns; textures are released by their owner (releaseTile). */
     dispose() {
       canvas.removeEventListener('webglcontextlost', onLost);
-      store.dispose();
       if (geometry) geometry.dispose();
       if (target) target.dispose();
       for (const p of Object.values(progs)) p.dispose();

@@ -1,155 +1,101 @@
-// GPU residency of tiles. Scalar tiles become one-channel 3D textures holding
-// (v - min) / (max - min): normalising per tile keeps half floats (R16F, the
-// default) precise for any value range, e.g. absolute pressures ~1e5 Pa that
-// plain half floats would round to 64 Pa steps. Vector tiles keep their
-// components on the CPU for barb generation and upload their magnitude as a
-// texture, so |U| can also be iso-surfaced or volume-rendered. Flags tiles
-// ("_flags", uint8, bit 0 = inferred) stay on the CPU for the barb filter and
-// become an R8UI texture (NEAREST, read with texelFetch) for the flag-aware
-// ray-march sampler, which leaves inferred voxels out of the interpolation.
+// GPU residency of tiles. The decode worker has already turned each tile into the bytes of its
+// texture (core/gpu-tile.js: the format was chosen from this renderer's capabilities when the
+// dataset opened), so an upload is one texImage3D. A texture is the value tile's own record on
+// the GPU side: {uid, bytes, tex, format, n, c, halo, lod, offset, scale, lo, hi, cpu, barbs}
+// (value = offset + texel * scale; lo/hi: the tile's value range). Vector tiles keep their float32
+// components (`cpu`) for barb generation; `_flags` tiles (r8ui, read with texelFetch by the
+// flag-aware sampler) keep their bytes for the barb filter.
 
-import {toHalfArray} from './half.js';
+import {TEXEL_BYTES} from '../core/gpu-tile.js';
+
 import {lodFromShape} from './texcoord.js';
 
-export const tileId = (key) => `${key.region}|${key.quantity}|${key.lod}`;
+const TEXEL_TYPES = {
+  r8: (gl) => [gl.R8, gl.RED, gl.UNSIGNED_BYTE, gl.LINEAR],
+  r16: (gl, ext) => [ext.norm16.R16_EXT, gl.RED, gl.UNSIGNED_SHORT, gl.LINEAR],
+  r16f: (gl) => [gl.R16F, gl.RED, gl.HALF_FLOAT, gl.LINEAR],
+  r32f: (gl) => [gl.R32F, gl.RED, gl.FLOAT, gl.LINEAR],
+  // Integer textures are only complete with NEAREST filtering.
+  r8ui: (gl) => [gl.R8UI, gl.RED_INTEGER, gl.UNSIGNED_BYTE, gl.NEAREST],
+};
 
-function checkTile(key, tile) {
-  const what = `tile ${tileId(key)}`;
-  if (!tile || !Array.isArray(tile.shape) || tile.shape.length !== 4)
-    throw new Error(`${what}: shape must be [N,N,N,C]`);
-  const [nz, ny, nx, c] = tile.shape;
-  if (nz !== ny || ny !== nx || !(c >= 1)) throw new Error(`${what}: shape ${tile.shape} is not [N,N,N,C]`);
-  if (!tile.data || tile.data.length !== nx * ny * nz * c) {
-    throw new Error(`${what}: ${tile.data ? tile.data.length : 0} values for shape ${tile.shape}`);
+function checkTile(tile) {
+  if (!tile || !(tile.format in TEXEL_TYPES)) throw new Error(`tile: unknown texture format ${tile && tile.format}`);
+  const {n, halo = 0} = tile;
+  const lod = lodFromShape(n, halo);
+  if (lod < 0) throw new Error(`tile: edge ${n} is not 2^lod + 2*halo (halo ${halo})`);
+  if (!tile.texels || tile.texels.length !== n * n * n) {
+    throw new Error(`tile: ${tile.texels ? tile.texels.length : 0} texels for edge ${n}`);
   }
-  const halo = tile.halo || 0;
-  const lod = lodFromShape(nx, halo);
-  if (lod < 0) throw new Error(`${what}: edge ${nx} is not 2^lod + 2*halo (halo ${halo})`);
-  if (key.lod !== undefined && key.lod !== lod) throw new Error(`${what}: edge ${nx} means LoD ${lod}`);
-  return {n: nx, c, halo, lod};
+  return lod;
 }
 
-// Per-tile value range over finite values; falls back to the given min/max.
-function finiteRange(values, hintMin, hintMax) {
-  if (Number.isFinite(hintMin) && Number.isFinite(hintMax) && hintMax >= hintMin) return [hintMin, hintMax];
-  let lo = Infinity, hi = -Infinity;
-  for (const v of values) {
-    if (!Number.isFinite(v)) continue;
-    if (v < lo) lo = v;
-    if (v > hi) hi = v;
-  }
-  return Number.isFinite(lo) ? [lo, Math.max(lo, hi)] : [0, 0];
-}
-
-export function createTileStore(gl, {useFloat32}) {
-  const tiles = new Map();
+/**
+ * caps: what the store can do, for texturePlan(): norm16 (EXT_texture_norm16), float32 (r32f
+ * asked for and OES_texture_float_linear present).
+ */
+export function createTileStore(gl, {preferFloat32 = false} = {}) {
+  const ext = {norm16: gl.getExtension('EXT_texture_norm16')};
+  const floatLinear = !!gl.getExtension('OES_texture_float_linear');
+  const caps = Object.freeze({norm16: !!ext.norm16, float32: preferFloat32 && floatLinear, floatLinear});
   let textureBytes = 0;
+  let textures = 0;
+  let uid = 0;
 
-  function upload3D(n, normalised) {
+  function upload(tile) {
+    const lod = checkTile(tile);
+    if (tile.format === 'r16' && !ext.norm16) throw new Error('tile: r16 textures need EXT_texture_norm16');
+    const [internal, format, type, filter] = TEXEL_TYPES[tile.format](gl, ext);
+    const n = tile.n;
     const tex = gl.createTexture();
     gl.bindTexture(gl.TEXTURE_3D, tex);
     gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-    if (useFloat32) {
-      gl.texImage3D(gl.TEXTURE_3D, 0, gl.R32F, n, n, n, 0, gl.RED, gl.FLOAT, normalised);
-    } else {
-      gl.texImage3D(gl.TEXTURE_3D, 0, gl.R16F, n, n, n, 0, gl.RED, gl.HALF_FLOAT, toHalfArray(normalised));
-    }
-    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
-    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
-    for (const w of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) {
+    gl.texImage3D(gl.TEXTURE_3D, 0, internal, n, n, n, 0, format, type, tile.texels);
+    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, filter);
+    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, filter);
+    for (const w of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R])
       gl.texParameteri(gl.TEXTURE_3D, w, gl.CLAMP_TO_EDGE);
-    }
-    return {tex, bytes: n * n * n * (useFloat32 ? 4 : 2)};
+    const bytes = n * n * n * TEXEL_BYTES[tile.format];
+    textureBytes += bytes;
+    textures += 1;
+    return {
+      uid: ++uid,
+      bytes,
+      tex,
+      format: tile.format,
+      flagsTexture: tile.format === 'r8ui',
+      n,
+      c: tile.c,
+      halo: tile.halo || 0,
+      lod,
+      offset: tile.offset,
+      scale: tile.scale,
+      lo: tile.lo,
+      hi: tile.hi,
+      cpu: tile.cpu ?? null,
+      barbs: null,
+    };
   }
 
-  // Integer textures are only complete with NEAREST filtering; the shader reads them with
-  // texelFetch anyway.
-  function uploadFlags3D(n, flags) {
-    const tex = gl.createTexture();
-    gl.bindTexture(gl.TEXTURE_3D, tex);
-    gl.pixelStorei(gl.UNPACK_ALIGNMENT, 1);
-    gl.texImage3D(gl.TEXTURE_3D, 0, gl.R8UI, n, n, n, 0, gl.RED_INTEGER, gl.UNSIGNED_BYTE, flags);
-    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
-    gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
-    for (const w of [gl.TEXTURE_WRAP_S, gl.TEXTURE_WRAP_T, gl.TEXTURE_WRAP_R]) {
-      gl.texParameteri(gl.TEXTURE_3D, w, gl.CLAMP_TO_EDGE);
-    }
-    return {tex, bytes: n * n * n};
-  }
-
-  function release(key) {
-    const id = tileId(key);
-    const t = tiles.get(id);
-    if (!t) return;
-    if (t.tex) gl.deleteTexture(t.tex);
-    if (t.flagTex) gl.deleteTexture(t.flagTex);
+  function release(t) {
+    if (!t || !t.tex) return;
+    gl.deleteTexture(t.tex);
+    t.tex = null;
     textureBytes -= t.bytes;
+    textures -= 1;
     if (t.barbs) t.barbs.dispose();
-    tiles.delete(id);
-  }
-
-  function upload(key, tile) {
-    const {n, c, halo, lod} = checkTile(key, tile);
-    release(key);
-    const entry =
-        {key, n, c, halo, lod, tex: null, flagTex: null, bytes: 0, valMin: 0, valRange: 0, cpu: null, barbs: null};
-    if (key.quantity === '_flags') {
-      entry.cpu = tile.data instanceof Uint8Array ? tile.data : Uint8Array.from(tile.data);
-      if (c === 1) {
-        const up = uploadFlags3D(n, entry.cpu);
-        entry.flagTex = up.tex;
-        entry.bytes = up.bytes;
-      }
-    } else {
-      let values = tile.data;
-      let hintMin = tile.min, hintMax = tile.max;
-      if (c > 1) {
-        entry.cpu = tile.data instanceof Float32Array ? tile.data : Float32Array.from(tile.data);
-        values = new Float32Array(n * n * n);
-        for (let i = 0; i < values.length; ++i) {
-          let s = 0;
-          for (let k = 0; k < Math.min(3, c); ++k) s += tile.data[i * c + k] ** 2;
-          values[i] = Math.sqrt(s);
-        }
-        hintMin = hintMax = undefined;  // the tile's min/max are over components, not magnitudes
-      }
-      const [lo, hi] = finiteRange(values, hintMin, hintMax);
-      const range = hi - lo;
-      const normalised = new Float32Array(values.length);
-      for (let i = 0; i < values.length; ++i) {
-        const v = values[i];
-        normalised[i] = range > 0 ? Math.min(1, Math.max(0, (v - lo) / range)) : (v === v ? 0 : NaN);
-      }
-      const up = upload3D(n, normalised);
-      entry.tex = up.tex;
-      entry.bytes = up.bytes;
-      entry.valMin = lo;
-      entry.valRange = range;
-    }
-    textureBytes += entry.bytes;
-    tiles.set(tileId(key), entry);
-    return entry.bytes;
+    t.barbs = null;
   }
 
   return {
+    caps,
     upload,
     release,
-    get: (key) => tiles.get(tileId(key)),
     get textureBytes() {
       return textureBytes;
     },
     get textureCount() {
-      let k = 0;
-      for (const t of tiles.values())
-        if (t.tex || t.flagTex) ++k;
-      return k;
-    },
-    *
-        entries() {
-          yield* tiles.values();
-        },
-    dispose() {
-      for (const t of [...tiles.values()]) release(t.key);
+      return textures;
     },
   };
 }

@@ -3,6 +3,8 @@
 // panel can do, a script can do too. Other modules add controls with app.js's addPanelControls().
 import GUI from 'lil-gui';
 
+import {STRATEGIES} from '../core/policy.js';
+
 const MB = 1 << 20;
 
 export function createPanel(api, {colormaps, container}) {
@@ -18,7 +20,9 @@ export function createPanel(api, {colormaps, container}) {
     colormap: colormaps[0] || 'viridis',
     showInferred: false,
     barbScale: 1,
-    strategy: 'full',
+    strategy: 'sse',
+    pixelError: 1.5,
+    barbSpacing: 16,
     gpuMB: 512,
     cpuMB: 256,
     maxConcurrent: 6,
@@ -43,7 +47,13 @@ export function createPanel(api, {colormaps, container}) {
       display.add(ui, 'showInferred').name('show inferred voxels').onChange((v) => api.setParams({showInferred: v}));
 
   const loading = gui.addFolder('Loading');
-  ctl.strategy = loading.add(ui, 'strategy', ['full', 'thesis']).name('policy').onChange((v) => api.setStrategy(v));
+  ctl.strategy = loading.add(ui, 'strategy', [...STRATEGIES]).name('strategy').onChange((v) => api.setStrategy(v));
+  ctl.pixelError = loading.add(ui, 'pixelError', 0.25, 16, 0.25)
+                       .name('pixel error (sse)')
+                       .onFinishChange((v) => api.setParams({pixelError: v}));
+  ctl.barbSpacing = loading.add(ui, 'barbSpacing', 4, 128, 1)
+                        .name('barb spacing px (sse)')
+                        .onFinishChange((v) => api.setParams({barbSpacing: v}));
   ctl.gpuMB = loading.add(ui, 'gpuMB', 16, 8192, 16)
                   .name('GPU budget (MB)')
                   .onFinishChange(() => api.setBudget(ui.gpuMB * MB, ui.cpuMB * MB));
@@ -55,8 +65,8 @@ export function createPanel(api, {colormaps, container}) {
         maxConcurrent: v
       }));
   ctl.overview =
-      loading.add(ui, 'overview', 0, 200, 1).name('overview (× size, 0 off)').onFinishChange((v) => api.setOverview(v));
-  let lodFolder = loading.addFolder('LoD ratios (× region size)');
+      loading.add(ui, 'overview', 0, 200, 1).name('thesis overview (× size, 0 off)').onFinishChange((v) => api.setOverview(v));
+  let lodFolder = loading.addFolder('thesis LoD ratios (× region size)');
   lodFolder.close();
 
   const view = gui.addFolder('View');
@@ -77,7 +87,7 @@ export function createPanel(api, {colormaps, container}) {
 
   function rebuildLods(state) {
     lodFolder.destroy();
-    lodFolder = loading.addFolder('LoD ratios (× region size)');
+    lodFolder = loading.addFolder('thesis LoD ratios (× region size)');
     lodFolder.close();
     const kind = state.mode === 'barbs' ? 'vector' : 'scalar';
     const lods = state.lods[kind].map((r) => ({...r}));
@@ -121,6 +131,8 @@ export function createPanel(api, {colormaps, container}) {
       showInferred: !!p.showInferred,
       barbScale: p.barbScale,
       strategy: state.strategy,
+      pixelError: p.pixelError,
+      barbSpacing: p.barbSpacing,
       gpuMB: Math.round(state.budgets.gpuBytes / MB),
       cpuMB: Math.round(state.budgets.cpuBytes / MB),
       maxConcurrent: state.maxConcurrent,

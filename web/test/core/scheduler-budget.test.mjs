@@ -3,10 +3,9 @@
 import assert from 'node:assert/strict';
 import {test} from 'node:test';
 
-import {decodedBytes} from '../../src/core/tile-key.js';
 
 import {makeManifest} from './fixtures.mjs';
-import {createSim, lookAt, rng} from './sim-harness.mjs';
+import {costTable, createSim, lookAt, rng} from './sim-harness.mjs';
 
 const manifest = makeManifest({dims: [10, 10, 3], maxLod: 5, range: (ix) => [ix[0] + ix[2], ix[0] + ix[2] + 2]});
 const MB = 1 << 20;
@@ -28,7 +27,7 @@ function randomPath(seed, n) {
   return poses;
 }
 
-for (const strategy of ['full', 'thesis']) {
+for (const strategy of ['sse', 'finest', 'thesis']) {
   test(`${strategy}: GPU and CPU budgets are never exceeded on random camera paths`, () => {
     let refusedAll = 0;
     for (const seed of [1, 2, 3, 4]) {
@@ -65,7 +64,7 @@ for (const strategy of ['full', 'thesis']) {
 
 test('a lowered budget is restored within one frame, evicting what is not drawn first', () => {
   const sim =
-      createSim({manifest, strategy: 'full', budgets: {gpuBytes: 64 * MB, cpuBytes: 64 * MB}, maxConcurrent: 50});
+      createSim({manifest, strategy: 'sse', budgets: {gpuBytes: 64 * MB, cpuBytes: 64 * MB}, maxConcurrent: 50});
   const cam = lookAt([500, -50, 150], [500, 500, 150]);
   const near = lookAt([500, 400, 150], [500, 500, 150]);
   sim.settle(near);
@@ -88,10 +87,10 @@ test('a lowered budget is restored within one frame, evicting what is not drawn 
   for (const d of out.draw) assert.equal(sim.cache.state(sim.keys.id(d.regionIndex, 0, d.lod)), 'gpu');
 });
 
-test('a tile that can never fit is refused, and the view still completes', () => {
-  const lod5 = decodedBytes(5, 1, manifest.quantities[0]);
+test('thesis: a tile that can never fit is refused, and the view still completes', () => {
+  const lod5 = costTable(manifest)[0][5].gpu;
   const sim =
-      createSim({manifest, strategy: 'full', budgets: {gpuBytes: lod5 - 1, cpuBytes: 64 * MB}, maxConcurrent: 10});
+      createSim({manifest, strategy: 'thesis', budgets: {gpuBytes: lod5 - 1, cpuBytes: 64 * MB}, maxConcurrent: 10});
   const cam = lookAt([550, 420, 150], [550, 550, 150]);  // LoD 5 wanted for the region ahead
   const out = sim.settle(cam);
   assert.equal(out.complete, true);
@@ -101,7 +100,7 @@ test('a tile that can never fit is refused, and the view still completes', () =>
 });
 
 test('failed tiles are retried after a back-off and the view completes', () => {
-  const sim = createSim({manifest, strategy: 'full', maxConcurrent: 8, failRate: 0.3, seed: 9});
+  const sim = createSim({manifest, strategy: 'sse', maxConcurrent: 8, failRate: 0.3, seed: 9});
   const cam = lookAt([500, 100, 150], [500, 500, 150]);
   let out;
   let sawBlocked = false;
@@ -117,7 +116,7 @@ test('failed tiles are retried after a back-off and the view completes', () => {
 });
 
 test('complete is false while visible tiles are missing and true once all are drawn at their target', () => {
-  const sim = createSim({manifest, strategy: 'full', maxConcurrent: 4, minLatency: 2, maxLatency: 2});
+  const sim = createSim({manifest, strategy: 'sse', maxConcurrent: 4, minLatency: 2, maxLatency: 2});
   const cam = lookAt([500, 100, 150], [500, 500, 150]);
   const first = sim.step(cam);
   assert.equal(first.complete, false);
@@ -128,7 +127,7 @@ test('complete is false while visible tiles are missing and true once all are dr
 });
 
 test('the draw list never loses a region while the camera approaches (no hole during refinement)', () => {
-  const sim = createSim({manifest, strategy: 'full', maxConcurrent: 3, minLatency: 1, maxLatency: 8, seed: 5});
+  const sim = createSim({manifest, strategy: 'sse', maxConcurrent: 3, minLatency: 1, maxLatency: 8, seed: 5});
   const target = [550, 550, 150];
   let prev = new Map();
   for (let k = 0; k <= 120; ++k) {
@@ -148,16 +147,16 @@ test('the draw list never loses a region while the camera approaches (no hole du
   }
 });
 
-test('visiting only the grid cells near the camera gives the same answer as scanning every region', () => {
+test('thesis: visiting only the grid cells near the camera gives the same answer as scanning every region', () => {
   const m = makeManifest({dims: [12, 10, 3], maxLod: 4, skip: (id) => id % 7 === 3});
-  for (const strategy of ['full', 'thesis']) {
+  for (const strategy of ['thesis']) {
     const a =
         createSim({manifest: m, strategy, budgets: {gpuBytes: 300000, cpuBytes: 200000}, maxConcurrent: 10, seed: 3});
     const b =
         createSim({manifest: m, strategy, budgets: {gpuBytes: 300000, cpuBytes: 200000}, maxConcurrent: 10, seed: 3});
     assert.ok(a.regions.grid);
     b.regions.grid = null;  // full scan
-    a.policy.overview = strategy === 'full' ? 30 : 0;
+    a.policy.overview = 30;
     b.policy.overview = a.policy.overview;
     for (const cam of randomPath(11, 120)) {
       const oa = a.step(cam, {kind: 'iso', value: 6});
@@ -168,7 +167,7 @@ test('visiting only the grid cells near the camera gives the same answer as scan
 });
 
 test('a tight budget settles instead of thrashing (wanted tiles are not evicted for other fetches)', () => {
-  for (const strategy of ['full', 'thesis']) {
+  for (const strategy of ['sse', 'finest', 'thesis']) {
     const sim = createSim({manifest, strategy, budgets: {gpuBytes: 200000, cpuBytes: 200000}, maxConcurrent: 8});
     const cam = lookAt([520, 480, 150], [600, 600, 120]);
     const out = sim.settle(cam, null, 300);

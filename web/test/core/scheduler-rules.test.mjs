@@ -1,4 +1,5 @@
-// The thesis' LoD rules (3.4.2, Tables 4.4/4.5) on a single region, one rule at a time.
+// The thesis' LoD rules (3.4.2, Tables 4.4/4.5: the 'thesis' strategy) on a single region, one
+// rule at a time, with the frustum and value culling every strategy has.
 // Region: a 100 m cube centred at (50, 50, 50): size s = 50 (half the mean dimension), ext = 100.
 // Camera on the -y side looking at the centre, vertical fov 60 degrees, so the region's share of
 // the screen height is 100 / (2 d tan 30deg) = 86.60 / d (as a fraction).
@@ -20,8 +21,8 @@ function makeResident(sim, lods, q = 0) {
   for (const l of lods) {
     const id = sim.keys.id(0, q, l);
     sim.cache.queue(id, {cpu: 8, gpu: 8});
-    sim.cache.decoded(id, {data: new Float32Array(2)});
-    sim.cache.uploaded(id, 8);
+    sim.cache.decoded(id, {texels: new Uint16Array(4)});
+    sim.cache.uploaded(id, {uid: id + 1, bytes: 8});
   }
 }
 
@@ -34,18 +35,23 @@ test('tables 4.4 and 4.5 are the thesis values', () => {
       [[4.5, 3.5, 11], [4, 2.8, 10], [3.5, 2.3, 9], [3, 2, 8], [2.5, 1.7, 7], [2, 1.5, 6]]);
 });
 
-test('thesis load rule: every LoD with d < load * size, whatever the view direction', () => {
-  // load distances with s = 50: 600, 500, 400, 300, 150, 100
-  const cases = [
-    [610, []], [590, [0]], [499, [0, 1]], [399, [0, 1, 2]], [299, [0, 1, 2, 3]], [149, [0, 1, 2, 3, 4]],
-    [99, [0, 1, 2, 3, 4, 5]]
-  ];
+test('thesis load rule: the target is the finest LoD with d < load * size, fetched only in view', () => {
+  // load distances with s = 50: 600, 500, 400, 300, 150, 100; the share thresholds are lowered to
+  // 1% so that the load rule alone decides. The placeholder is 3 LoDs coarser than the target.
+  const policy = {
+    strategy: 'thesis',
+    kind: 'scalar',
+    prefetchMargin: 0.2,
+    pixelError: 1.5,
+    barbSpacing: 16,
+    lods: THESIS_SCALAR.map((r) => ({...r, swap: 1})),
+  };
+  const cases = [[610, []], [590, [0]], [499, [0, 1]], [399, [0, 2]], [299, [0, 3]], [149, [1, 4]], [99, [2, 5]]];
   for (const [d, want] of cases) {
-    for (const away of [false, true]) {
-      const sim = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100});
-      const out = sim.step(at(d, {away}));
-      assert.deepEqual(lodsOf(sim, out.fetch.map((f) => f.id)), want, `d=${d} away=${away}`);
-    }
+    const sim = createSim({manifest: one(), policy, maxConcurrent: 100});
+    assert.deepEqual(lodsOf(sim, sim.step(at(d)).fetch.map((f) => f.id)), want, `d=${d}`);
+    const away = createSim({manifest: one(), policy, maxConcurrent: 100});
+    assert.deepEqual(away.step(at(d, {away: true})).fetch, [], `d=${d}, looking away`);
   }
 });
 
@@ -60,6 +66,8 @@ test('scalar swap rule: the drawn LoD is the finest whose screen-height share >=
       strategy: 'thesis',
       kind: 'scalar',
       prefetchMargin: 0.2,
+      pixelError: 1.5,
+      barbSpacing: 16,
       lods: THESIS_SCALAR.map((r) => ({...r, unload: 100}))
     };
     const sim = createSim({manifest: one(), policy, maxConcurrent: 0});
@@ -78,6 +86,8 @@ test('vector render rule: finest LoD with d < render * size', () => {
       strategy: 'thesis',
       kind: 'vector',
       prefetchMargin: 0.2,
+      pixelError: 1.5,
+      barbSpacing: 16,
       lods: THESIS_VECTOR.map((r) => ({...r, unload: 100}))
     };
     const sim = createSim({manifest: one(['vector']), policy, maxConcurrent: 0});
@@ -85,14 +95,26 @@ test('vector render rule: finest LoD with d < render * size', () => {
     const out = sim.step(at(d));
     assert.deepEqual(out.draw.map((x) => x.lod), lod === null ? [] : [lod], `d=${d}`);
   }
-  // and the vector load rule: 225, 200, 175, 150, 125, 100
+  // and the vector load rule: 225, 200, 175, 150, 125, 100: at 160 LoD 2 is loadable, but only
+  // LoD 0 is drawable (render 175 > 160 > 140), so the target is min(0, 2) = 0; at 120 it is
+  // min(2, 4) = 2, with a LoD 0 placeholder
   const sim = createSim({manifest: one(['vector']), strategy: 'thesis', maxConcurrent: 100});
-  assert.deepEqual(lodsOf(sim, sim.step(at(160)).fetch.map((f) => f.id)), [0, 1, 2]);
+  assert.deepEqual(lodsOf(sim, sim.step(at(160)).fetch.map((f) => f.id)), [0]);
+  const near = createSim({manifest: one(['vector']), strategy: 'thesis', maxConcurrent: 100});
+  assert.deepEqual(lodsOf(near, near.step(at(112)).fetch.map((f) => f.id)), [0, 2]);
 });
 
 test('unload rule with hysteresis: kept between load and unload distance, evicted beyond', () => {
-  // LoD 2: load 400, unload 600
-  const sim = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100});
+  // LoD 2: load 400, unload 600; swap at 1% so that LoD 2 is drawable at all these distances
+  const policy = {
+    strategy: 'thesis',
+    kind: 'scalar',
+    prefetchMargin: 0.2,
+    pixelError: 1.5,
+    barbSpacing: 16,
+    lods: THESIS_SCALAR.map((r) => ({...r, swap: 1})),
+  };
+  const sim = createSim({manifest: one(), policy, maxConcurrent: 100});
   makeResident(sim, [2]);
   const id = sim.keys.id(0, 0, 2);
   let out = sim.step(at(500));
@@ -111,23 +133,23 @@ test('unload rule with hysteresis: kept between load and unload distance, evicte
 });
 
 test(
-    'full strategy fetches the target LoD tf = min(finest drawable, finest loadable) and one coarse placeholder',
+    'thesis strategy fetches the target LoD tf = min(finest drawable, finest loadable) and a placeholder 3 LoDs coarser',
     () => {
       const cases = [
-        [550, [0]], [450, [0]], [420, [0, 1]], [350, [0, 1]], [250, [0, 2]], [160, [0, 3]], [140, [0, 4]], [90, [0, 5]]
+        [550, [0]], [450, [0]], [420, [0, 1]], [350, [0, 1]], [250, [0, 2]], [160, [0, 3]], [140, [1, 4]], [90, [2, 5]]
       ];
       for (const [d, want] of cases) {
-        const sim = createSim({manifest: one(), strategy: 'full', maxConcurrent: 100});
+        const sim = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100});
         assert.deepEqual(lodsOf(sim, sim.step(at(d)).fetch.map((f) => f.id)), want, `d=${d}`);
       }
       // With a coarser tile already cached there is no placeholder.
-      const sim = createSim({manifest: one(), strategy: 'full', maxConcurrent: 100});
+      const sim = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100});
       makeResident(sim, [1]);
       assert.deepEqual(lodsOf(sim, sim.step(at(160)).fetch.map((f) => f.id)), [3]);
     });
 
 test('no hole during refinement: the coarser resident LoD is drawn while the finer one loads', () => {
-  const sim = createSim({manifest: one(), strategy: 'full', maxConcurrent: 100, minLatency: 3, maxLatency: 3});
+  const sim = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100, minLatency: 3, maxLatency: 3});
   makeResident(sim, [0]);
   let out = sim.step(at(160));  // wants LoD 3
   assert.deepEqual(out.fetch.map((f) => sim.keys.lod(f.id)), [3]);
@@ -141,11 +163,11 @@ test('no hole during refinement: the coarser resident LoD is drawn while the fin
 });
 
 test('zooming out: a finer resident LoD is drawn while the coarser target loads', () => {
-  const sim = createSim({manifest: one(), strategy: 'full', maxConcurrent: 100});
+  const sim = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100});
   makeResident(sim, [4]);
   const out = sim.step(at(300));  // td = 1; LoD 4 is kept until 450
   assert.deepEqual(out.draw.map((x) => x.lod), [4]);
-  assert.deepEqual(lodsOf(sim, out.fetch.map((f) => f.id)), [0, 1]);
+  assert.deepEqual(lodsOf(sim, out.fetch.map((f) => f.id)), [1], 'no placeholder: LoD 4 is shown meanwhile');
 });
 
 test('a resident tile past its unload distance is evicted and not drawn', () => {
@@ -156,11 +178,11 @@ test('a resident tile past its unload distance is evicted and not drawn', () => 
   assert.deepEqual(out.evict, [sim.keys.id(0, 0, 0)]);
 });
 
-test('overview (full strategy, off by default): LoD 0 of regions in view far beyond the thesis distances', () => {
+test('overview (thesis strategy, off by default): LoD 0 of regions in view far beyond the thesis distances', () => {
   const far = 2000;  // past LoD 0's load (600) and unload (800), share 4.3% < 10%
-  const off = createSim({manifest: one(), strategy: 'full', maxConcurrent: 100});
+  const off = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100});
   assert.deepEqual(off.step(at(far)).fetch, []);
-  const sim = createSim({manifest: one(), strategy: 'full', maxConcurrent: 100});
+  const sim = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100});
   sim.policy.overview = 50;  // 2500 m
   assert.deepEqual(lodsOf(sim, sim.step(at(far)).fetch.map((f) => f.id)), [0]);
   const out = sim.settle(at(far));
@@ -168,8 +190,4 @@ test('overview (full strategy, off by default): LoD 0 of regions in view far bey
   assert.deepEqual(sim.step(at(2900)).evict, [], 'kept up to 1.2 x the overview distance');
   assert.deepEqual(sim.step(at(3100)).evict, [sim.keys.id(0, 0, 0)]);
   assert.deepEqual(sim.step(at(far, {away: true})).fetch, [], 'only regions in view');
-  // The thesis strategy ignores it.
-  const t = createSim({manifest: one(), strategy: 'thesis', maxConcurrent: 100});
-  t.policy.overview = 50;
-  assert.deepEqual(t.step(at(far)).fetch, []);
 });

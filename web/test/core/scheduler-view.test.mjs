@@ -1,5 +1,5 @@
-// Beyond the thesis: frustum and value-range culling, priorities, the concurrency cap and
-// cancellation of requests no longer wanted.
+// Beyond the thesis, for every strategy: frustum and value-range culling, priorities, the
+// concurrency cap and cancellation of requests no longer wanted.
 import assert from 'node:assert/strict';
 import {test} from 'node:test';
 
@@ -31,27 +31,27 @@ test('frustum planes: points and boxes', () => {
   assert.ok(pointInFrustum(wide, [10, 6.5, 0]) && !pointInFrustum(p, [10, 6.5, 0]));
 });
 
-test('frustum culling: the full strategy fetches nothing behind the camera; the thesis does', () => {
-  const full = createSim({manifest: grid(), strategy: 'full', maxConcurrent: 1000});
-  const outF = full.step(lookX(1));
-  assert.ok(outF.fetch.length > 0);
-  for (const f of outF.fetch) assert.ok(ixOf(full, f.id) >= 4, `region ${regionOf(full, f.id)} is behind`);
-  assert.ok(outF.counts.culledFrustum > 0);
-  const thesis = createSim({manifest: grid(), strategy: 'thesis', maxConcurrent: 1000});
-  const outT = thesis.step(lookX(1));
-  assert.ok(outT.fetch.some((f) => ixOf(thesis, f.id) < 4));
-  // Everything drawn is in the view.
-  const planes = frustumPlanes(lookX(1));
-  full.settle(lookX(1));
-  for (const d of full.last.draw) {
-    const r = full.regions;
-    const i = d.regionIndex;
-    assert.ok(boxInFrustum(planes, [r.minx[i], r.miny[i], r.minz[i]], [r.maxx[i], r.maxy[i], r.maxz[i]]));
+test('frustum culling: no strategy fetches or draws anything behind the camera', () => {
+  for (const strategy of ['sse', 'finest', 'thesis']) {
+    const sim = createSim({manifest: grid(), strategy, maxConcurrent: 1000});
+    const out = sim.step(lookX(1));
+    assert.ok(out.fetch.length > 0, strategy);
+    for (const f of out.fetch) assert.ok(ixOf(sim, f.id) >= 4, `${strategy}: region ${regionOf(sim, f.id)} is behind`);
+    assert.ok(out.counts.culledFrustum > 0);
+    // Everything drawn is in the view.
+    const planes = frustumPlanes(lookX(1));
+    sim.settle(lookX(1));
+    assert.ok(sim.last.draw.length > 0);
+    for (const d of sim.last.draw) {
+      const r = sim.regions;
+      const i = d.regionIndex;
+      assert.ok(boxInFrustum(planes, [r.minx[i], r.miny[i], r.minz[i]], [r.maxx[i], r.maxy[i], r.maxz[i]]));
+    }
   }
 });
 
 test('prefetch: regions just outside the view come after the visible ones', () => {
-  const sim = createSim({manifest: grid(), strategy: 'full', maxConcurrent: 1000});
+  const sim = createSim({manifest: grid(), strategy: 'sse', maxConcurrent: 1000});
   const out = sim.step(lookX(1, {fov: 40, aspect: 1}));
   const cls = out.fetch.map((f) => f.cls);
   assert.ok(cls.includes(0) && cls.includes(1), 'both visible and prefetch requests');
@@ -65,7 +65,7 @@ test('prefetch: regions just outside the view come after the visible ones', () =
     if (a.lod === b.lod) assert.ok(a.distance <= b.distance, 'near before far');
   }
   // margin 0: no prefetch at all
-  const strict = createSim({manifest: grid(), strategy: 'full', maxConcurrent: 1000});
+  const strict = createSim({manifest: grid(), strategy: 'sse', maxConcurrent: 1000});
   strict.policy.prefetchMargin = 0;
   assert.ok(strict.step(lookX(1, {fov: 40, aspect: 1})).fetch.every((f) => f.cls === 0));
 });
@@ -73,17 +73,18 @@ test('prefetch: regions just outside the view come after the visible ones', () =
 test('value-range culling: iso value and volume range against per-LoD min/max', () => {
   // Region ix has values [ix, ix + 1]. Halo 0: exact own ranges.
   const m = makeManifest({dims: [9, 9, 1], maxLod: 3, halo: 0});
-  const sim = createSim({manifest: m, strategy: 'full', maxConcurrent: 1000});
+  const sim = createSim({manifest: m, strategy: 'sse', maxConcurrent: 1000});
   const out = sim.step(lookX(1), {kind: 'iso', value: 6.5});
   assert.ok(out.fetch.length > 0);
   for (const f of out.fetch) assert.equal(ixOf(sim, f.id), 6);
   assert.ok(out.counts.culledRange > 0);
-  const sim2 = createSim({manifest: m, strategy: 'full', maxConcurrent: 1000});
+  const sim2 = createSim({manifest: m, strategy: 'sse', maxConcurrent: 1000});
   const out2 = sim2.step(lookX(1), {kind: 'range', min: 5.2, max: 6.1});
   assert.deepEqual([...new Set(out2.fetch.map((f) => ixOf(sim2, f.id)))].sort(), [5, 6]);
-  // The thesis strategy does not cull by value.
+  // The thesis strategy culls the same way.
   const t = createSim({manifest: m, strategy: 'thesis', maxConcurrent: 1000});
-  assert.ok(t.step(lookX(1), {kind: 'iso', value: 6.5}).fetch.some((f) => ixOf(t, f.id) !== 6));
+  const outT = t.step(lookX(1), {kind: 'iso', value: 6.5});
+  assert.ok(outT.fetch.length > 0 && outT.fetch.every((f) => ixOf(t, f.id) === 6));
 });
 
 test('with a halo, the culling range includes the 26 neighbours (interpolation reaches into the halo)', () => {
@@ -114,7 +115,7 @@ test('vector filters: a tile must meet every component interval', () => {
 });
 
 test('concurrency cap: never more than maxConcurrent requests in flight', () => {
-  const sim = createSim({manifest: grid(), strategy: 'full', maxConcurrent: 3, minLatency: 2, maxLatency: 6});
+  const sim = createSim({manifest: grid(), strategy: 'sse', maxConcurrent: 3, minLatency: 2, maxLatency: 6});
   for (let k = 0; k < 40; ++k) {
     const out = sim.step(lookX(1));
     assert.ok(sim.cache.inFlight <= 3, `in flight ${sim.cache.inFlight}`);
@@ -124,7 +125,7 @@ test('concurrency cap: never more than maxConcurrent requests in flight', () => 
 });
 
 test('cancellation: turning away, switching quantity, or flying off aborts requests no longer wanted', () => {
-  const slow = {strategy: 'full', maxConcurrent: 50, minLatency: 50, maxLatency: 50};
+  const slow = {strategy: 'sse', maxConcurrent: 50, minLatency: 50, maxLatency: 50};
   // Turn around.
   let sim = createSim({manifest: grid(), ...slow});
   const started = sim.step(lookX(1)).fetch.map((f) => f.id);
@@ -148,7 +149,7 @@ test('cancellation: turning away, switching quantity, or flying off aborts reque
   out = sim.step(lookX(1));
   assert.equal(out.cancel.length, first, 'all requests of the old quantity');
   assert.ok(out.fetch.every((f) => sim.keys.quantity(f.id) === 1));
-  // Far away: past every unload distance.
+  // Far away, looking away from the study area.
   sim = createSim({manifest: grid(), ...slow});
   sim.step(lookX(1));
   out = sim.step(lookAt([1e5, 450, 50], [2e5, 450, 50]));
@@ -159,13 +160,13 @@ test('cancellation: turning away, switching quantity, or flying off aborts reque
 test('companion flags tiles are fetched at the drawn LoD and reported on the draw entry', () => {
   const m = makeManifest({dims: [3, 3, 1], maxLod: 2});
   const flagsQ = m.quantities.length - 1;
-  const sim = createSim({manifest: m, strategy: 'full', companion: flagsQ, maxConcurrent: 100});
+  const sim = createSim({manifest: m, strategy: 'sse', companion: flagsQ, maxConcurrent: 100});
   const cam = lookAt([150, -150, 50], [150, 150, 50]);
   const out = sim.settle(cam);
   assert.ok(out.draw.length > 0);
   for (const d of out.draw) {
-    assert.equal(d.flags, true);
-    assert.equal(sim.cache.state(sim.keys.id(d.regionIndex, flagsQ, d.lod)), 'gpu');
+    assert.equal(d.flagsId, sim.keys.id(d.regionIndex, flagsQ, d.lod));
+    assert.equal(sim.cache.state(d.flagsId), 'gpu');
   }
 });
 

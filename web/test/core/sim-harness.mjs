@@ -1,7 +1,8 @@
 // A deterministic, frame-stepped stand-in for the network + worker + GPU around the real
 // scheduler and the real TileCache: each admitted fetch completes after a (seeded) random number
-// of frames, then is uploaded at once with its estimated texture size times a factor. Used by the
-// scheduler tests (random camera paths, budgets, cancellation) and by bench/web.
+// of frames, then is uploaded at once with the texture size the plan gives. Used by the scheduler
+// tests (random camera paths, budgets, cancellation) and by bench/web.
+import {texturePlan, tileCost} from '../../src/core/gpu-tile.js';
 import {defaultPolicy} from '../../src/core/policy.js';
 import {prepareRegions} from '../../src/core/regions.js';
 import {schedule} from '../../src/core/scheduler.js';
@@ -20,21 +21,28 @@ export function rng(seed) {
   };
 }
 
-export function lookAt(position, target, {fov = 60, aspect = 1.5, up = [0, 0, 1]} = {}) {
+export function lookAt(position, target, {fov = 60, aspect = 1.5, up = [0, 0, 1], heightPx = 600} = {}) {
   return {
     position,
     direction: [target[0] - position[0], target[1] - position[1], target[2] - position[2]],
     up,
     fov,
     aspect,
+    heightPx,
   };
+}
+
+/** Per quantity and LoD, the bytes of one tile (what the session computes from the plans). */
+export function costTable(manifest, caps = {}) {
+  return manifest.quantities.map(
+      (q) => Array.from({length: manifest.max_lod + 1}, (_, l) => tileCost(texturePlan(q, caps), q, l, manifest.halo)));
 }
 
 export function createSim({
   manifest,
   quantity = 0,
   companion = -1,
-  strategy = 'full',
+  strategy = 'sse',
   policy = null,
   budgets = {
     gpuBytes: Infinity,
@@ -45,7 +53,7 @@ export function createSim({
   minLatency = 1,
   maxLatency = 4,
   failRate = 0,
-  gpuFactor = 1,
+  settled = true,
 }) {
   const regions = prepareRegions(manifest);
   const keys = new KeySpace(regions);
@@ -69,10 +77,13 @@ export function createSim({
     peakCpu: 0,
     last: null,
     fetchedIds: [],
+    settled,  // what the scheduler is told; tests of hysteresis set it to false
     scheduleMs: [],     // wall time of each schedule() call (the benchmark reads it)
     scheduleCpuMs: [],  // CPU time of the same calls (robust on a busy machine)
   };
 
+  const cost = costTable(manifest);
+  let uid = 0;
   const tileBytes = (id) => {
     const k = keys.toKey(id);
     return manifest.regions[keys.regionIndex(id)].tiles[k.quantity].bytes[k.lod];
@@ -95,7 +106,8 @@ export function createSim({
       filter,
       budgets: sim.budgets,
       maxConcurrent,
-      gpuFactor: manifest.quantities.map(() => gpuFactor),
+      cost,
+      settled: sim.settled,
     });
     sim.scheduleMs.push(performance.now() - t0);
     const c1 = process.cpuUsage(c0);
@@ -127,9 +139,9 @@ export function createSim({
       const e = cache.get(id);
       // The cache only reads the array's size; no real array, so the simulation does not make
       // garbage that would show up as GC pauses in the scheduler timings.
-      cache.decoded(id, {data: {byteLength: e.estCpu}}, tileBytes(id));
+      cache.decoded(id, {texels: {byteLength: e.estCpu, buffer: null}, cpu: null}, tileBytes(id));
       sim.bytesFetched += tileBytes(id);
-      cache.uploaded(id, e.estGpu, now);
+      cache.uploaded(id, {uid: ++uid, bytes: e.estGpu}, now);
       sim.peakGpu = Math.max(sim.peakGpu, cache.gpuCommitted());
     }
     sim.last = out;

@@ -31,7 +31,7 @@ test('queued -> fetching -> decoded -> gpu -> evicted, with bytes and masks', ()
   const {keys, cache} = setup();
   const id = keys.id(2, 0, 3);
   assert.equal(cache.state(id), 'evicted');
-  cache.queue(id, {cpu: 1000, gpu: 500}, 1);
+  cache.queue(id, {cpu: 1000, gpu: 500, kept: 100}, 1);
   assert.equal(cache.state(id), 'queued');
   assert.equal(cache.cpuCommitted(), 1000);
   assert.equal(cache.gpuCommitted(), 500);
@@ -39,26 +39,40 @@ test('queued -> fetching -> decoded -> gpu -> evicted, with bytes and masks', ()
   assert.equal(cache.pending[0][2], 1 << 3);
   cache.start(id);
   assert.equal(cache.state(id), 'fetching');
-  cache.decoded(id, {data: new Float32Array(200)}, 321);
+  // A vector tile: its texels and the components it keeps.
+  cache.decoded(id, {texels: new Uint16Array(250), cpu: new Float32Array(25)}, 321);
   assert.equal(cache.state(id), 'decoded');
-  assert.equal(cache.cpuBytes, 800);
+  assert.equal(cache.cpuBytes, 600);
   assert.equal(cache.cpuReserved, 0);
   assert.equal(cache.inFlight, 0);
+  assert.equal(cache.waitingUpload, 1);
   assert.equal(cache.counters.bytesFetched, 321);
-  cache.uploaded(id, 600, 5);
+  const texture = {uid: 1, bytes: 500};
+  cache.uploaded(id, texture, 5);
   assert.equal(cache.state(id), 'gpu');
-  assert.equal(cache.cpuBytes, 0);
-  assert.equal(cache.gpuBytes, 600);
+  assert.equal(cache.get(id).texture, texture);
+  assert.equal(cache.cpuBytes, 100, 'what the tile keeps stays counted');
+  assert.equal(cache.waitingUpload, 0);
+  assert.equal(cache.gpuBytes, 500);
   assert.equal(cache.gpuReserved, 0);
   assert.equal(cache.resident[0][2], 1 << 3);
   assert.equal(cache.pending[0][2], 0);
   assert.deepEqual(cache.summary().byState, {queued: 0, fetching: 0, decoded: 0, gpu: 1, failed: 0});
   assert.equal(cache.summary().byLod[3].gpu, 1);
-  assert.deepEqual(cache.evict(id), {state: 'gpu', gpuBytes: 600, cpuBytes: 0});
+  assert.deepEqual(cache.evict(id), {state: 'gpu', gpuBytes: 500, cpuBytes: 100, texture});
   assert.equal(cache.state(id), 'evicted');
   assert.equal(cache.gpuBytes, 0);
+  assert.equal(cache.cpuBytes, 0);
   assert.equal(cache.resident[0][2], 0);
   assert.equal(cache.counters.evicted, 1);
+  // A flags tile keeps its texels, counted once.
+  const f = keys.id(2, 1, 1);
+  const bytes = new Uint8Array(64);
+  cache.queue(f, {cpu: 64, gpu: 64, kept: 64});
+  cache.decoded(f, {texels: bytes, cpu: bytes});
+  assert.equal(cache.cpuBytes, 64);
+  cache.uploaded(f, {uid: 2, bytes: 64});
+  assert.equal(cache.cpuBytes, 64);
 });
 
 test('cancelling in flight releases the reservations and counts a cancellation', () => {
@@ -78,14 +92,14 @@ test('cancelling in flight releases the reservations and counts a cancellation',
 test('illegal transitions throw', () => {
   const {keys, cache} = setup();
   const id = keys.id(0, 0, 0);
-  assert.throws(() => cache.uploaded(id, 1), /cannot mark uploaded in state evicted/);
+  assert.throws(() => cache.uploaded(id, {uid: 1, bytes: 1}), /cannot mark uploaded in state evicted/);
   cache.queue(id, {cpu: 1, gpu: 1});
   assert.throws(() => cache.queue(id, {cpu: 1, gpu: 1}), /cannot queue in state queued/);
-  assert.throws(() => cache.uploaded(id, 1), /cannot mark uploaded in state queued/);
-  cache.decoded(id, {data: new Uint8Array(1)});
-  cache.uploaded(id, 1);
+  assert.throws(() => cache.uploaded(id, {uid: 1, bytes: 1}), /cannot mark uploaded in state queued/);
+  cache.decoded(id, {texels: new Uint8Array(1)});
+  cache.uploaded(id, {uid: 1, bytes: 1});
   assert.throws(() => cache.fail(id, 'x'), /cannot fail in state gpu/);
-  assert.throws(() => cache.decoded(id, {data: new Uint8Array(1)}), /cannot accept a decoded tile in state gpu/);
+  assert.throws(() => cache.decoded(id, {texels: new Uint8Array(1)}), /cannot accept a decoded tile in state gpu/);
 });
 
 test('failures back off (doubling, capped), permanent ones stay', () => {
@@ -109,7 +123,7 @@ test('failures back off (doubling, capped), permanent ones stay', () => {
   assert.deepEqual(retryAt, [100, 200, 350, 350]);
   // success resets the back-off
   cache.queue(id, {cpu: 5, gpu: 5}, now);
-  cache.decoded(id, {data: new Uint8Array(5)});
+  cache.decoded(id, {texels: new Uint8Array(5)});
   cache.evict(id);
   cache.queue(id, {cpu: 5, gpu: 5}, now);
   cache.fail(id, 'HTTP 503', {now});
@@ -172,7 +186,12 @@ test('policy: thesis defaults, extension past LoD 5 and validation messages', ()
       bad((p) => {
         p.strategy = 'x';
       }),
-      'policy.strategy: expected \'full\' or \'thesis\'');
+      'policy.strategy: expected one of sse, finest, thesis');
+  assert.equal(
+      bad((p) => {
+        p.pixelError = 0;
+      }),
+      'policy.pixelError: expected a positive number of pixels');
   assert.equal(
       bad((p) => {
         p.prefetchMargin = -1;

@@ -90,8 +90,8 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
   it('R32F textures render like R16F ones where float filtering exists', async () => {
     await ev(() => harness.setup({textureFormat: 'r32f'}));
     const s0 = await ev(() => harness.stats());
-    if (!s0.floatLinear) return;  // OES_texture_float_linear absent: R16F is used, nothing to compare
-    assert.equal(s0.textureFormat, 'r32f');
+    if (!s0.caps.floatLinear) return;  // OES_texture_float_linear absent: R16F is used, nothing to compare
+    assert.equal(s0.caps.float32, true);
     const bytes = await ev(
         ({b}) => harness.upload({region: 0, quantity: 'f', lod: 4}, 4, 1, b, 'Math.hypot(x, y, z)'), {b: cube});
     assert.equal(bytes, 18 ** 3 * 4);

@@ -11,6 +11,8 @@
 import {createLegend, showRenderError} from '../../../src/render/legend.js';
 import {createRenderer} from '../../../src/render/renderer.js';
 
+import {uploadValues} from './upload-values.js';
+
 const q = new URLSearchParams(location.search);
 const nums = (s) => (s ? s.split(',').map(Number) : null);
 
@@ -47,14 +49,11 @@ async function main() {
   }
   const drawList = [];
   await Promise.all(manifest.regions.map(async (reg) => {
-    const key = {region: reg.id, quantity, lod};
-    r.uploadTile(key, {...(await fetchTile(ds, reg.id, quantity, lod)), halo: manifest.halo});
-    if (mode === 'barbs') {
-      r.uploadTile(
-          {region: reg.id, quantity: '_flags', lod},
-          {...(await fetchTile(ds, reg.id, '_flags', lod)), halo: manifest.halo});
-    }
-    drawList.push({region: reg.id, lod, quantity, bounds: reg.bounds});
+    const tile = uploadValues(r, {...(await fetchTile(ds, reg.id, quantity, lod)), halo: manifest.halo});
+    const flags = mode === 'barbs' ?
+        uploadValues(r, {...(await fetchTile(ds, reg.id, '_flags', lod)), halo: manifest.halo}, true) :
+        null;
+    drawList.push({tile, flags, bounds: reg.bounds});
   }));
   const isVector = Array.isArray(qinfo.max);
   const range = nums(q.get('range')) || (isVector ? [0, qinfo.max[3]] : [qinfo.min, qinfo.max]);

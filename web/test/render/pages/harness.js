@@ -7,9 +7,21 @@ import {createLegend, showRenderError} from '../../../src/render/legend.js';
 import {createRenderer} from '../../../src/render/renderer.js';
 import {buildGLB} from '../glb-builder.mjs';
 
+import {uploadValues} from './upload-values.js';
+
 let renderer = null;
 let pixels = null;
 const kept = new Map();
+const textures = new Map();  // `${region}|${quantity}|${lod}` -> the renderer's texture
+const keyOf = (k) => `${k.region}|${k.quantity}|${k.lod}`;
+
+function put(key, tile) {
+  const old = textures.get(keyOf(key));
+  if (old) renderer.releaseTile(old);
+  const t = uploadValues(renderer, tile, key.quantity === '_flags');
+  textures.set(keyOf(key), t);
+  return t.bytes;
+}
 const canvas = document.getElementById('c');
 
 /** Tile of LoD `lod` with halo `halo` for region bounds [bmin,bmax], f(x,y,z) -> number | [x,y,z]. */
@@ -39,7 +51,11 @@ function fieldTile(lod, halo, bmin, bmax, f, components = 1) {
 window.harness = {
   setup(opts = {}) {
     try {
-      if (renderer) renderer.dispose();
+      if (renderer) {
+        for (const t of textures.values()) renderer.releaseTile(t);
+        renderer.dispose();
+      }
+      textures.clear();
       renderer = createRenderer(canvas, {
         manifest: opts.manifest || {origin: [0, 0, 0]},
         preserveDrawingBuffer: true,
@@ -54,17 +70,23 @@ window.harness = {
   // field: JS source of a function (x,y,z) => value; compiled here so tests can pass it.
   upload(key, lod, halo, bounds, fieldSource, components = 1) {
     const f = new Function('x', 'y', 'z', `return (${fieldSource});`);
-    return renderer.uploadTile(key, fieldTile(lod, halo, bounds.min, bounds.max, f, components));
+    return put(key, fieldTile(lod, halo, bounds.min, bounds.max, f, components));
   },
   uploadRaw(key, tile) {
-    const t = {...tile, data: tile.dtype === 'u8' ? Uint8Array.from(tile.data) : Float32Array.from(tile.data)};
-    return renderer.uploadTile(key, t);
+    return put(key, tile);
   },
   setGeometry(spec) {
     return renderer.setGeometry(buildGLB(spec));
   },
+  // drawList: [{region, lod, quantity, bounds}] of tiles uploaded above; a `_flags` tile of the
+  // same region and LoD goes with each entry.
   render(view, drawList, params) {
-    renderer.render(view, drawList, params);
+    const list = (drawList || []).map((d) => ({
+      tile: textures.get(keyOf({region: d.region, quantity: d.quantity ?? params?.quantity, lod: d.lod})) ?? null,
+      flags: textures.get(keyOf({region: d.region, quantity: '_flags', lod: d.lod})) ?? null,
+      bounds: d.bounds,
+    }));
+    renderer.render(view, list, params);
     pixels = renderer.readPixels();
     return renderer.stats();
   },
@@ -145,6 +167,10 @@ window.harness = {
     l.dispose();
     return out;
   },
-  release: (key) => renderer.releaseTile(key),
+  release(key) {
+    const t = textures.get(keyOf(key));
+    if (t) renderer.releaseTile(t);
+    textures.delete(keyOf(key));
+  },
 };
 window.harnessReady = true;

@@ -1,7 +1,7 @@
 import assert from 'node:assert/strict';
 import {describe, it} from 'node:test';
 
-import {fromHalf, toHalf, toHalfArray} from '../../src/render/half.js';
+import {fromHalf, toHalf, toHalfArray} from '../../src/core/half.js';
 
 describe('float32 -> half conversion', () => {
   it('encodes exact values exactly', () => {
