@@ -31,7 +31,7 @@
 // that is on the canvas: the same URL and camera then give the same pixels. Tiles that failed or
 // cannot fit the budget do not hold it back. It rejects when the dataset or renderer failed.
 import {Camera} from './core/camera.js';
-import {validateManifest, viewableQuantities} from './core/manifest.js';
+import {defaultQuantity, validateManifest, viewableQuantities} from './core/manifest.js';
 import {DEFAULT_BARB_SPACING, DEFAULT_PIXEL_ERROR, STRATEGIES} from './core/policy.js';
 import {Session} from './core/session.js';
 import {createServerSource} from './core/source.js';
@@ -42,6 +42,10 @@ import {createPanel} from './ui/panel.js';
 
 const MB = 1 << 20;
 const PROGRESS_MS = 250;
+// While tiles arrive, a frame is drawn at most every PROGRESS_MS, or every PROGRESS_FRAMES times
+// the GPU time of a frame where drawing is slow (thousands of regions on a software GPU), so that
+// drawing the progress does not take the CPU the loading needs.
+const PROGRESS_FRAMES = 8;
 const panelHooks = [];
 let panelInstance = null;
 
@@ -154,6 +158,7 @@ export async function startApp(
       name,
       manifest,
       source,
+      onChange: pump,
       renderer,
       budgets,
       maxConcurrent,
@@ -163,7 +168,7 @@ export async function startApp(
     });
     const qs = viewableQuantities(manifest);
     const want = args.get('quantity');
-    params = paramsFor(qs.find((q) => q.name === want) ?? qs[0], params);
+    params = paramsFor(qs.find((q) => q.name === want) ?? defaultQuantity(manifest), params);
     const mode = args.get('mode');
     if (mode === 'iso' || mode === 'volume' || mode === 'barbs') params.mode = mode;
     camera.aspect = viewSize().width / viewSize().height;
@@ -190,17 +195,37 @@ export async function startApp(
     }
   }
 
+  // One loading step: the scheduler's answer applied (cancel, evict, fetch, upload).
+  function loadStep(t, opts) {
+    const {width, height} = viewSize();
+    camera.aspect = width / height;
+    return session.step(camera.toScheduler(width, height, canvas.clientHeight), params, t, opts);
+  }
+
+  // Loading does not wait for the next animation frame: when a tile arrives (or fails), the
+  // scheduler runs at once and starts the next requests. Where drawing is slow (thousands of
+  // regions, a software GPU), frames are far apart and would otherwise cap the request rate.
+  let pumpQueued = false;
+  function pump() {
+    if (pumpQueued) return;
+    pumpQueued = true;
+    setTimeout(() => {
+      pumpQueued = false;
+      if (session && !fatal) loadStep(performance.now(), {draw: false});
+    }, 0);
+  }
+
   function frame(t) {
     requestAnimationFrame(frame);
     if (!session || fatal) return;
     const {width, height} = viewSize();
-    camera.aspect = width / height;
-    const out = session.step(camera.toScheduler(width, height, canvas.clientHeight), params, t);
+    const out = loadStep(t);
     const versionNow = version;
     // A camera or setting change renders at once; tiles arriving render at most every
     // PROGRESS_MS (and once loading is complete), so a burst of arrivals does not cost a frame each.
     const tilesChanged = out.signature !== renderedSig;
-    if (versionNow !== renderedVersion || (tilesChanged && (out.complete || t - lastRenderT >= PROGRESS_MS))) {
+    const progressMs = Math.max(PROGRESS_MS, PROGRESS_FRAMES * (renderer.gpuFrameMs?.() ?? 0));
+    if (versionNow !== renderedVersion || (tilesChanged && (out.complete || t - lastRenderT >= progressMs))) {
       const t0 = performance.now();
       try {
         renderer.render(camera.toView(width, height), out.draw, params);
@@ -441,7 +466,8 @@ export async function startApp(
   try {
     const colormaps = renderMod ? Object.keys((await import('./render/colormaps.js')).COLORMAPS) : ['viridis'];
     panelInstance = createPanel(api, {colormaps, container: panelContainer});
-    if (window.innerWidth < 800) panelInstance.gui.close();  // small screens: the view first
+    // Where the panel would cover much of the view, it starts closed (its title bar opens it).
+    if (window.innerWidth < 1200 || window.innerHeight < 700) panelInstance.gui.close();
     for (const fn of panelHooks) fn(panelInstance.gui, api);
   } catch (e) {
     showError(`control panel unavailable: ${e.message}`);

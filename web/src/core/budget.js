@@ -120,22 +120,31 @@ export function enforceBudget(f) {
 // ---- admit ----------------------------------------------------------------------------------
 
 export function admit(f) {
-  const {wants: w, keys, L1} = f;
-  const order = new Array(w.id.length);
-  for (let k = 0; k < order.length; ++k) order[k] = k;
-  order.sort((a, b) => w.rank[a] - w.rank[b] || w.dist[a] - w.dist[b]);
+  const saved = {next: f.next, gpuFree: f.gpuFree, cpuFree: f.cpuFree, fetch: f.fetch.length, evict: f.evict.length};
+  const refused = admitFrom(f);
+  if (refused === 0 || f.wants.overflow === 0) return;
+  // Some of the best wants did not fit and others were not kept: undo, and go through all of
+  // them (a tight budget; the rest might fit, or else count as refused, not as waiting).
+  Object.assign(f, {next: saved.next, gpuFree: saved.gpuFree, cpuFree: saved.cpuFree});
+  f.fetch.length = saved.fetch;
+  f.evict.length = saved.evict;
+  f.collectAll();
+  admitFrom(f);
+}
+
+/** Admits from the kept wants in priority order; returns how many the budget refused. */
+function admitFrom(f) {
+  const {wants: w, keys, L1, candidates} = f;
   const slots = Math.max(0, f.maxConcurrent - f.inFlight);
-  const {candidates} = f;
-  for (const k of order) {
-    const id = w.id[k];
+  let refused = 0;
+  let refusedVisible = 0;
+  for (const k of w.ordered()) {
+    if (f.fetch.length >= slots) break;  // the rest waits for a free slot
+    const id = w.ids[k];
     const lod = keys.lod(id);
-    const isComp = w.rank[k] & 1;
-    const cls = (w.rank[k] >> 1) >= L1 ? WANT_PREFETCH : WANT_VISIBLE;
+    const isComp = w.ranks[k] & 1;
+    const cls = (w.ranks[k] >> 1) >= L1 ? WANT_PREFETCH : WANT_VISIBLE;
     const est = isComp ? f.estC[lod] : f.estQ[lod];
-    if (f.fetch.length >= slots) {
-      if (w.visTarget[k]) f.counts.visibleWaiting += 1;
-      continue;
-    }
     // Room from candidates this fetch may displace: a prefetch only displaces unused tiles.
     const maxCls = cls === WANT_VISIBLE ? EVICT_SUPERSEDED : EVICT_UNUSED;
     let g = f.gpuFree;
@@ -148,13 +157,17 @@ export function admit(f) {
       j += 1;
     }
     if (g < est.gpu || c < est.cpu) {
-      f.counts.refused += 1;
+      refused += 1;
+      refusedVisible += w.vis[k];
       continue;
     }
     while (f.next < j) takeCandidate(f);
     f.gpuFree -= est.gpu;
     f.cpuFree -= est.cpu;
-    f.fetch.push({id, lod, cls, distance: w.dist[k], est});
-    if (w.visTarget[k]) f.counts.visibleWaiting += 1;  // started now, not on the GPU yet
+    f.fetch.push({id, lod, cls, distance: w.dists[k], est});
   }
+  f.counts.refused = refused;
+  // Visible targets wanted and not refused: started now, or waiting for a slot.
+  f.counts.visibleWaiting = w.visibleTargets - refusedVisible;
+  return refused;
 }

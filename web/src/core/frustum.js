@@ -182,6 +182,27 @@ export class ViewPyramids {
         this.camera.position, x.rays, x.normals, [R.minx[i], R.miny[i], R.minz[i]], [R.maxx[i], R.maxy[i], R.maxz[i]]);
   }
 
+  /**
+   * A block of regions (regions.js regionBlocks) against the pyramids: OUT when its box is outside
+   * the keep-alive one, VISIBLE when it lies wholly inside the view, else -1 (test each region).
+   */
+  blockLevel(B, b) {
+    const [px, py, pz] = this.camera.position;
+    if (!boxPasses(this.planes[0], B, b, px, py, pz)) return OUT;
+    const P = this.planes[2];
+    for (let k = 0; k < 15; k += 3) {
+      // The corner least far along the normal must be inside too.
+      const nx = P[k];
+      const ny = P[k + 1];
+      const nz = P[k + 2];
+      const x = (nx >= 0 ? B.minx[b] : B.maxx[b]) - px;
+      const y = (ny >= 0 ? B.miny[b] : B.maxy[b]) - py;
+      const z = (nz >= 0 ? B.minz[b] : B.maxz[b]) - pz;
+      if (nx * x + ny * y + nz * z < 0) return -1;
+    }
+    return VISIBLE;
+  }
+
   /** OUT, KEEP, PREFETCH or VISIBLE for region i of prepared regions R; d = its centre distance. */
   classify(R, i, d) {
     const [px, py, pz] = this.camera.position;

@@ -52,19 +52,20 @@ export function withHysteresis(prev, x, atLeast, maxLod) {
  * The smallest log2 threshold s >= s0 (s0 = -Infinity: no lower bound, the 'finest' strategy) at
  * which the regions' targets fit the budget.
  * @param x0      Float64Array, log2(p0) of each region in view (first n entries)
- * @param passes  (k, lod) -> whether region k's tile of that LoD can show anything (value filter)
+ * @param masks   Uint16Array, per region: bit l set when its tile of LoD l can show anything
+ *                under the value filter (regions.js passMask)
  * @param cost    per LoD, the budget share one region's tiles take (gpu and cpu folded into one
  *                number: the larger fraction of its budget)
  * @param budget  what the targets may take, same unit as cost
  * @returns {{s, fits}} fits = false when even every region at LoD 0 does not fit
  */
-export function fitThreshold(x0, n, passes, cost, budget, s0, atLeast, maxLod) {
+export function fitThreshold(x0, masks, n, cost, budget, s0, atLeast, maxLod) {
   const L1 = maxLod + 1;
   const total = (s) => {
     let sum = 0;
     for (let k = 0; k < n; ++k) {
       const l = targetFor(x0[k] - s, atLeast, maxLod);
-      if (passes(k, l)) sum += cost[l];
+      if ((masks[k] >> l) & 1) sum += cost[l];
     }
     return sum;
   };
@@ -84,9 +85,9 @@ export function fitThreshold(x0, n, passes, cost, budget, s0, atLeast, maxLod) {
   const bins = Math.floor(hi * BINS_PER_OCTAVE) - bin0 + 1;
   const counts = new Float64Array(bins * L1);
   for (let k = 0; k < n; ++k) {
-    const b = Math.floor(x0[k] * BINS_PER_OCTAVE) - bin0;
-    for (let l = 0; l < L1; ++l)
-      if (passes(k, l)) counts[b * L1 + l] += 1;
+    const b = (Math.floor(x0[k] * BINS_PER_OCTAVE) - bin0) * L1;
+    const m = masks[k];
+    for (let l = 0; l < L1; ++l) counts[b + l] += (m >> l) & 1;
   }
   const binned = (s) => {
     let sum = 0;

@@ -198,3 +198,17 @@ export function validateManifest(m) {
 export function viewableQuantities(manifest) {
   return manifest.quantities.filter((q) => q.kind !== 'flags');
 }
+
+// Quantities a CFD user looks at first, in order; cell-centre coordinates (C, Cx, ...) last.
+const FIRST_LOOK = ['p', 'p_rgh', 'U', 'T', 'k', 'nut'];
+const COORDINATES = /^C[xyz]?$/;
+
+/** The quantity a dataset opens with: pressure, velocity, ... before anything else. */
+export function defaultQuantity(manifest) {
+  const qs = viewableQuantities(manifest);
+  for (const name of FIRST_LOOK) {
+    const q = qs.find((x) => x.name === name);
+    if (q) return q;
+  }
+  return qs.find((q) => !COORDINATES.test(q.name)) ?? qs[0];
+}

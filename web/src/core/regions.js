@@ -57,7 +57,70 @@ export function prepareRegions(manifest) {
     r.ranges.push(q.kind === 'flags' ? null : cullRanges(manifest, q, L1));
   }
   r.grid = gridLookup(manifest);
+  r.blocks = regionBlocks(manifest, r);
   return r;
+}
+
+const BLOCK = 4;  // regions per axis of a block
+
+/**
+ * Regions grouped into blocks of BLOCK^3 grid cells (or of BLOCK^3 consecutive regions), each with
+ * the box around its regions, so the scheduler can test a block against the view once for all of
+ * them: members of block b are members[start[b] .. start[b+1]).
+ */
+function regionBlocks(manifest, r) {
+  const [nx, ny, nz] = manifest.grid.dims;
+  const bx = Math.ceil(nx / BLOCK);
+  const by = Math.ceil(ny / BLOCK);
+  const blockOf = (i) => {
+    const [ix, iy, iz] = manifest.regions[i].index;
+    return Math.floor(ix / BLOCK) + bx * (Math.floor(iy / BLOCK) + by * Math.floor(iz / BLOCK));
+  };
+  // Dense block numbering only when it is small; otherwise runs of consecutive regions.
+  const dense = bx * by * Math.ceil(nz / BLOCK) <= 4 * r.n;
+  const keyOf = dense ? blockOf : (i) => Math.floor(i / BLOCK ** 3);
+  const ids = new Map();
+  const of = new Int32Array(r.n);
+  for (let i = 0; i < r.n; ++i) {
+    const k = keyOf(i);
+    if (!ids.has(k)) ids.set(k, ids.size);
+    of[i] = ids.get(k);
+  }
+  const n = ids.size;
+  const start = new Int32Array(n + 1);
+  for (let i = 0; i < r.n; ++i) start[of[i] + 1] += 1;
+  for (let b = 0; b < n; ++b) start[b + 1] += start[b];
+  const fill = start.slice(0, n);
+  const members = new Int32Array(r.n);
+  const box = {
+    minx: new Float64Array(n).fill(Infinity),
+    miny: new Float64Array(n).fill(Infinity),
+    minz: new Float64Array(n).fill(Infinity),
+    maxx: new Float64Array(n).fill(-Infinity),
+    maxy: new Float64Array(n).fill(-Infinity),
+    maxz: new Float64Array(n).fill(-Infinity),
+  };
+  for (let i = 0; i < r.n; ++i) {
+    const b = of[i];
+    members[fill[b]++] = i;
+    box.minx[b] = Math.min(box.minx[b], r.minx[i]);
+    box.miny[b] = Math.min(box.miny[b], r.miny[i]);
+    box.minz[b] = Math.min(box.minz[b], r.minz[i]);
+    box.maxx[b] = Math.max(box.maxx[b], r.maxx[i]);
+    box.maxy[b] = Math.max(box.maxy[b], r.maxy[i]);
+    box.maxz[b] = Math.max(box.maxz[b], r.maxz[i]);
+  }
+  // Members in ascending region order within each block, blocks in order of their first region,
+  // so a traversal by blocks visits regions in a fixed order.
+  return {n, start, members, ...box};
+}
+
+/** Bit l set when tile (i, l) passes the filter (tilePasses), for l in [0, L1). */
+export function passMask(ranges, L1, i, filter) {
+  let m = 0;
+  for (let l = 0; l < L1; ++l)
+    if (tilePasses(ranges, L1, i, l, filter)) m |= 1 << l;
+  return m;
 }
 
 const MAX_GRID_CELLS = 1 << 24;  // 64 MB of lookup at most; larger grids fall back to a full scan

@@ -22,9 +22,10 @@
 //                   fine, near before far
 //   reviewCache, enforceBudget, admit (budget.js): cancellations, evictions and admissions
 import {admit, enforceBudget, reviewCache, WANT_PREFETCH, WANT_VISIBLE} from './budget.js';
-import {PREFETCH, ViewPyramids, VISIBLE} from './frustum.js';
+import {OUT, PREFETCH, ViewPyramids, VISIBLE} from './frustum.js';
 import {fitThreshold, log2Projected, NO_LOD, targetFor, thesisRules, withHysteresis} from './lod-choice.js';
-import {tilePasses} from './regions.js';
+import {passMask} from './regions.js';
+import {WantList} from './wants.js';
 
 export {STRATEGIES} from './policy.js';
 
@@ -33,6 +34,7 @@ const TARGET_SHARE = 0.8;     // the view's targets fit this share of each budge
                               // tiles in transition (placeholders, the LoDs being replaced)
 const OVERVIEW_KEEP = 1.2;    // thesis overview tiles are unloaded past 1.2 x the overview distance
 const ALL_LODS = 0xffff;
+const WANTS_KEPT = 32;        // at least this many of the best wants are kept each frame
 
 const highestBit = (m) => 31 - Math.clz32(m);  // -1 for 0
 const lowestBit = (m) => (m === 0 ? -1 : 31 - Math.clz32(m & -m));
@@ -55,9 +57,23 @@ function scratch(R) {
       visible: new Int32Array(R.n),     // regions in view this frame (first nVisible)
       prefetch: new Int32Array(R.n),
       x0Visible: new Float64Array(R.n),
+      maskVisible: new Uint16Array(R.n),
+      wants: new WantList(),
+      mask: new Uint16Array(R.n),       // LoDs whose tile passes the value filter (passMask)
+      maskKey: null,
     };
   }
   return R._scratch;
+}
+
+/** The value filter's pass masks of quantity q, recomputed only when the filter changes. */
+function passMasks(S, R, q, L1, filter) {
+  const key = `${q}|${JSON.stringify(filter)}`;
+  if (S.maskKey !== key) {
+    for (let i = 0; i < R.n; ++i) S.mask[i] = passMask(R.ranges[q], L1, i, filter);
+    S.maskKey = key;
+  }
+  return S.mask;
 }
 
 /**
@@ -115,7 +131,10 @@ function beginFrame(input) {
     thesis: strategy === 'thesis',
     vector: policy.kind === 'vector',
     filter: input.filter ?? null,
-    ranges: R.ranges[q],
+    mask: passMasks(S, R, q, keys.L1, input.filter ?? null),
+    px: camera.position[0],
+    py: camera.position[1],
+    pz: camera.position[2],
     settled: !!input.settled,
     budgets: input.budgets,
     maxConcurrent: input.maxConcurrent,
@@ -131,7 +150,7 @@ function beginFrame(input) {
     nVisible: 0,
     nPrefetch: 0,
     draw: [],
-    wants: {id: [], rank: [], dist: [], visTarget: []},
+    wants: S.wants,
     fetch: [],
     evict: [],
     cancel: [],
@@ -151,26 +170,37 @@ function beginFrame(input) {
       budgetLimited: false,
     },
   };
+  // Only the best few wants are kept (wants.js); admit() asks for all of them when it must.
+  f.wants.reset(Math.max(WANTS_KEPT, 4 * input.maxConcurrent));
+  f.collectAll = () => {
+    f.wants.reset(Infinity);
+    collectWants(f);
+  };
   f.evaluate = (i) => evaluate(f, i);
   f.passes = (i, lod) => passes(f, i, lod);
   f.finestUseful = (i) => finestUseful(f, i);
   return f;
 }
 
-const passes = (f, i, lod) => tilePasses(f.ranges, f.L1, i, lod, f.filter);
+const passes = (f, i, lod) => ((f.mask[i] >> lod) & 1) === 1;
 
-/** The geometric facts of region i this frame (memoised). */
-function evaluate(f, i) {
+/**
+ * The geometric facts of region i this frame (memoised). level: its view level when the caller
+ * knows it (a block wholly in view), else -1.
+ */
+function evaluate(f, i, level = -1) {
   const {R, S} = f;
   if (S.stamp[i] === f.frame) return;
   S.stamp[i] = f.frame;
-  const [px, py, pz] = f.camera.position;
+  const px = f.px;
+  const py = f.py;
+  const pz = f.pz;
   const dx = R.cx[i] - px;
   const dy = R.cy[i] - py;
   const dz = R.cz[i] - pz;
   const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
   S.dist[i] = d;
-  const level = f.view.classify(R, i, d);
+  if (level < 0) level = f.view.classify(R, i, d);
   S.level[i] = level;
   S.drawn[i] = NO_LOD;
   if (f.thesis) {
@@ -187,7 +217,8 @@ function evaluate(f, i) {
   const nz = Math.max(R.minz[i] - pz, 0, pz - R.maxz[i]);
   S.x0[i] = log2Projected(R.ext[i], Math.sqrt(nx * nx + ny * ny + nz * nz), f.pxPerUnit);
   S.keep[i] = ALL_LODS;
-  S.target[i] = S.drawMax[i] = NO_LOD;  // chooseTargets sets them once the threshold is known
+  S.target[i] = NO_LOD;  // chooseTargets sets them once the threshold is known
+  S.drawMax[i] = NO_LOD;
 }
 
 /** The finest LoD region i may still use this frame (what reviewCache keeps in flight). */
@@ -201,8 +232,8 @@ function finestUseful(f, i) {
 
 function visitRegions(f) {
   const {R, S, cache} = f;
-  const visit = (i) => {
-    evaluate(f, i);
+  const visit = (i, known = -1) => {
+    evaluate(f, i, known);
     const level = S.level[i];
     if (level === VISIBLE) {
       S.visible[f.nVisible++] = i;
@@ -215,7 +246,11 @@ function visitRegions(f) {
   // The thesis rules load nothing beyond LoD 0's load distance: on a regular grid only the cells
   // within it (and the regions with tiles) are visited, O(nearby) whatever the region count.
   const G = R.grid;
-  if (!f.thesis || !G) {
+  if (!f.thesis) {
+    visitInView(f);
+    return;
+  }
+  if (!G) {
     for (let i = 0; i < R.n; ++i) visit(i);
     return;
   }
@@ -246,6 +281,64 @@ function visitRegions(f) {
   }
 }
 
+/**
+ * The screen-space strategies: every region in view matters, however far, so blocks of regions
+ * are tested against the view first (whole blocks out of it are skipped, whole blocks in it need
+ * no test per region). The same facts as evaluate(), in one loop over typed arrays: this is the
+ * per-frame cost that grows with the regions in view.
+ */
+function visitInView(f) {
+  const {R, S, frame} = f;
+  const B = R.blocks;
+  const {cx, cy, cz, minx, miny, minz, maxx, maxy, maxz, ext} = R;
+  const {stamp, level: lev, dist, x0, keep, target, drawMax, drawn, visible, prefetch} = S;
+  const {px, py, pz, pxPerUnit, view} = f;
+  let nv = 0;
+  let np = 0;
+  let culled = 0;
+  for (let b = 0; b < B.n; ++b) {
+    const blockLevel = view.blockLevel(B, b);
+    const first = B.start[b];
+    const end = B.start[b + 1];
+    if (blockLevel === OUT) {
+      culled += end - first;
+      continue;
+    }
+    for (let k = first; k < end; ++k) {
+      const i = B.members[k];
+      stamp[i] = frame;
+      const dx = cx[i] - px;
+      const dy = cy[i] - py;
+      const dz = cz[i] - pz;
+      const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
+      dist[i] = d;
+      const level = blockLevel === VISIBLE ? VISIBLE : view.classify(R, i, d);
+      lev[i] = level;
+      drawn[i] = NO_LOD;
+      keep[i] = ALL_LODS;
+      target[i] = NO_LOD;
+      drawMax[i] = NO_LOD;
+      if (level === VISIBLE)
+        visible[nv++] = i;
+      else if (level === PREFETCH)
+        prefetch[np++] = i;
+      else
+        culled += 1;
+      if (level === OUT) continue;
+      let nx = minx[i] - px;
+      if (nx < 0) nx = px - maxx[i] > 0 ? px - maxx[i] : 0;
+      let ny = miny[i] - py;
+      if (ny < 0) ny = py - maxy[i] > 0 ? py - maxy[i] : 0;
+      let nz = minz[i] - pz;
+      if (nz < 0) nz = pz - maxz[i] > 0 ? pz - maxz[i] : 0;
+      x0[i] = log2Projected(ext[i], Math.sqrt(nx * nx + ny * ny + nz * nz), pxPerUnit);
+    }
+  }
+  f.nVisible = nv;
+  f.nPrefetch = np;
+  f.counts.culledFrustum += culled;
+}
+
 // ---- chooseTargets --------------------------------------------------------------------------
 
 function chooseTargets(f) {
@@ -265,9 +358,12 @@ function chooseTargets(f) {
     cost.push(Math.max(gpu / budgets.gpuBytes, kept / budgets.cpuBytes));
   }
   const x0 = S.x0Visible;
-  for (let k = 0; k < f.nVisible; ++k) x0[k] = S.x0[S.visible[k]];
-  const fit = fitThreshold(
-      x0, f.nVisible, (k, l) => passes(f, S.visible[k], l), cost, TARGET_SHARE, f.s0, f.vector, L);
+  const masks = S.maskVisible;
+  for (let k = 0; k < f.nVisible; ++k) {
+    x0[k] = S.x0[S.visible[k]];
+    masks[k] = f.mask[S.visible[k]];
+  }
+  const fit = fitThreshold(x0, masks, f.nVisible, cost, TARGET_SHARE, f.s0, f.vector, L);
   f.s = fit.s;
   f.counts.threshold = 2 ** fit.s;
   f.counts.budgetLimited = fit.s > f.s0;
@@ -331,11 +427,7 @@ function chooseDraws(f) {
 // ---- collectWants ---------------------------------------------------------------------------
 
 function want(f, id, cls, lod, isComp, d, visTarget) {
-  const w = f.wants;
-  w.id.push(id);
-  w.rank.push(((cls * f.L1 + lod) << 1) | isComp);
-  w.dist.push(d);
-  w.visTarget.push(visTarget);
+  f.wants.add(id, ((cls * f.L1 + lod) << 1) | isComp, d, visTarget);
 }
 
 /** The first LoD in [from, to] that is not blocked and can show something; -1 if none. */
@@ -347,6 +439,8 @@ function firstUsable(f, i, from, to, blocked) {
 
 function collectWants(f) {
   const {S, cache, keys, q, comp} = f;
+  f.counts.culledRange = 0;
+  f.counts.pendingVisible = 0;
   const resident = cache.resident[q];
   const pending = cache.pending[q];
   const blocked = cache.blocked[q];
@@ -387,5 +481,5 @@ function collectWants(f) {
     const l = firstUsable(f, i, t - PLACEHOLDER_STEPS, t, blocked[i]);
     if (l >= 0) want(f, keys.id(i, q, l), WANT_PREFETCH, l, 0, S.dist[i], 0);
   }
-  f.counts.wanted = f.wants.id.length;
+  f.counts.wanted = f.wants.total;
 }

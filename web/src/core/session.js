@@ -141,9 +141,10 @@ export class Session {
    * One frame of loading. camera: scheduler camera (Camera.toScheduler); params: app params.
    * Returns {draw (renderer draw list), signature (changes whenever the picture's tiles do),
    * complete (nothing for this view is queued, in flight or waiting to upload, the camera is
-   * still, and every wanted tile is drawn or cannot be)}.
+   * still, and every wanted tile is drawn or cannot be)}; with draw = false (loading between
+   * frames) only {complete}.
    */
-  step(camera, params, now = performance.now()) {
+  step(camera, params, now = performance.now(), {draw: wantDraw = true} = {}) {
     const qi = this.manifest.quantities.findIndex((q) => q.name === params.quantity);
     const quant = this.manifest.quantities[qi];
     const kind = params.mode === 'barbs' ? 'vector' : 'scalar';
@@ -191,6 +192,9 @@ export class Session {
     this.peakGpu = Math.max(this.peakGpu, this.cache.gpuCommitted());
     this.peakCpu = Math.max(this.peakCpu, this.cache.cpuCommitted());
 
+    const idle = this.cache.inFlight === 0 && this.cache.waitingUpload === 0;
+    const complete = out.complete && idle && settled;
+    if (!wantDraw) return {complete};
     const regions = this.manifest.regions;
     const draw = [];
     let signature = '';
@@ -202,8 +206,7 @@ export class Session {
       draw.push({tile: e.texture, flags: flags ? flags.texture : null, bounds: regions[d.regionIndex].bounds});
       signature += `${e.texture.uid}:${flags ? flags.texture.uid : 0},`;
     }
-    const idle = this.cache.inFlight === 0 && this.cache.waitingUpload === 0;
-    return {draw, signature, complete: out.complete && idle && settled};
+    return {draw, signature, complete};
   }
 
   #free(id) {
@@ -211,13 +214,12 @@ export class Session {
     if (e && e.texture) this.renderer.releaseTile(e.texture);
   }
 
-  // Uploads decoded tiles in the order they were admitted (coarse and near first), within a
+  // Uploads decoded tiles in the order they arrived, within a
   // per-frame byte cap. Their texture sizes were reserved exactly when they were admitted.
   #upload(now) {
     let bytes = 0;
-    for (const e of [...this.cache.entries.values()]) {
+    for (const e of this.cache.decodedEntries()) {
       if (bytes >= UPLOAD_BYTES_PER_FRAME) break;
-      if (e.state !== 'decoded') continue;
       let texture;
       try {
         texture = this.renderer.uploadTile(e.tile);

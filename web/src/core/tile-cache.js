@@ -48,6 +48,8 @@ export class TileCache {
     this.retryBaseMs = retryBaseMs;
     this.retryMaxMs = retryMaxMs;
     this.entries = new Map();
+    this.decodedIds = new Set();  // entries in state decoded, in the order they arrived
+    this.failedIds = new Set();   // entries in state failed
     const n = keys.prepared.n;
     // Per quantity and region: bit `lod` set when that tile is on the GPU / on its way / failed.
     this.resident = Array.from({length: keys.Q}, () => new Uint16Array(n));
@@ -140,6 +142,7 @@ export class TileCache {
     this.cpuBytes += e.cpuBytes;
     this.inFlight -= 1;
     this.waitingUpload += 1;
+    this.decodedIds.add(id);
     this.counters.bytesFetched += netBytes;
     this.failures.delete(id);
   }
@@ -157,6 +160,7 @@ export class TileCache {
     e.tile = null;
     e.texture = texture;
     this.waitingUpload -= 1;
+    this.decodedIds.delete(id);
     this.gpuReserved -= e.estGpu;
     e.gpuBytes = texture.bytes;
     this.gpuBytes += e.gpuBytes;
@@ -181,6 +185,7 @@ export class TileCache {
     e.permanent = permanent;
     e.retryAt = permanent ? Infinity : now + Math.min(this.retryMaxMs, this.retryBaseMs * 2 ** (n - 1));
     this.counters.failed += 1;
+    this.failedIds.add(id);
     this.#bits(e, 'blocked', true);
   }
 
@@ -195,7 +200,10 @@ export class TileCache {
     const freedCpu = e.cpuBytes;
     const texture = e.texture;
     this.#release(e);
-    if (was === 'failed') this.#bits(e, 'blocked', false);
+    if (was === 'failed') {
+      this.#bits(e, 'blocked', false);
+      this.failedIds.delete(id);
+    }
     this.entries.delete(id);
     if (was === 'queued' || was === 'fetching')
       this.counters.cancelled += 1;
@@ -217,6 +225,7 @@ export class TileCache {
         this.cpuBytes -= e.cpuBytes;
         this.gpuReserved -= e.estGpu;
         this.waitingUpload -= 1;
+        this.decodedIds.delete(e.id);
         this.#bits(e, 'pending', false);
         break;
       case 'gpu':
@@ -234,10 +243,12 @@ export class TileCache {
 
   /** failed tiles whose back-off has passed become requestable again. */
   tick(now) {
-    for (const e of this.entries.values()) {
-      if (e.state === 'failed' && e.retryAt <= now) {
+    for (const id of this.failedIds) {
+      const e = this.entries.get(id);
+      if (e.retryAt <= now) {
         this.#bits(e, 'blocked', false);
-        this.entries.delete(e.id);
+        this.entries.delete(id);
+        this.failedIds.delete(id);
       }
     }
   }
@@ -270,6 +281,11 @@ export class TileCache {
 
   /** Failed tiles, for the "missing" list in the UI. */
   failedEntries() {
-    return [...this.entries.values()].filter((e) => e.state === 'failed');
+    return [...this.failedIds].map((id) => this.entries.get(id));
+  }
+
+  /** Decoded tiles waiting for their upload, in the order they arrived. */
+  decodedEntries() {
+    return [...this.decodedIds].map((id) => this.entries.get(id));
   }
 }

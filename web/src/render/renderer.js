@@ -154,6 +154,7 @@ export function createRenderer(canvas, opts = {}) {
   // flagAware / nearest: regions ray-marched with the flag-aware / nearest sampler in the last frame
   let frame = {drawCalls: 0, barbs: 0, flagAware: 0, nearest: 0};
   let barbBytes = 0;
+  const gpuTimer = {sync: null, start: 0, ms: 0};
 
   function barbSet(entry, flags, params, slice) {
     // A texture's uid is new for every upload: a new flags tile regenerates the barb set.
@@ -423,6 +424,23 @@ export function createRenderer(canvas, opts = {}) {
       drawOpaque(cam, items, p, slice);
       copyToCanvas();
       if (p.mode === 'iso' || p.mode === 'volume') drawVolumes(cam, items.filter((i) => i.entry.tex), p, slice);
+      if (!gpuTimer.sync) {
+        gpuTimer.sync = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+        gpuTimer.start = performance.now();
+        gl.flush();
+      }
+    },
+    /**
+     * Milliseconds from the end of a render() call to the GPU finishing it, for the last frame
+     * whose end has been seen (polled: as fine as the calls to this); 0 before any.
+     */
+    gpuFrameMs() {
+      if (gpuTimer.sync && gl.getSyncParameter(gpuTimer.sync, gl.SYNC_STATUS) === gl.SIGNALED) {
+        gpuTimer.ms = performance.now() - gpuTimer.start;
+        gl.deleteSync(gpuTimer.sync);
+        gpuTimer.sync = null;
+      }
+      return gpuTimer.ms;
     },
     stats() {
       return {

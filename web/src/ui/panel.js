@@ -110,13 +110,13 @@ export function createPanel(api, {colormaps, container}) {
   let lodSig = '';
   /** Brings the panel in line with the app state (after a dataset loads or a script changed it). */
   function sync(state) {
-    if (state.datasets.join('\n') !== ctl.dataset._names) {
+    if (state.datasets.join('\n') !== ctl.dataset._cfdNames) {
       ctl.dataset = ctl.dataset.options(state.datasets).onChange((v) => api.setDataset(v));
-      ctl.dataset._names = state.datasets.join('\n');
+      ctl.dataset._cfdNames = state.datasets.join('\n');
     }
-    if (state.quantities.join('\n') !== ctl.quantity._names) {
+    if (state.quantities.join('\n') !== ctl.quantity._cfdNames) {
       ctl.quantity = ctl.quantity.options(state.quantities).onChange((v) => api.setQuantity(v));
-      ctl.quantity._names = state.quantities.join('\n');
+      ctl.quantity._cfdNames = state.quantities.join('\n');
     }
     const p = state.params;
     Object.assign(ui, {

@@ -179,13 +179,14 @@ test('lod-choice: targets, the hysteresis band and the fit', () => {
   // The fit: 4 regions at x0 = 10, 9, 8, 7 with costs 8^l; budget for LoDs [3, 2, 1, 0] = 585.
   const x0 = Float64Array.from([10, 9, 8, 7]);
   const cost = [1, 8, 64, 512, 4096, 32768];
-  const fit = fitThreshold(x0, 4, () => true, cost, 585, 0, false, 5);
+  const all = Uint16Array.from([63, 63, 63, 63]);
+  const fit = fitThreshold(x0, all, 4, cost, 585, 0, false, 5);
   assert.equal(fit.fits, true);
   const lods = [...x0].map((x) => targetFor(x - fit.s, false, 5));
   assert.deepEqual(lods, [3, 2, 1, 0]);
   assert.ok(lods.reduce((a, l) => a + cost[l], 0) <= 585);
   // A filter that rules a region out makes it free.
-  const fit2 = fitThreshold(x0, 4, (k) => k !== 0, cost, 585, 0, false, 5);
+  const fit2 = fitThreshold(x0, Uint16Array.from([0, 63, 63, 63]), 4, cost, 585, 0, false, 5);
   assert.ok(fit2.s < fit.s);
-  assert.equal(fitThreshold(x0, 4, () => true, cost, 3, 0, false, 5).fits, false);
+  assert.equal(fitThreshold(x0, all, 4, cost, 3, 0, false, 5).fits, false);
 });

@@ -44,7 +44,13 @@ describe(
         if (ds) ds.cleanup();
       });
 
-      const upstreamHits = (target) => server.accessLog().filter((t) => t === target).length;
+      // The server writes its access log line after the response is on its way: wait (up to 2 s)
+      // for the count expected, then report what is there.
+      const upstreamHits = async (target, expected = 0) => {
+        const count = () => server.accessLog().filter((t) => t === target).length;
+        for (let k = 0; k < 100 && count() < expected; ++k) await new Promise((r) => setTimeout(r, 20));
+        return count();
+      };
       const tilePath = (e) => `/api/datasets/town/tiles/${e.region}/${manifest.quantities[e.quantity].name}/${e.lod}`;
 
       it('serves a tile from the cache the second time, same bytes and ETag as the server', async () => {
@@ -66,15 +72,15 @@ describe(
         assert.equal(second.headers.get('etag'), direct.headers.get('etag'));
         for (const h of ['x-tile-shape', 'x-tile-encoding', 'x-tile-min', 'x-tile-max', 'cache-control'])
           assert.equal(second.headers.get(h), direct.headers.get(h), h);
-        assert.equal(upstreamHits(target), 2, 'the server saw the direct fetch and the MISS only');
+        assert.equal(await upstreamHits(target, 2), 2, 'the server saw the direct fetch and the MISS only');
         const cond = await fetch(`${nginx.url}${target.slice(1)}`, {headers: {'If-None-Match': `"${e.xxh64}"`}});
         assert.equal(cond.status, 304);
-        assert.equal(upstreamHits(target), 2, 'a conditional request is answered from the cache');
+        assert.equal(await upstreamHits(target, 2), 2, 'a conditional request is answered from the cache');
       });
 
       it('does not store the no-cache manifest and revalidates it with If-None-Match', async () => {
         const target = '/api/datasets/town';
-        const before = upstreamHits(target);
+        const before = await upstreamHits(target);
         const a = await fetch(`${nginx.url}api/datasets/town`);
         assert.equal(a.status, 200);
         assert.equal(a.headers.get('cache-control'), 'no-cache');
@@ -85,7 +91,7 @@ describe(
         const b = await fetch(`${nginx.url}api/datasets/town`, {headers: {'If-None-Match': etag}});
         assert.equal(b.status, 304);
         assert.equal(b.headers.get('x-cache-status'), 'BYPASS');
-        assert.equal(upstreamHits(target) - before, 2, 'both requests reached the server');
+        assert.equal(await upstreamHits(target, before + 2) - before, 2, 'both requests reached the server');
         const c = await fetch(`${nginx.url}api/datasets/town`, {headers: {'If-None-Match': '"0000000000000000"'}});
         assert.equal(c.status, 200, 'a stale ETag gets the manifest');
       });
@@ -98,7 +104,7 @@ describe(
         assert.equal(r1.status, 206);
         assert.equal(r1.headers.get('content-range'), `bytes 4-11/${e.stored}`);
         assert.ok(Buffer.from(await r1.arrayBuffer()).equals(pack.subarray(e.offset + 4, e.offset + 12)));
-        assert.equal(upstreamHits(target), 1, 'the range went to the server');
+        assert.equal(await upstreamHits(target, 1), 1, 'the range went to the server');
         const r2 = await fetch(`${nginx.url}${target.slice(1)}`, {headers: range});
         assert.equal(r2.status, 206);
         assert.equal(r2.headers.get('x-cache-status'), 'HIT');
@@ -106,7 +112,7 @@ describe(
         const whole = await fetch(`${nginx.url}${target.slice(1)}`);
         assert.equal(whole.status, 200, 'a whole-tile request is not answered with the cached range');
         assert.ok(Buffer.from(await whole.arrayBuffer()).equals(pack.subarray(e.offset, e.offset + e.stored)));
-        assert.equal(upstreamHits(target), 2);
+        assert.equal(await upstreamHits(target, 2), 2);
       });
 
       it('passes the server\'s 404 for an unknown tile through', async () => {
