@@ -1,10 +1,11 @@
 #!/usr/bin/env node
-// Browser-worker decode times per LoD: the web client's own decode path (web/src/core/decode-worker.js,
-// i.e. fzstd + unshuffle + dequantise in a real module Worker of headless Chromium) over every value
-// tile of each LoD of one or more datasets, served by the real cfdtiles-serve. For each LoD all
-// tiles are fetched first (on the page, through the server's tile API, headers parsed by the
-// client's parseTileHeaders); then only the decode is timed, inside the worker (the 'time-decode'
-// message), best of N samples, each sample long enough for the page's coarse timer.
+// Browser-worker decode times per LoD: the web client's decode worker's own work
+// (web/src/core/decode-worker.js: fzstd + unshuffle + the texture bytes of gpu-tile.js, with the
+// client's own functions, in a real module Worker of headless Chromium: decode-timing-worker.js)
+// over every value tile of each LoD of one or more datasets, served by the real cfdtiles-serve.
+// For each LoD all tiles are fetched first (on the page, through the server's tile API, headers
+// parsed by the client's parseTileHeaders); then only the decode is timed, inside the worker,
+// best of N samples, each sample long enough for the page's coarse timer.
 // `_flags` tiles are left out, as in cfdtiles-tradeoff (they are the same for every encoding).
 //
 //   cd web && node ../bench/web/decode-bench.mjs [--repeat N] [--json FILE] [--bin DIR] DATASET_DIR...
@@ -88,9 +89,12 @@ try {
       `${server.url}${BENCH_PAGE}`,
       (route) => route.fulfill({contentType: 'text/html', body: '<!doctype html><title>decode bench</title>'}));
   await page.goto(`${server.url}${BENCH_PAGE}`);
-  await page.evaluate(async () => {
+  const workerSource = fs.readFileSync(new URL('./decode-timing-worker.js', import.meta.url), 'utf8')
+                           .replace(/from '\//g, `from '${server.url}`);
+  await page.evaluate(async (source) => {
     const {parseTileHeaders} = await import('/src/core/decode.js');
-    const worker = new Worker('/src/core/decode-worker.js', {type: 'module'});
+    const {texturePlan} = await import('/src/core/gpu-tile.js');
+    const worker = new Worker(URL.createObjectURL(new Blob([source], {type: 'text/javascript'})), {type: 'module'});
     let nextReq = 1;
     const waiting = new Map();
     worker.onmessage = (ev) => {
@@ -120,7 +124,9 @@ try {
             if (!h.ok) throw new Error(`${url}: ${h.error}`);
             const body = new Uint8Array(await res.arrayBuffer());
             bytes += body.length;
-            frames[i] = {body, meta: h.meta, expected: {shape: t.shape, encoding: t.encoding}};
+            // The texture plan the client takes with EXT_texture_norm16 (as Chromium has it).
+            const plan = texturePlan({kind: t.kind, encoding: t.encoding, components: t.shape[3]}, {norm16: true});
+            frames[i] = {body, meta: h.meta, expected: {shape: t.shape, encoding: t.encoding}, plan, halo: t.halo};
           }
         };
         await Promise.all(Array.from({length: 8}, one));
@@ -130,11 +136,11 @@ try {
       time(repeat, inner) {
         const req = nextReq++;
         const reply = new Promise((resolve) => waiting.set(req, resolve));
-        worker.postMessage({type: 'time-decode', req, frames: this.frames, repeat, inner});
+        worker.postMessage({req, frames: this.frames, repeat, inner});
         return Promise.race([reply, failed]);
       },
     };
-  });
+  }, workerSource);
   const browserVersion = browser.version();
   for (const d of datasets) {
     const m = d.manifest;
@@ -144,7 +150,15 @@ try {
       const tiles = [];
       for (const r of m.regions)
         for (const q of d.values)
-          tiles.push({region: r.id, quantity: q.name, lod, shape: [n, n, n, q.components], encoding: q.encoding});
+          tiles.push({
+            region: r.id,
+            quantity: q.name,
+            kind: q.kind,
+            lod,
+            shape: [n, n, n, q.components],
+            encoding: q.encoding,
+            halo: m.halo,
+          });
       const stored = await page.evaluate(({ds, tiles}) => window.bench.fetchAll(ds, tiles), {ds: d.name, tiles});
       // One untimed pass warms the JIT and sizes the samples.
       const warm = await page.evaluate(() => window.bench.time(1, 1));
@@ -184,8 +198,8 @@ try {
     while (v >= 1000 && k < u.length - 1) v /= 1000, ++k;
     return `${v.toPrecision(3)} ${u[k]}`;
   };
-  console.log(`Browser-worker decode (web/src/core/decode-worker.js in ${browserVersion}, one worker; best of ${
-      repeat} samples of >= ${MIN_SAMPLE_MS} ms; value tiles only)\n`);
+  console.log(`Browser-worker decode (the work of web/src/core/decode-worker.js: zstd, unshuffle, texture bytes; ${
+      browserVersion}, one worker; best of ${repeat} samples of >= ${MIN_SAMPLE_MS} ms; value tiles only)\n`);
   console.log(
       '| dataset | encoding | LoD | tiles | stored bytes | worker decode ms (best) | median ms | MB/s (float out) |');
   console.log('|---|---|---:|---:|---:|---:|---:|---:|');

@@ -20,7 +20,7 @@
 //                    bytes stay on the CPU (barb filter)
 // lo/hi are the tile's finite value range (of |v| for vectors): the renderer's iso test per tile.
 import {dequantise, view16} from './decode.js';
-import {toHalf} from './half.js';
+import {toHalfArray} from './half.js';
 import {tileEdge} from './tile-key.js';
 
 /** Bytes per texel of each texture format. */
@@ -84,15 +84,14 @@ function finiteRange(values, min, max) {
 }
 
 function normalisedHalves(values, lo, hi) {
-  const out = new Uint16Array(values.length);
+  const t = new Float32Array(values.length);
   const range = hi - lo;
   for (let i = 0; i < values.length; ++i) {
     const v = values[i];
     // NaN stays NaN (the ray-marcher shows it in the NaN colour); a constant tile is all 0.
-    const t = range > 0 ? Math.min(1, Math.max(0, (v - lo) / range)) : v === v ? 0 : NaN;
-    out[i] = toHalf(t);
+    t[i] = range > 0 ? Math.min(1, Math.max(0, (v - lo) / range)) : v === v ? 0 : NaN;
   }
-  return out;
+  return toHalfArray(t);
 }
 
 /**

@@ -8,7 +8,8 @@
 //   target = clamp(ceil(log2(p0 / tau)), 0, maxLod),   tau = params.pixelError (about 1.5)
 // Barbs: the finest LoD whose voxels (one barb each) are at least `spacing` pixels apart:
 //   target = clamp(floor(log2(p0 / spacing)), 0, maxLod)
-// 'finest' is the same with tau = 0 (every region at its finest LoD).
+// 'finest' is the same with tau = 0 (every region at its finest LoD). 'sse' takes no region past
+// the finest LoD that holds information (regions.js infoMax: finer ones only repeat it).
 //
 // Budget: all three LoD rules cost the same bytes per LoD in every region, so the best picture a
 // budget allows is one threshold for the whole view: the smallest tau (largest spacing) whose
@@ -54,17 +55,18 @@ export function withHysteresis(prev, x, atLeast, maxLod) {
  * @param x0      Float64Array, log2(p0) of each region in view (first n entries)
  * @param masks   Uint16Array, per region: bit l set when its tile of LoD l can show anything
  *                under the value filter (regions.js passMask)
+ * @param caps    Int8Array, per region: the finest LoD it may take (regions.js infoMax)
  * @param cost    per LoD, the budget share one region's tiles take (gpu and cpu folded into one
  *                number: the larger fraction of its budget)
  * @param budget  what the targets may take, same unit as cost
  * @returns {{s, fits}} fits = false when even every region at LoD 0 does not fit
  */
-export function fitThreshold(x0, masks, n, cost, budget, s0, atLeast, maxLod) {
+export function fitThreshold(x0, masks, caps, n, cost, budget, s0, atLeast, maxLod) {
   const L1 = maxLod + 1;
   const total = (s) => {
     let sum = 0;
     for (let k = 0; k < n; ++k) {
-      const l = targetFor(x0[k] - s, atLeast, maxLod);
+      const l = Math.min(targetFor(x0[k] - s, atLeast, maxLod), caps[k]);
       if ((masks[k] >> l) & 1) sum += cost[l];
     }
     return sum;
@@ -78,22 +80,25 @@ export function fitThreshold(x0, masks, n, cost, budget, s0, atLeast, maxLod) {
   if (n === 0) return {s: s0, fits: true};
   const start = Number.isFinite(s0) ? s0 : lo - L1;
   if (total(start) <= budget) return {s: start, fits: true};
-  // Histogram of x0 in bins of 1/BINS_PER_OCTAVE octave, each bin counting per LoD the regions
-  // whose tile at that LoD passes the filter. A bin's x is its upper edge, so the binned cost is
-  // never below the true one and the s found always fits.
+  // Histogram of x0 in bins of 1/BINS_PER_OCTAVE octave, each bin counting, per cap and LoD, the
+  // regions whose tile at that LoD passes the filter. A bin's x is its upper edge, so the binned
+  // cost is never below the true one and the s found always fits.
   const bin0 = Math.floor(lo * BINS_PER_OCTAVE);
   const bins = Math.floor(hi * BINS_PER_OCTAVE) - bin0 + 1;
-  const counts = new Float64Array(bins * L1);
+  const counts = new Float64Array(bins * L1 * L1);
   for (let k = 0; k < n; ++k) {
-    const b = (Math.floor(x0[k] * BINS_PER_OCTAVE) - bin0) * L1;
+    const b = ((Math.floor(x0[k] * BINS_PER_OCTAVE) - bin0) * L1 + caps[k]) * L1;
     const m = masks[k];
     for (let l = 0; l < L1; ++l) counts[b + l] += (m >> l) & 1;
   }
   const binned = (s) => {
     let sum = 0;
     for (let b = 0; b < bins; ++b) {
-      const l = targetFor((bin0 + b + 1) / BINS_PER_OCTAVE - s, atLeast, maxLod);
-      sum += counts[b * L1 + l] * cost[l];
+      const t = targetFor((bin0 + b + 1) / BINS_PER_OCTAVE - s, atLeast, maxLod);
+      for (let c = 0; c < L1; ++c) {
+        const l = t < c ? t : c;
+        sum += counts[(b * L1 + c) * L1 + l] * cost[l];
+      }
     }
     return sum;
   };

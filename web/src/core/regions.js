@@ -5,7 +5,8 @@
  * @param {object} manifest  a manifest accepted by validateManifest()
  * @returns prepared regions: n, ids, centres (cx, cy, cz), size (half the mean dimension, thesis
  *   3.4.2), ext (largest dimension: the screen-height share of the scalar swap rule), box corners,
- *   and per quantity the value ranges used for culling (see cullRanges).
+ *   per quantity the value ranges used for culling (see cullRanges), and infoMax (see
+ *   informationLimit).
  */
 export function prepareRegions(manifest) {
   const regions = manifest.regions;
@@ -58,7 +59,35 @@ export function prepareRegions(manifest) {
   }
   r.grid = gridLookup(manifest);
   r.blocks = regionBlocks(manifest, r);
+  r.infoMax = informationLimit(manifest);
   return r;
+}
+
+/**
+ * Per region, the finest LoD that holds information its parent LoD does not: beyond it, no voxel
+ * has cells of its own that its parent voxel lacks. A voxel with no cell centre is inferred (its
+ * parent's value); when LoD l has no more measured voxels than LoD l-1, each measured parent
+ * has one measured child holding the same cells, so LoD l is LoD l-1 repeated 2 x 2 x 2: the same
+ * picture at 8 times the bytes (docs/dataset-format.md, `_flags.inferred`). maxLod where the
+ * manifest has no flags.
+ */
+function informationLimit(manifest) {
+  const L = manifest.max_lod;
+  const out = new Int8Array(manifest.regions.length).fill(L);
+  const flags = manifest.quantities.find((q) => q.kind === 'flags');
+  if (!flags) return out;
+  manifest.regions.forEach((g, i) => {
+    const inferred = g.tiles[flags.name]?.inferred;
+    if (!Array.isArray(inferred)) return;
+    let limit = 0;
+    for (let l = 1; l <= L; ++l) {
+      const measured = 8 ** l - inferred[l];
+      const parent = 8 ** (l - 1) - inferred[l - 1];
+      if (measured > parent) limit = l;
+    }
+    out[i] = limit;
+  });
+  return out;
 }
 
 const BLOCK = 4;  // regions per axis of a block

@@ -58,6 +58,7 @@ function scratch(R) {
       prefetch: new Int32Array(R.n),
       x0Visible: new Float64Array(R.n),
       maskVisible: new Uint16Array(R.n),
+      capVisible: new Int8Array(R.n),
       wants: new WantList(),
       mask: new Uint16Array(R.n),       // LoDs whose tile passes the value filter (passMask)
       maskKey: null,
@@ -132,6 +133,8 @@ function beginFrame(input) {
     vector: policy.kind === 'vector',
     filter: input.filter ?? null,
     mask: passMasks(S, R, q, keys.L1, input.filter ?? null),
+    // 'sse' stops where a region's LoDs stop holding new information; 'finest' does not.
+    cap: strategy === 'sse' ? R.infoMax : null,
     px: camera.position[0],
     py: camera.position[1],
     pz: camera.position[2],
@@ -225,7 +228,7 @@ function evaluate(f, i, level = -1) {
 function finestUseful(f, i) {
   const {S} = f;
   if (f.thesis || S.level[i] >= PREFETCH) return Math.max(S.drawMax[i], S.target[i]);
-  return targetFor(S.x0[i] - f.s, f.vector, f.L);
+  return Math.min(f.cap ? f.cap[i] : f.L, targetFor(S.x0[i] - f.s, f.vector, f.L));
 }
 
 // ---- visitRegions ---------------------------------------------------------------------------
@@ -359,11 +362,15 @@ function chooseTargets(f) {
   }
   const x0 = S.x0Visible;
   const masks = S.maskVisible;
+  const caps = S.capVisible;
+  const cap = f.cap;
   for (let k = 0; k < f.nVisible; ++k) {
-    x0[k] = S.x0[S.visible[k]];
-    masks[k] = f.mask[S.visible[k]];
+    const i = S.visible[k];
+    x0[k] = S.x0[i];
+    masks[k] = f.mask[i];
+    caps[k] = cap ? cap[i] : L;
   }
-  const fit = fitThreshold(x0, masks, f.nVisible, cost, TARGET_SHARE, f.s0, f.vector, L);
+  const fit = fitThreshold(x0, masks, caps, f.nVisible, cost, TARGET_SHARE, f.s0, f.vector, L);
   f.s = fit.s;
   f.counts.threshold = 2 ** fit.s;
   f.counts.budgetLimited = fit.s > f.s0;
@@ -371,14 +378,14 @@ function chooseTargets(f) {
     const i = S.visible[k];
     const x = S.x0[i] - f.s;
     const prev = S.prevFrame[i] === f.frame - 1 ? S.prevTarget[i] : NO_LOD;
-    const t = f.settled ? targetFor(x, f.vector, L) : withHysteresis(prev, x, f.vector, L);
+    const t = Math.min(caps[k], f.settled ? targetFor(x, f.vector, L) : withHysteresis(prev, x, f.vector, L));
     S.target[i] = S.drawMax[i] = t;
     S.prevTarget[i] = t;
     S.prevFrame[i] = f.frame;
   }
   for (let k = 0; k < f.nPrefetch; ++k) {
     const i = S.prefetch[k];
-    S.target[i] = S.drawMax[i] = targetFor(S.x0[i] - f.s, f.vector, L);
+    S.target[i] = S.drawMax[i] = Math.min(cap ? cap[i] : L, targetFor(S.x0[i] - f.s, f.vector, L));
   }
   if (!fit.fits) dropFarthest(f, cost);
 }

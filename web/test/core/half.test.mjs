@@ -34,3 +34,22 @@ describe('float32 -> half conversion', () => {
     }
   });
 });
+
+describe('toHalfArray', () => {
+  it('gives what toHalf gives, bit for bit, on every class of float32', async () => {
+    const {rng} = await import('./sim-harness.mjs');
+    const r = rng(3);
+    const f = new Float32Array(200000);
+    const u = new Uint32Array(f.buffer);
+    for (let i = 0; i < u.length; ++i) u[i] = Math.floor(r() * 2 ** 32);  // any bit pattern
+    const edges = [0, -0, 1, 65504, 65519.99, 65520, 2 ** -14, 2 ** -14 * (1 - 2 ** -12), 2 ** -24, 2 ** -25, NaN,
+                   Infinity, -Infinity, 1 + 2 ** -11, 1 + 3 * 2 ** -11];
+    f.set(edges);
+    for (let i = edges.length; i < 100000; ++i) f[i] = (r() - 0.5) * 2 ** (r() * 40 - 20);  // mostly normal halves
+    const h = toHalfArray(f);
+    for (let i = 0; i < f.length; ++i) {
+      if (Number.isNaN(f[i])) assert.ok(Number.isNaN(fromHalf(h[i])));
+      else assert.equal(h[i], toHalf(f[i]), `${f[i]}`);
+    }
+  });
+});

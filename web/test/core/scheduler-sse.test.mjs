@@ -180,13 +180,30 @@ test('lod-choice: targets, the hysteresis band and the fit', () => {
   const x0 = Float64Array.from([10, 9, 8, 7]);
   const cost = [1, 8, 64, 512, 4096, 32768];
   const all = Uint16Array.from([63, 63, 63, 63]);
-  const fit = fitThreshold(x0, all, 4, cost, 585, 0, false, 5);
+  const caps = Int8Array.from([5, 5, 5, 5]);
+  const fit = fitThreshold(x0, all, caps, 4, cost, 585, 0, false, 5);
   assert.equal(fit.fits, true);
   const lods = [...x0].map((x) => targetFor(x - fit.s, false, 5));
   assert.deepEqual(lods, [3, 2, 1, 0]);
   assert.ok(lods.reduce((a, l) => a + cost[l], 0) <= 585);
   // A filter that rules a region out makes it free.
-  const fit2 = fitThreshold(x0, Uint16Array.from([0, 63, 63, 63]), 4, cost, 585, 0, false, 5);
+  const fit2 = fitThreshold(x0, Uint16Array.from([0, 63, 63, 63]), caps, 4, cost, 585, 0, false, 5);
   assert.ok(fit2.s < fit.s);
-  assert.equal(fitThreshold(x0, all, 4, cost, 3, 0, false, 5).fits, false);
+  assert.equal(fitThreshold(x0, all, caps, 4, cost, 3, 0, false, 5).fits, false);
+});
+
+test('sse stops at the finest LoD that holds information; finest does not', () => {
+  // Measured voxels per LoD 1, 8, 64, 64, 64, 64: LoDs 3-5 repeat LoD 2 (cells of LoD 2 size).
+  const m = one();
+  const measured = [1, 8, 64, 64, 64, 64];
+  m.regions[0].tiles._flags.inferred = measured.map((n, l) => 8 ** l - n);
+  for (const [strategy, want] of [['sse', 2], ['finest', 5]]) {
+    const sim = createSim({manifest: m, strategy, maxConcurrent: 0});
+    assert.equal(sim.regions.infoMax[0], 2);
+    makeResident(sim, [0, 1, 2, 3, 4, 5]);
+    assert.equal(drawnLod(sim.step(facing(20))), want, strategy);
+  }
+  // Where every LoD adds measured voxels, nothing changes.
+  const full = createSim({manifest: one(), maxConcurrent: 0});
+  assert.equal(full.regions.infoMax[0], 5);
 });
