@@ -31,7 +31,7 @@ export function renderControls(gui, api) {
   const state = () => api.getState();
   const p0 = state().params || {};
   const ui = {
-    barbColor: p0.barbColor || 'xyz',
+    barbColor: p0.barbColor || 'magnitude',
     transfer: p0.transfer || 'flat',
     interpolation: p0.interpolation || 'linear',
     stepsPerVoxel: p0.stepsPerVoxel || 2,

@@ -32,7 +32,7 @@ const DEFAULTS = {
   colormap: 'viridis',
   opacity: 0.05,
   barbScale: 1,
-  barbColor: 'xyz',
+  barbColor: 'magnitude',  // the legend's colours; 'xyz': the normalised direction
   barbFilter: {},
   showInferred: false,
   flagAware: true,  // with params.flags: ray-march with the flag-aware sampler where `_flags` is loaded

@@ -100,7 +100,9 @@ describe('web client against cfdtiles-serve (headless Chromium)', {skip: why || 
        assert.equal(first.drawn + first.culledRange, first.visibleRegions, 'every region in view is drawn');
        assert.ok(first.drawn > 0);
        checkConsistent(first);
-       const budget = 160 * 1024;  // a few LoD 4 textures (18^3 half floats = 11.4 kB each)
+       // A budget of a few finest textures (LoD 3: 10^3 half floats = 2 kB, as far as this case holds
+       // information; LoD 4: 11.4 kB), so that it binds on the way.
+       const budget = 40 * 1024;
        await page.evaluate(({iso, budget}) => {
          window.cfdtiles.setIso(iso);
          window.cfdtiles.setBudget(budget, budget);

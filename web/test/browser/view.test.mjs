@@ -66,7 +66,7 @@ describe('the default view (headless Chromium)', {skip: why || false, timeout: 6
       const shots = [];
       for (let k = 0; k < 2; ++k) {
         // A pixel error at which the regions take several LoDs, none the finest.
-        const {page, errors} = await open(`dataset=town&quantity=p&mode=${mode}&pixelError=5`, {width: 400, height: 300});
+        const {page, errors} = await open(`dataset=town&quantity=p&mode=${mode}&pixelError=10`, {width: 400, height: 300});
         if (k === 1) {
           // Another path to the same view: from 1.3 times as far, approaching in frame steps, so
           // the LoD hysteresis holds coarser LoDs on the way; once still, the picture must be

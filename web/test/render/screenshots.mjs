@@ -1,8 +1,11 @@
 #!/usr/bin/env node
-// README screenshots of windAroundBuildings (iso-surface, volume rendering,
-// barbs), made end to end: the real testdata case is unpacked, preprocessed by
-// cfdtiles-preprocess, served by cfdtiles-serve, and rendered in headless
-// Chromium (SwiftShader) by the real renderer through pages/dataset.html.
+// README screenshots of windAroundBuildings (iso-surface, volume rendering, barbs), made end to
+// end as a newcomer meets them: the real testdata case is unpacked, preprocessed by
+// cfdtiles-preprocess (regions of 50 m, LoDs 0-4), served by cfdtiles-serve, and shown by the
+// real client (index.html) in headless Chromium (SwiftShader) with its defaults: the default
+// camera, the default strategy (sse) and the default iso value, range and colours. Only the
+// quantity and mode are chosen; the control panel and the stats overlay are hidden, the legend
+// is kept.
 //
 //   node web/test/render/screenshots.mjs [--out docs/screenshots] [--width 960 --height 540]
 //
@@ -16,43 +19,16 @@ import {tmpdir} from 'node:os';
 import path from 'node:path';
 import {fileURLToPath} from 'node:url';
 
-import {browserUnavailable, launch, startStaticServer, WEB_ROOT} from './browser/harness.mjs';
+import {browserUnavailable, launch, WEB_ROOT} from './browser/harness.mjs';
 
 const REPO = path.resolve(WEB_ROOT, '..');
 
-/** Shots: query parameters of pages/dataset.html (camera in the case's coordinates, metres). */
+/** Shots: the client's URL parameters, nothing else. */
 export const SHOTS = [
-  {
-    name: 'windAroundBuildings-iso',
-    quantity: 'p',
-    mode: 'iso',
-    lod: 4,
-    iso: -25,
-    range: '-60,60',
-    colormap: 'coolwarm',
-    label: 'iso-surface p = -25 m²/s²'
-  },
-  {
-    name: 'windAroundBuildings-volume',
-    quantity: 'U',
-    mode: 'volume',
-    lod: 4,
-    range: '0,5',
-    colormap: 'fast',
-    opacity: 0.03,
-    label: 'volume rendering, |U| in [0, 5] m/s'
-  },
-  {
-    name: 'windAroundBuildings-barbs',
-    quantity: 'U',
-    mode: 'barbs',
-    lod: 3,
-    barbScale: 3,
-    mag: '0,4',
-    label: 'barbs of U, |U| <= 4 m/s, colour = normalised (x, y, z)'
-  },
+  {name: 'windAroundBuildings-iso', query: {quantity: 'p', mode: 'iso'}},
+  {name: 'windAroundBuildings-volume', query: {quantity: 'U', mode: 'volume'}},
+  {name: 'windAroundBuildings-barbs', query: {quantity: 'U', mode: 'barbs'}},
 ];
-const CAMERA = [-70, -170, 170, 150, 90, 0];
 
 /**
  * Path of a cfdtiles binary: in CFDTILES_BIN_DIR if set, else the most
@@ -106,10 +82,11 @@ export function preprocess(bin, caseDir, out, {maxLod = 5, regionSize = 70} = {}
   return out;
 }
 
-/** Starts cfdtiles-serve on a free port; resolves {url, stop}. */
-export function startServe(bin, name, dataset) {
+/** Starts cfdtiles-serve on a free port (with the client from webDir, if given); resolves {url, stop}. */
+export function startServe(bin, name, dataset, webDir = null) {
   return new Promise((resolve, reject) => {
-    const p = spawn(bin.serve, ['--data', `${name}=${dataset}`, '--port', '0'], {stdio: ['ignore', 'pipe', 'pipe']});
+    const web = webDir ? ['--web', webDir] : [];
+    const p = spawn(bin.serve, ['--data', `${name}=${dataset}`, '--port', '0', ...web], {stdio: ['ignore', 'pipe', 'pipe']});
     let log = '';
     const onData = (d) => {
       log += d;
@@ -123,7 +100,7 @@ export function startServe(bin, name, dataset) {
   });
 }
 
-/** Renders every shot to `outDir`; returns [{name, file, stats}]. */
+/** Renders every shot to `outDir` through the client at baseUrl; returns [{name, file, stats}]. */
 export async function renderShots(baseUrl, ds, outDir, {width = 960, height = 540, shots = SHOTS} = {}) {
   mkdirSync(outDir, {recursive: true});
   const chrome = await launch();
@@ -131,15 +108,21 @@ export async function renderShots(baseUrl, ds, outDir, {width = 960, height = 54
   try {
     for (const s of shots) {
       const page = await chrome.browser.newPage({viewport: {width, height}});
-      const {name, ...params} = s;
-      const qs = new URLSearchParams({ds, w: width, h: height, cam: CAMERA.join(','), ...params});
-      await page.goto(`${baseUrl}/test/render/pages/dataset.html?${qs}`);
-      await page.waitForFunction(() => window.viewDone || window.viewError, null, {timeout: 240000});
-      const err = await page.evaluate(() => window.viewError || null);
-      if (err) throw new Error(`${name}: ${err}`);
-      const file = path.join(outDir, `${name}.png`);
+      const errors = [];
+      page.on('pageerror', (e) => errors.push(e.message));
+      const qs = new URLSearchParams({dataset: ds, ...s.query});
+      await page.goto(`${baseUrl}/?${qs}`);
+      await page.waitForFunction(() => window.cfdtiles, null, {timeout: 60000});
+      const stats = await page.evaluate(() => window.cfdtiles.ready());
+      if (stats.error || errors.length) throw new Error(`${s.name}: ${stats.error || errors[0]}`);
+      await page.addStyleTag({content: '#panel, .cfd-stats { display: none !important; }'});
+      const file = path.join(outDir, `${s.name}.png`);
       await page.screenshot({path: file, timeout: 600000});
-      results.push({name, file, stats: await page.evaluate(() => window.viewDone)});
+      results.push({
+        name: s.name,
+        file,
+        stats: {strategy: stats.strategy, drawn: stats.drawn, drawnByLod: stats.drawnByLod, bytesFetched: stats.bytesFetched},
+      });
       await page.close();
     }
   } finally {
@@ -164,19 +147,17 @@ async function main() {
     return;
   }
   const work = mkdtempSync(path.join(tmpdir(), 'cfdtiles-shots-'));
-  let serve = null, stat = null;
+  let serve = null;
   try {
     const t0 = Date.now();
-    const dataset = buildDataset(bin, tarball, work);
+    const dataset = buildDataset(bin, tarball, work, {regionSize: 50, maxLod: 4});
     console.log(`preprocessed in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
-    serve = await startServe(bin, 'windAroundBuildings', dataset);
-    stat = await startStaticServer(WEB_ROOT, {apiUpstream: serve.url});
+    serve = await startServe(bin, 'windAroundBuildings', dataset, WEB_ROOT);
     const shots = await renderShots(
-        stat.url, 'windAroundBuildings', outDir,
+        serve.url.replace(/\/$/, ''), 'windAroundBuildings', outDir,
         {width: Number(arg('--width', 960)), height: Number(arg('--height', 540))});
     for (const s of shots) console.log(`${path.relative(REPO, s.file)}: ${JSON.stringify(s.stats)}`);
   } finally {
-    if (stat) await stat.close();
     if (serve) serve.stop();
     rmSync(work, {recursive: true, force: true});
   }

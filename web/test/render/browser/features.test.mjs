@@ -152,7 +152,7 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
             m,
             [
               ['clip by plane', true], ['axis', 'x'], ['keep the other side', true], ['filter |U|', true],
-              ['|U| to', 2.5], ['barb colour', 'magnitude'], ['volume opacity', 'ramp'], ['clip by plane', false]
+              ['|U| to', 2.5], ['barb colour', 'xyz'], ['volume opacity', 'ramp'], ['clip by plane', false]
             ]),
         {m: manifest});
     assert.deepEqual(out[0].slice, {normal: [0, 0, 1], d: -10});
@@ -160,7 +160,7 @@ describe('renderer features (headless Chromium)', {skip: skip || false}, () => {
     assert.deepEqual(out[2].slice, {normal: [-1, 0, 0], d: 50});
     assert.deepEqual(out[3].barbFilter, {mag: [0, 7]});
     assert.deepEqual(out[4].barbFilter, {mag: [0, 2.5]});
-    assert.equal(out[5].barbColor, 'magnitude');
+    assert.equal(out[5].barbColor, 'xyz');
     assert.equal(out[6].transfer, 'ramp');
     assert.equal(out[7].slice, null);
   });
