@@ -4,6 +4,7 @@
 // reference test vectors in tests/shared/hash_test.cpp.
 #include "cfdtiles/hash.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 
@@ -42,29 +43,40 @@ uint64_t merge(uint64_t acc, uint64_t v) {
 
 }  // namespace
 
-uint64_t xxh64(std::span<const uint8_t> data, uint64_t seed) {
+Xxh64::Xxh64(uint64_t seed) : seed_(seed), acc_{seed + kP1 + kP2, seed + kP2, seed, seed - kP1} {}
+
+void Xxh64::update(std::span<const uint8_t> data) {
   const uint8_t* p = data.data();
   const uint8_t* const end = p + data.size();
-  uint64_t h;
-  if (data.size() >= 32) {
-    uint64_t v1 = seed + kP1 + kP2, v2 = seed + kP2, v3 = seed, v4 = seed - kP1;
-    const uint8_t* const limit = end - 32;
-    do {
-      v1 = round64(v1, read64(p));
-      v2 = round64(v2, read64(p + 8));
-      v3 = round64(v3, read64(p + 16));
-      v4 = round64(v4, read64(p + 24));
-      p += 32;
-    } while (p <= limit);
-    h = std::rotl(v1, 1) + std::rotl(v2, 7) + std::rotl(v3, 12) + std::rotl(v4, 18);
-    h = merge(h, v1);
-    h = merge(h, v2);
-    h = merge(h, v3);
-    h = merge(h, v4);
-  } else {
-    h = seed + kP5;
+  total_ += data.size();
+  auto consume = [this](const uint8_t* stripe) {
+    for (int lane = 0; lane < 4; ++lane) acc_[lane] = round64(acc_[lane], read64(stripe + 8 * lane));
+  };
+  if (buffered_ > 0) {
+    const size_t take = std::min<size_t>(32 - buffered_, data.size());
+    std::memcpy(stripe_ + buffered_, p, take);
+    buffered_ += take;
+    p += take;
+    if (buffered_ < 32) return;
+    consume(stripe_);
+    buffered_ = 0;
   }
-  h += static_cast<uint64_t>(data.size());
+  for (; end - p >= 32; p += 32) consume(p);
+  std::memcpy(stripe_, p, static_cast<size_t>(end - p));
+  buffered_ = static_cast<size_t>(end - p);
+}
+
+uint64_t Xxh64::digest() const {
+  uint64_t h;
+  if (total_ >= 32) {
+    h = std::rotl(acc_[0], 1) + std::rotl(acc_[1], 7) + std::rotl(acc_[2], 12) + std::rotl(acc_[3], 18);
+    for (uint64_t v : acc_) h = merge(h, v);
+  } else {
+    h = seed_ + kP5;
+  }
+  h += total_;
+  const uint8_t* p = stripe_;
+  const uint8_t* const end = stripe_ + buffered_;
   for (; p + 8 <= end; p += 8) h = std::rotl(h ^ round64(0, read64(p)), 27) * kP1 + kP4;
   if (p + 4 <= end) {
     h = std::rotl(h ^ (uint64_t{read32(p)} * kP1), 23) * kP2 + kP3;
@@ -77,6 +89,12 @@ uint64_t xxh64(std::span<const uint8_t> data, uint64_t seed) {
   h *= kP3;
   h ^= h >> 32;
   return h;
+}
+
+uint64_t xxh64(std::span<const uint8_t> data, uint64_t seed) {
+  Xxh64 h(seed);
+  h.update(data);
+  return h.digest();
 }
 
 }  // namespace cfdtiles

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string_view>
 #include <vector>
 
@@ -51,6 +52,32 @@ TEST(Xxh64, EveryByteMatters) {
     EXPECT_NE(xxh64(buf), h) << "flipping byte " << i;
     buf[i] ^= 1;
   }
+}
+
+// Fed in pieces of every split (and in bytes one at a time), the streaming form gives the
+// one-shot hash: the stripe buffer is carried across update() calls of any size.
+TEST(Xxh64, StreamingEqualsOneShotForEverySplit) {
+  const auto buf = sanity_buffer(222);
+  const std::span<const uint8_t> s(buf);
+  for (size_t n : {size_t{0}, size_t{3}, size_t{31}, size_t{32}, size_t{33}, size_t{64}, size_t{101}, size_t{222}})
+    for (size_t cut = 0; cut <= n; ++cut) {
+      cfdtiles::Xxh64 h(7);
+      h.update(s.first(cut));
+      h.update(s.subspan(cut, n - cut));
+      ASSERT_EQ(h.digest(), xxh64(s.first(n), 7)) << n << " split at " << cut;
+    }
+  cfdtiles::Xxh64 bytewise;
+  for (size_t i = 0; i < buf.size(); ++i) bytewise.update(s.subspan(i, 1));
+  EXPECT_EQ(bytewise.digest(), xxh64(s));
+  // 64-byte records (the index entries) in runs of 1, 3 and 16.
+  const auto big = sanity_buffer(64 * 100);
+  cfdtiles::Xxh64 runs;
+  for (size_t at = 0, k = 0; at < big.size(); ++k) {
+    const size_t len = std::min(big.size() - at, 64 * size_t{k % 3 == 0 ? 1u : k % 3 == 1 ? 3u : 16u});
+    runs.update(std::span<const uint8_t>(big).subspan(at, len));
+    at += len;
+  }
+  EXPECT_EQ(runs.digest(), xxh64(big));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -242,6 +243,113 @@ TEST(Pack, RandomIndexDamageNeverCrashes) {
       EXPECT_FALSE(r) << "damaged index accepted";
     }
   }
+}
+
+// Order::ascending writes the same files as Order::any for keys given in index order (more
+// than one block of entries, so the block writes and the running hash are exercised), and
+// refuses a key that does not ascend.
+TEST(Pack, AscendingWriterGivesTheSameFilesAndRefusesDisorder) {
+  TempDir a("pack"), b("pack");
+  std::vector<TileKey> keys;
+  for (uint32_t t = 0; t < 3; ++t)
+    for (uint32_t r = 0; r < 400; ++r)
+      for (uint16_t q = 0; q < 2; ++q) keys.push_back({t, r, q, static_cast<uint8_t>(r % 3)});
+  {
+    PackWriter any(a.path());
+    PackWriter asc(b.path(), PackWriter::Order::ascending);
+    for (const TileKey& k : keys) {
+      const auto tile = encode_tile(tile_values(k), Encoding::f32, false, 1);
+      any.add(k, Encoding::f32, tile);
+      asc.add(k, Encoding::f32, tile);
+    }
+    any.finish();
+    asc.finish();
+  }
+  EXPECT_EQ(slurp(a.path() / "tiles.idx"), slurp(b.path() / "tiles.idx"));
+  EXPECT_EQ(slurp(a.path() / "tiles.pack"), slurp(b.path() / "tiles.pack"));
+  EXPECT_EQ(open_error(b.path()), "");
+
+  TempDir c("pack");
+  PackWriter w(c.path(), PackWriter::Order::ascending);
+  const auto tile = encode_tile(std::vector<float>{1, 2}, Encoding::f32, false, 1);
+  w.add({1, 5, 0, 0}, Encoding::f32, tile);
+  try {
+    w.add({0, 9, 0, 0}, Encoding::f32, tile);
+    FAIL() << "descending key accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(contains(e.what(), "comes after (time 1, region 5")) << e.what();
+  }
+  EXPECT_THROW(w.add({1, 5, 0, 0}, Encoding::f32, tile), std::invalid_argument);  // duplicate
+  EXPECT_THROW(w.keep(IndexEntry{}), std::logic_error);                            // not a continued pack
+  w.add({1, 5, 0, 1}, Encoding::f32, tile);
+  w.finish();
+  std::string error;
+  auto r = PackReader::open(c.path(), error);
+  ASSERT_TRUE(r) << error;
+  EXPECT_EQ(r->entries().size(), 2u);
+}
+
+// A continued pack keeps the old frames byte for byte (same offsets, same hashes) and puts
+// the new ones after them; scan() sees the entries open() keeps, in the same order.
+TEST(Pack, ContinuedPackKeepsOldTilesAndAppendsNewOnes) {
+  TempDir old_dir("pack"), dir("pack");
+  write_dataset(old_dir.path(), 4);
+  std::string error;
+  auto old = PackReader::open(old_dir.path(), error);
+  ASSERT_TRUE(old) << error;
+  fs::copy_file(old_dir.path() / "tiles.pack", dir.path() / "tiles.pack");
+  std::vector<TileKey> added;
+  {
+    PackWriter w(dir.path(), PackWriter::Continue{old->pack_size()});
+    ASSERT_TRUE(PackReader::scan(old_dir.path(), error, [&](const IndexEntry& e) { w.keep(e); })) << error;
+    for (uint32_t r = 0; r < 4; ++r)
+      for (uint16_t q = 0; q < 2; ++q) {
+        added.push_back({1, r, q, 0});
+        w.add(added.back(), Encoding::f32, encode_tile(tile_values({7, r, q, 0}), Encoding::f32, false, 1));
+      }
+    IndexEntry before = old->entries().front();
+    EXPECT_THROW(w.keep(before), std::invalid_argument);  // below the last key
+    EXPECT_GT(w.finish(), old->pack_size());
+  }
+  auto now = PackReader::open(dir.path(), error);
+  ASSERT_TRUE(now) << error;
+  ASSERT_EQ(now->entries().size(), old->entries().size() + added.size());
+  const auto old_pack = slurp(old_dir.path() / "tiles.pack"), new_pack = slurp(dir.path() / "tiles.pack");
+  EXPECT_TRUE(std::equal(old_pack.begin() + 64, old_pack.end(), new_pack.begin() + 64)) << "old frames moved";
+  for (size_t i = 0; i < old->entries().size(); ++i)
+    EXPECT_EQ(std::memcmp(&old->entries()[i], &now->entries()[i], sizeof(IndexEntry)), 0) << "entry " << i;
+  std::vector<uint8_t> frame;
+  std::vector<float> values;
+  for (const TileKey& k : added) {
+    const IndexEntry* e = now->find(k);
+    ASSERT_NE(e, nullptr);
+    EXPECT_GE(e->offset, old->pack_size());
+    ASSERT_EQ(now->read(*e, frame), std::errc{});
+    ASSERT_EQ(decode_tile(frame, e->raw_size, Encoding::f32, false, e->min, e->max, values), std::errc{});
+    EXPECT_EQ(values, tile_values({7, k.region, k.quantity, 0}));
+  }
+  std::vector<IndexEntry> scanned;
+  ASSERT_TRUE(PackReader::scan(dir.path(), error, [&](const IndexEntry& e) { scanned.push_back(e); })) << error;
+  ASSERT_EQ(scanned.size(), now->entries().size());
+  EXPECT_EQ(std::memcmp(scanned.data(), now->entries().data(), scanned.size() * sizeof(IndexEntry)), 0);
+  // A continued pack of another size is refused before anything is written.
+  EXPECT_THROW(PackWriter(dir.path(), PackWriter::Continue{64}), std::runtime_error);
+}
+
+// scan() refuses what open() refuses, with the same message, and visits nothing of an index
+// whose checksum fails.
+TEST(Pack, ScanRefusesDamageLikeOpen) {
+  TempDir tmp("pack");
+  write_dataset(tmp.path(), 3);
+  auto bytes = slurp(tmp.path() / "tiles.idx");
+  bytes[64 + 64 * 3 + 17] ^= 4;
+  spit(tmp.path() / "tiles.idx", bytes);
+  std::string error;
+  size_t visited = 0;
+  EXPECT_FALSE(PackReader::scan(tmp.path(), error, [&](const IndexEntry&) { ++visited; }));
+  EXPECT_EQ(error, open_error(tmp.path()));
+  EXPECT_TRUE(contains(error, "checksum mismatch")) << error;
+  EXPECT_EQ(visited, 0u);
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 #pragma once
 // tiles.pack + tiles.idx (layout drawn in docs/dataset-format.md and in pack.cpp).
-// PackWriter appends tiles in any order and writes the sorted index at finish().
+// PackWriter appends tiles (in any order, or ascending with constant memory, or after the
+// tiles of an existing pack) and writes the sorted index at finish().
 // PackReader validates both files at open (magic, version, sizes, checksum, entries
 // inside the pack) and answers lookups; reading a tile uses pread.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -62,15 +64,29 @@ inline constexpr uint32_t kEntryShuffled = 1u;
 
 class PackWriter {
  public:
+  // Key order of the tiles given to add(): `any` holds the entries in memory and sorts them
+  // at finish(); `ascending` (the builder's) refuses a key not above the previous one and
+  // writes the entries to tiles.idx as they come, so its memory does not grow with the
+  // number of tiles (or of times).
+  enum class Order { any, ascending };
   // Creates dir/tiles.pack and dir/tiles.idx. Write errors (disk full) throw
   // std::system_error naming the file.
-  explicit PackWriter(const std::filesystem::path& dir);
+  explicit PackWriter(const std::filesystem::path& dir, Order order = Order::any);
+  // Continues dir/tiles.pack, a finished pack of `pack_bytes` bytes (a copy of a dataset's):
+  // its header goes back to "unfinished", keep() takes its entries (in index order), then
+  // add() appends new tiles after its last byte, in ascending order; tiles.idx is rewritten.
+  struct Continue {
+    uint64_t pack_bytes;
+  };
+  PackWriter(const std::filesystem::path& dir, Continue existing);
   ~PackWriter();
   PackWriter(const PackWriter&) = delete;
   PackWriter& operator=(const PackWriter&) = delete;
+  // An entry of the continued pack, unchanged (its frame must lie inside that pack).
+  void keep(const IndexEntry& entry);
   // Thread-safe; returns the entry written.
   IndexEntry add(const TileKey& key, Encoding e, const EncodedTile& tile);
-  // Sorts entries, writes the index, fsyncs both files. Returns pack bytes.
+  // Sorts entries (Order::any), writes the index, fsyncs both files. Returns pack bytes.
   uint64_t finish();
 
  private:
@@ -83,6 +99,11 @@ class PackReader {
   // Validates; on any problem returns nullopt and sets `error` to a message naming the file
   // and what is wrong (never throws on bad files).
   static std::optional<PackReader> open(const std::filesystem::path& dir, std::string& error);
+  // The same checks without keeping the entries (memory independent of their number):
+  // visit(entry) for each, in index order, once the entry checksum has been verified.
+  // False + error on the first problem found (visit may already have seen some entries).
+  static bool scan(const std::filesystem::path& dir, std::string& error,
+                   const std::function<void(const IndexEntry&)>& visit);
   PackReader(PackReader&&) noexcept;
   PackReader& operator=(PackReader&&) noexcept;
   ~PackReader();
