@@ -33,8 +33,8 @@ int main(int argc, char** argv) {
     m.max_lod = 4;
     m.halo = 1;
     m.times = {"0"};
-    m.quantities = {Quantity{"p", "scalar", 1, Encoding::f32, true, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2", {0}, {0}, 0},
-                    Quantity{kFlagsQuantity, "flags", 1, Encoding::u8, false, {}, "", {}, {}, 0}};
+    m.quantities = {Quantity{"p", "scalar", 1, Encoding::f32, true, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2", {0}, {0}, 0, {}},
+                    Quantity{kFlagsQuantity, "flags", 1, Encoding::u8, false, {}, "", {}, {}, 0, {}}};
     std::mt19937 rng(42);
     std::normal_distribution<float> noise(0.f, 0.05f);
     std::ofstream urls(out / "urls.txt");

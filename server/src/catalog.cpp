@@ -90,7 +90,7 @@ bool check_entries(const Dataset& d, std::string& error) {
             " bytes, manifest.json says " + std::to_string(m.pack_bytes);
     return false;
   }
-  const size_t times = std::max<size_t>(1, m.times.size());
+  const size_t times = m.times.size();
   for (size_t i = 0; i < entries.size(); ++i) {
     const IndexEntry& e = entries[i];
     std::string what;
@@ -207,6 +207,7 @@ std::optional<Catalog> Catalog::load(const std::vector<DatasetSpec>& specs, std:
                     {"url", "/api/datasets/" + d->name},
                     {"cells", m.source_cells},
                     {"time", m.source_time},
+                    {"times", m.times},
                     {"grid", m.grid.dims},
                     {"regions", m.regions.size()},
                     {"max_lod", m.max_lod},

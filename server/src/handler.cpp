@@ -18,7 +18,7 @@ namespace {
 constexpr std::string_view kAllow = "GET, HEAD, OPTIONS";
 constexpr std::string_view kExpose =
     "ETag, Content-Range, Content-Length, Accept-Ranges, X-Tile-Shape, X-Tile-Dtype, X-Tile-Encoding, "
-    "X-Tile-Shuffle, X-Tile-Min, X-Tile-Max, X-Tile-Format";
+    "X-Tile-Shuffle, X-Tile-Min, X-Tile-Max, X-Tile-Format, X-Tile-Time";
 
 // The Date header, rebuilt at most once a second per thread.
 const std::string& date_now() {
@@ -156,7 +156,8 @@ Reply route(const Request& req, const Context& ctx) {
 
 }  // namespace
 
-Reply error_reply(http::status status, std::string_view detail, unsigned version, bool close) {
+Reply error_reply(http::status status, std::string_view detail, unsigned version, bool close,
+                  std::string_view extra_members) {
   Reply r;
   r.route = Route::error;
   r.close = close;
@@ -165,7 +166,8 @@ Reply error_reply(http::status status, std::string_view detail, unsigned version
   r.res.set(http::field::content_type, "application/json");
   r.res.set(http::field::cache_control, "no-store");
   std::string body = "{\"error\": \"" + json_escape(std::string_view(http::obsolete_reason(status))) +
-                     "\", \"detail\": \"" + json_escape(detail) + "\"}\n";
+                     "\", \"detail\": \"" + json_escape(detail) + "\"" +
+                     (extra_members.empty() ? std::string() : ", " + std::string(extra_members)) + "}\n";
   r.res.body() = ServeBody::value_type::text(std::move(body));
   r.res.content_length(r.res.body().size);
   decorate(r.res, close);

@@ -33,6 +33,18 @@ Reply bad_request(const Request& req, std::string detail) {
   return error_reply(http::status::bad_request, detail, req.version(), false);
 }
 
+// 404 naming the dataset's times, in the detail and as a "times" array.
+Reply time_not_found(const Request& req, const Dataset& d, const std::string& asked) {
+  std::string list, array;
+  for (const std::string& t : d.manifest.times) {
+    list += (list.empty() ? "" : " ") + t;
+    array += (array.empty() ? "\"" : ", \"") + json_escape(t) + "\"";
+  }
+  return error_reply(http::status::not_found,
+                     "dataset " + d.name + " has no time '" + asked + "'; times: " + list, req.version(), false,
+                     "\"times\": [" + array + "]");
+}
+
 // Shortest text that reads back as exactly `v` (and much cheaper than printf's %.17g).
 std::string number(double v) {
   char buf[32];
@@ -101,12 +113,13 @@ Reply tile(const Request& req, const std::vector<std::string>& seg, std::string_
   if (!lod) return bad_request(req, "lod must be an integer, got '" + seg[6] + "'");
   if (*lod > static_cast<uint64_t>(m.max_lod))
     return not_found(req, "lod " + seg[6] + " > max_lod " + std::to_string(m.max_lod));
-  uint64_t time = 0;
+  // ?time=NAME: a name of the manifest's "times", exactly as listed (percent-decoded);
+  // without it the first time, so single-time URLs keep working.
+  int64_t time = 0;
   if (auto t = query_param(query, "time")) {
-    const auto parsed = parse_uint(*t);
-    if (!parsed) return bad_request(req, "time must be an integer index into the manifest's times");
-    time = *parsed;
-    if (time >= std::max<size_t>(1, m.times.size())) return not_found(req, "no time index " + std::string(*t));
+    const auto name = decode_segment(*t);
+    time = name ? m.time_index(*name) : -1;
+    if (time < 0) return time_not_found(req, d, name ? *name : std::string(*t));
   }
   bool raw = false;
   if (auto f = query_param(query, "format")) {
@@ -138,6 +151,7 @@ Reply tile(const Request& req, const std::vector<std::string>& seg, std::string_
   r.res.set("X-Tile-Min", number(e->min));
   r.res.set("X-Tile-Max", number(e->max));
   r.res.set("X-Tile-Format", raw ? "raw" : "stored");
+  r.res.set("X-Tile-Time", m.times[static_cast<size_t>(time)]);
   const std::string etag = quoted_etag(e->hash, raw ? "-raw" : "");
   if (not_modified(req, r.res, etag)) return r;  // no read needed
   std::string detail;

@@ -32,6 +32,11 @@ json quantity_json(const Quantity& q) {
   j["min"] = stat_json(q, q.min);
   j["max"] = stat_json(q, q.max);
   j["invalid_cells"] = q.invalid_cells;
+  if (q.time_ranges.empty()) return j;  // a single-time dataset may leave it out: its range is the quantity's
+  json ranges = json::array();
+  for (const TimeRange& t : q.time_ranges)
+    ranges.push_back({{"min", stat_json(q, t.min)}, {"max", stat_json(q, t.max)}, {"invalid_cells", t.invalid_cells}});
+  j["time_ranges"] = std::move(ranges);
   return j;
 }
 
@@ -54,6 +59,12 @@ json tiles_json(const Quantity& q, const RegionTiles& t) {
 int Manifest::quantity_index(const std::string& name) const {
   for (size_t i = 0; i < quantities.size(); ++i)
     if (quantities[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+int64_t Manifest::time_index(std::string_view name) const {
+  for (size_t i = 0; i < times.size(); ++i)
+    if (times[i] == name) return static_cast<int64_t>(i);
   return -1;
 }
 

@@ -3,6 +3,7 @@
 // (max_lod+1), got 5"), so a hand-edited or truncated manifest is easy to fix. Nothing here
 // throws: nlohmann accessors are only used after the type has been checked.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -11,133 +12,13 @@
 
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
+#include "json_checker.hpp"
 
 namespace cfdtiles {
 namespace {
 
 using nlohmann::json;
-
-std::string join(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : path + "." + std::string(key);
-}
-std::string at(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
-
-bool nearly_equal(double a, double b) {
-  return std::fabs(a - b) <= 1e-12 * std::max({1.0, std::fabs(a), std::fabs(b)});
-}
-
-std::string vec_text(const glm::dvec3& v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "[" << v.x << ", " << v.y << ", " << v.z << "]";
-  return s.str();
-}
-
-// Typed access with the property path in every message; the first failure wins.
-class Checker {
- public:
-  std::string error;
-
-  bool fail(const std::string& path, const std::string& what) {
-    if (error.empty()) error = path + ": " + what;
-    return false;
-  }
-
-  const json* member(const json& obj, const std::string& path, std::string_view key, bool required = true) {
-    auto it = obj.find(key);
-    if (it == obj.end()) {
-      if (required) fail(join(path, key), "missing");
-      return nullptr;
-    }
-    return &*it;
-  }
-
-  bool object(const json& j, const std::string& path) {
-    return j.is_object() || fail(path, std::string("expected an object, got ") + j.type_name());
-  }
-
-  bool array(const json& j, const std::string& path, size_t expected = npos, const char* why = "") {
-    if (!j.is_array()) return fail(path, std::string("expected an array, got ") + j.type_name());
-    if (expected != npos && j.size() != expected)
-      return fail(path,
-                  "expected " + std::to_string(expected) + " entries" + why + ", got " + std::to_string(j.size()));
-    return true;
-  }
-
-  bool string(const json& j, const std::string& path, std::string& out) {
-    if (!j.is_string()) return fail(path, std::string("expected a string, got ") + j.type_name());
-    out = j.get<std::string>();
-    return true;
-  }
-
-  bool boolean(const json& j, const std::string& path, bool& out) {
-    if (!j.is_boolean()) return fail(path, std::string("expected true or false, got ") + j.type_name());
-    out = j.get<bool>();
-    return true;
-  }
-
-  bool integer(const json& j, const std::string& path, int64_t& out, int64_t lo = 0,
-               int64_t hi = std::numeric_limits<int64_t>::max()) {
-    if (!j.is_number_integer()) return fail(path, std::string("expected an integer, got ") + j.type_name());
-    if (j.is_number_unsigned() && j.get<uint64_t>() > static_cast<uint64_t>(hi))
-      return fail(path, std::to_string(j.get<uint64_t>()) + " is larger than " + std::to_string(hi));
-    out = j.get<int64_t>();
-    if (out < lo || out > hi)
-      return fail(path, std::to_string(out) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return true;
-  }
-
-  bool unsigned_int(const json& j, const std::string& path, uint64_t& out) {
-    if (!j.is_number_integer()) return fail(path, std::string("expected a non-negative integer, got ") + j.type_name());
-    // Parsed text gives number_unsigned; a json built in C++ from an int is number_integer.
-    if (!j.is_number_unsigned() && j.get<int64_t>() < 0)
-      return fail(path, std::to_string(j.get<int64_t>()) + " is negative");
-    out = j.get<uint64_t>();
-    return true;
-  }
-
-  bool number(const json& j, const std::string& path, double& out) {
-    if (!j.is_number()) return fail(path, std::string("expected a number, got ") + j.type_name());
-    out = j.get<double>();
-    return std::isfinite(out) || fail(path, "not a finite number");
-  }
-
-  bool numbers(const json& j, const std::string& path, std::vector<double>& out, size_t expected = npos) {
-    if (!array(j, path, expected)) return false;
-    out.resize(j.size());
-    for (size_t i = 0; i < j.size(); ++i)
-      if (!number(j[i], at(path, i), out[i])) return false;
-    return true;
-  }
-
-  bool vec3(const json& j, const std::string& path, glm::dvec3& out) {
-    std::vector<double> v;
-    if (!numbers(j, path, v, 3)) return false;
-    out = {v[0], v[1], v[2]};
-    return true;
-  }
-
-  bool box(const json& j, const std::string& path, Box& out) {
-    if (!object(j, path)) return false;
-    const json* lo = member(j, path, "min");
-    const json* hi = member(j, path, "max");
-    if (!lo || !hi || !vec3(*lo, join(path, "min"), out.min) || !vec3(*hi, join(path, "max"), out.max)) return false;
-    for (int d = 0; d < 3; ++d)
-      if (out.min[d] > out.max[d]) return fail(join(path, "min"), std::string("greater than max on axis ") + "xyz"[d]);
-    return true;
-  }
-
-  // A plain file name inside the dataset directory: no separators, no "..".
-  bool file_name(const json& j, const std::string& path, std::string& out) {
-    if (!string(j, path, out)) return false;
-    if (out.empty() || out == "." || out == ".." || out.find('/') != std::string::npos ||
-        out.find('\\') != std::string::npos)
-      return fail(path, "\"" + out + "\" is not a plain file name inside the dataset");
-    return true;
-  }
-
-  static constexpr size_t npos = static_cast<size_t>(-1);
-};
+using namespace manifest_json;
 
 // Helpers that fetch a member and convert it in one step.
 #define CFD_MEMBER(var, obj, path, key)       \
@@ -213,8 +94,21 @@ bool read_files(Checker& c, const json& root, Manifest& m) {
   if (!c.array(*times, "times")) return false;
   if (times->empty()) return c.fail("times", "expected at least one time");
   m.times.resize(times->size());
-  for (size_t i = 0; i < times->size(); ++i)
-    if (!c.string((*times)[i], at("times", i), m.times[i])) return false;
+  double previous = 0;
+  for (size_t i = 0; i < times->size(); ++i) {
+    const std::string path = at("times", i);
+    if (!c.string((*times)[i], path, m.times[i])) return false;
+    // OpenFOAM's time folder names, in numeric order: a name is a lookup key (?time=NAME),
+    // so it is unique, and its number orders the series.
+    const std::string& name = m.times[i];
+    double value = 0;
+    const auto [end, ec] = std::from_chars(name.data(), name.data() + name.size(), value);
+    if (name.empty() || ec != std::errc() || end != name.data() + name.size() || !std::isfinite(value))
+      return c.fail(path, "\"" + name + "\" is not a time folder name (a number such as 0.5 or 1e-05)");
+    if (i > 0 && !(value > previous))
+      return c.fail(path, "\"" + name + "\" does not come after \"" + m.times[i - 1] + "\" (numeric order, no repeats)");
+    previous = value;
+  }
   std::string name;
   CFD_MEMBER(pack, root, "", "pack");
   if (!c.object(*pack, "pack")) return false;
@@ -251,7 +145,46 @@ bool ordered(Checker& c, const std::vector<double>& min, const std::vector<doubl
   return true;
 }
 
-bool read_quantity(Checker& c, const json& j, const std::string& path, Quantity& q) {
+// One range per time, whose union is the quantity's min/max. Optional with one time (datasets
+// written before time series: the range is then the quantity's own), required with several.
+bool read_time_ranges(Checker& c, const json& j, const std::string& path, size_t times, Quantity& q) {
+  const std::string rpath = join(path, "time_ranges");
+  const json* ranges = c.member(j, path, "time_ranges", false);
+  if (!ranges) {
+    if (times > 1) return c.fail(rpath, "missing (required when the dataset has several times)");
+    q.time_ranges = {TimeRange{q.min, q.max, q.invalid_cells}};
+    return true;
+  }
+  if (!c.array(*ranges, rpath, times, " (one per time)")) return false;
+  q.time_ranges.resize(times);
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> lo(q.min.size(), inf), hi(q.max.size(), -inf);  // the union, built up
+  int64_t invalid = 0;
+  for (size_t t = 0; t < times; ++t) {
+    const std::string tpath = at(rpath, t);
+    const json& r = (*ranges)[t];
+    TimeRange& out = q.time_ranges[t];
+    if (!c.object(r, tpath)) return false;
+    CFD_MEMBER(mn, r, tpath, "min");
+    CFD_MEMBER(mx, r, tpath, "max");
+    CFD_MEMBER(inv, r, tpath, "invalid_cells");
+    if (!read_stat(c, *mn, join(tpath, "min"), q, out.min) || !read_stat(c, *mx, join(tpath, "max"), q, out.max) ||
+        !ordered(c, out.min, out.max, join(tpath, "min")) ||
+        !c.integer(*inv, join(tpath, "invalid_cells"), out.invalid_cells))
+      return false;
+    for (size_t k = 0; k < lo.size(); ++k) {
+      lo[k] = std::min(lo[k], out.min[k]);
+      hi[k] = std::max(hi[k], out.max[k]);
+    }
+    invalid += out.invalid_cells;
+  }
+  if (lo != q.min) return c.fail(join(path, "min"), "is not the least of time_ranges[].min");
+  if (hi != q.max) return c.fail(join(path, "max"), "is not the greatest of time_ranges[].max");
+  if (invalid != q.invalid_cells) return c.fail(join(path, "invalid_cells"), "is not the sum of time_ranges[].invalid_cells");
+  return true;
+}
+
+bool read_quantity(Checker& c, const json& j, const std::string& path, size_t times, Quantity& q) {
   if (!c.object(j, path)) return false;
   CFD_MEMBER(name, j, path, "name");
   CFD_MEMBER(kind, j, path, "kind");
@@ -291,7 +224,7 @@ bool read_quantity(Checker& c, const json& j, const std::string& path, Quantity&
          c.string(*units, join(path, "units"), q.units) && read_stat(c, *mn, join(path, "min"), q, q.min) &&
          read_stat(c, *mx, join(path, "max"), q, q.max) &&
          c.integer(*invalid, join(path, "invalid_cells"), q.invalid_cells) &&
-         ordered(c, q.min, q.max, join(path, "min"));
+         ordered(c, q.min, q.max, join(path, "min")) && read_time_ranges(c, j, path, times, q);
 }
 
 bool read_quantities(Checker& c, const json& root, Manifest& m) {
@@ -303,7 +236,7 @@ bool read_quantities(Checker& c, const json& root, Manifest& m) {
   std::set<std::string> names;
   for (size_t i = 0; i < qs->size(); ++i) {
     const std::string path = at("quantities", i);
-    if (!read_quantity(c, (*qs)[i], path, m.quantities[i])) return false;
+    if (!read_quantity(c, (*qs)[i], path, m.times.size(), m.quantities[i])) return false;
     if (!names.insert(m.quantities[i].name).second)
       return c.fail(join(path, "name"), "\"" + m.quantities[i].name + "\" appears twice");
     const bool last = i + 1 == qs->size();
@@ -409,14 +342,13 @@ bool read_regions(Checker& c, const json& root, Manifest& m) {
   return true;
 }
 
-// The index holds one tile per (time, non-empty region, quantity, lod); with one time the
-// pack is its header plus exactly the tile bytes the regions list.
+// The index holds one tile per (time, non-empty region, quantity, lod), and the pack is its
+// header plus exactly the tile bytes the regions list (summed over the times).
 bool check_totals(Checker& c, const Manifest& m) {
   const uint64_t tiles = m.regions.size() * m.quantities.size() * (static_cast<uint64_t>(m.max_lod) + 1);
   if (m.index_entries != tiles * m.times.size())
     return c.fail("index.entries", std::to_string(m.index_entries) + ", but regions x quantities x (max_lod+1) x " +
                                        "times = " + std::to_string(tiles * m.times.size()));
-  if (m.times.size() != 1) return true;
   uint64_t sum = sizeof(PackHeader);
   for (const auto& r : m.regions)
     for (const auto& t : r.tiles)

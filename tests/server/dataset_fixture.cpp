@@ -29,28 +29,26 @@ std::vector<uint8_t> tiny_glb(size_t min_bytes) {
 
 }  // namespace
 
-FixtureDataset write_fixture_dataset(const std::filesystem::path& dir, uint32_t seed, size_t glb_bytes) {
+FixtureDataset write_fixture_dataset(const std::filesystem::path& dir, uint32_t seed, size_t glb_bytes,
+                                     const std::vector<std::string>& times) {
   std::filesystem::create_directories(dir);
   FixtureDataset out;
   Manifest& m = out.manifest;
   m.source_path = "/synthetic/case";
-  m.source_time = "0";
+  m.source_time = times.front();
   m.source_cells = 4242;
   m.grid = RegionGrid::make(Box{{0, 0, 0}, {200, 200, 100}}, 100.0);
   m.max_lod = 2;
   m.halo = 1;
-  m.times = {"0"};
+  m.times = times;
   m.quantities = {
-      Quantity{"p", "scalar", 1, Encoding::f32, true, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2", {0}, {0}, 0},
-      Quantity{"U", "vector", 3, Encoding::q16, true, {0, 1, -1, 0, 0, 0, 0}, "m s^-1", {0, 0, 0, 0}, {0, 0, 0, 0}, 0},
-      Quantity{"T", "scalar", 1, Encoding::f16, false, {0, 0, 0, 1, 0, 0, 0}, "K", {0}, {0}, 0},
-      Quantity{kFlagsQuantity, "flags", 1, Encoding::u8, false, {}, "", {}, {}, 0},
+      Quantity{"p", "scalar", 1, Encoding::f32, true, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2", {0}, {0}, 0, {}},
+      Quantity{"U", "vector", 3, Encoding::q16, true, {0, 1, -1, 0, 0, 0, 0}, "m s^-1", {0, 0, 0, 0}, {0, 0, 0, 0}, 0, {}},
+      Quantity{"T", "scalar", 1, Encoding::f16, false, {0, 0, 0, 1, 0, 0, 0}, "K", {0}, {0}, 0, {}},
+      Quantity{kFlagsQuantity, "flags", 1, Encoding::u8, false, {}, "", {}, {}, 0, {}},
   };
   const std::vector<int64_t> filled = {0, 1, 3};
   m.empty_regions = {2};
-
-  PackWriter writer(dir);
-  double qmin[3] = {1e300, 1e300, 1e300}, qmax[3] = {-1e300, -1e300, -1e300};
   for (int64_t id : filled) {
     Region r;
     r.id = id;
@@ -58,45 +56,72 @@ FixtureDataset write_fixture_dataset(const std::filesystem::path& dir, uint32_t 
     r.bounds = m.grid.region_box(id);
     r.cells = 1000 + id;
     r.tiles.resize(m.quantities.size());
-    for (size_t q = 0; q < m.quantities.size(); ++q) {
-      const Quantity& qu = m.quantities[q];
-      for (int lod = 0; lod <= m.max_lod; ++lod) {
-        const auto voxels = static_cast<size_t>(tile_voxels(lod, m.halo));
-        const size_t n = voxels * static_cast<size_t>(qu.components);
-        WrittenTile t;
-        EncodedTile enc;
-        if (qu.kind == "flags") {
-          t.flags.resize(voxels);
-          for (size_t i = 0; i < voxels; ++i) t.flags[i] = static_cast<uint8_t>((i * 7 + seed + id) % 4);
-          t.values.assign(t.flags.begin(), t.flags.end());
-          enc = encode_bytes(t.flags, qu.shuffle, 3);
-          r.tiles[q].inferred.push_back(0);
-        } else {
-          t.values.resize(n);
-          for (size_t i = 0; i < n; ++i)
-            t.values[i] = static_cast<float>(std::sin(0.1 * static_cast<double>(i + seed) + id) * (10.0 + lod) + q);
-          enc = encode_tile(t.values, qu.encoding, qu.shuffle, 3);
-          std::vector<double> lo(qu.components == 1 ? 1 : 4, enc.min), hi(lo.size(), enc.max);
-          r.tiles[q].min.push_back(lo);
-          r.tiles[q].max.push_back(hi);
-          qmin[q] = std::min(qmin[q], enc.min);
-          qmax[q] = std::max(qmax[q], enc.max);
+    m.regions.push_back(std::move(r));
+  }
+
+  // Each time's values differ (seed + 17 t); the per-tile figures of the manifest are over
+  // all times, as the builder writes them.
+  PackWriter writer(dir);
+  for (uint32_t time = 0; time < times.size(); ++time) {
+    double qmin[3] = {1e300, 1e300, 1e300}, qmax[3] = {-1e300, -1e300, -1e300};
+    const uint32_t s = seed + 17 * time;
+    for (Region& r : m.regions) {
+      const int64_t id = r.id;
+      for (size_t q = 0; q < m.quantities.size(); ++q) {
+        const Quantity& qu = m.quantities[q];
+        RegionTiles& rt = r.tiles[q];
+        for (int lod = 0; lod <= m.max_lod; ++lod) {
+          const auto voxels = static_cast<size_t>(tile_voxels(lod, m.halo));
+          const size_t n = voxels * static_cast<size_t>(qu.components);
+          const auto l = static_cast<size_t>(lod);
+          WrittenTile t;
+          EncodedTile enc;
+          if (qu.kind == "flags") {
+            t.flags.resize(voxels);
+            for (size_t i = 0; i < voxels; ++i) t.flags[i] = static_cast<uint8_t>((i * 7 + seed + id) % 4);
+            t.values.assign(t.flags.begin(), t.flags.end());
+            enc = encode_bytes(t.flags, qu.shuffle, 3);
+            if (time == 0) rt.inferred.push_back(0);
+          } else {
+            t.values.resize(n);
+            for (size_t i = 0; i < n; ++i)
+              t.values[i] = static_cast<float>(std::sin(0.1 * static_cast<double>(i + s) + id) * (10.0 + lod) + q);
+            enc = encode_tile(t.values, qu.encoding, qu.shuffle, 3);
+            std::vector<double> lo(qu.components == 1 ? 1 : 4, enc.min), hi(lo.size(), enc.max);
+            if (time == 0) {
+              rt.min.push_back(lo);
+              rt.max.push_back(hi);
+            }
+            for (size_t k = 0; k < lo.size(); ++k) {
+              rt.min[l][k] = std::min(rt.min[l][k], lo[k]);
+              rt.max[l][k] = std::max(rt.max[l][k], hi[k]);
+            }
+            qmin[q] = std::min(qmin[q], enc.min);
+            qmax[q] = std::max(qmax[q], enc.max);
+          }
+          if (time == 0) rt.bytes.push_back(0);
+          rt.bytes[l] += enc.bytes.size();
+          const TileKey key{time, static_cast<uint32_t>(id), static_cast<uint16_t>(q), static_cast<uint8_t>(lod)};
+          t.entry = writer.add(key, qu.encoding, enc);
+          t.stored = enc.bytes;
+          out.tiles.emplace(key, std::move(t));
         }
-        r.tiles[q].bytes.push_back(enc.bytes.size());
-        const TileKey key{0, static_cast<uint32_t>(id), static_cast<uint16_t>(q), static_cast<uint8_t>(lod)};
-        t.entry = writer.add(key, qu.encoding, enc);
-        t.stored = enc.bytes;
-        out.tiles.emplace(key, std::move(t));
       }
     }
-    m.regions.push_back(std::move(r));
+    for (size_t q = 0; q < 3; ++q) {
+      Quantity& qu = m.quantities[q];
+      const size_t k = qu.components == 1 ? 1 : 4;
+      qu.time_ranges.push_back(TimeRange{std::vector<double>(k, qmin[q]), std::vector<double>(k, qmax[q]), 0});
+      if (time == 0) {
+        qu.min = qu.time_ranges[0].min;
+        qu.max = qu.time_ranges[0].max;
+      }
+      qu.min.assign(k, std::min(qu.min[0], qmin[q]));
+      qu.max.assign(k, std::max(qu.max[0], qmax[q]));
+    }
   }
   m.pack_bytes = writer.finish();
   m.index_entries = out.tiles.size();
-  for (size_t q = 0; q < 3; ++q) {
-    m.quantities[q].min.assign(m.quantities[q].components == 1 ? 1 : 4, qmin[q]);
-    m.quantities[q].max.assign(m.quantities[q].min.size(), qmax[q]);
-  }
   out.glb = tiny_glb(glb_bytes);
   {
     std::ofstream g(dir / "geometry.glb", std::ios::binary);

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "cfdtiles/codec.hpp"
 #include "cfdtiles/server/http_util.hpp"
@@ -197,12 +198,13 @@ TEST_F(HandlerTest, IdsCheckedAgainstTheManifest) {
   EXPECT_EQ(status("/api/datasets/ds/tiles/99999999999/p/0"), 400u);
   EXPECT_EQ(status("/api/datasets/ds/tiles/0/p/x"), 400u);
   EXPECT_EQ(status("/api/datasets/ds/tiles/0/p/0?format=png"), 400u);
-  EXPECT_EQ(status("/api/datasets/ds/tiles/0/p/0?time=x"), 400u);
+  EXPECT_EQ(status("/api/datasets/ds/tiles/0/p/0?time=x"), 404u);  // a name the dataset does not have
   EXPECT_EQ(status("/api/datasets/ds/tiles/2/p/0"), 404u);  // empty region
   EXPECT_EQ(status("/api/datasets/ds/tiles/4/p/0"), 404u);  // outside the grid
   EXPECT_EQ(status("/api/datasets/ds/tiles/0/nope/0"), 404u);
   EXPECT_EQ(status("/api/datasets/ds/tiles/0/p/3"), 404u);
   EXPECT_EQ(status("/api/datasets/ds/tiles/0/p/0?time=1"), 404u);
+  EXPECT_EQ(status("/api/datasets/ds/tiles/0/p/0?time=%zz"), 404u);
   EXPECT_EQ(status("/api/datasets/ds/tiles/0/p"), 404u);
   EXPECT_EQ(status("/api/datasets/nope"), 404u);
   EXPECT_EQ(status("/api/nope"), 404u);
@@ -212,6 +214,78 @@ TEST_F(HandlerTest, IdsCheckedAgainstTheManifest) {
   const auto j = nlohmann::json::parse(body_of(e.res));
   EXPECT_EQ(j["error"], "Bad Request");
   EXPECT_NE(j["detail"].get<std::string>().find("region"), std::string::npos);
+}
+
+// Several times: ?time=NAME picks the time by its manifest name, no time means the first, a
+// name the dataset lacks is a 404 listing the times; ETags are the frames' hashes, so they
+// differ between times wherever the bytes do (the flags tiles are the same at every time).
+TEST(HandlerTimes, TimeNamesNoTimeBadTimeAndEtags) {
+  test::TempDir dir("handler-times");
+  const std::vector<std::string> times{"0", "0.5", "1e-05x"};
+  // The fixture refuses nothing, but the manifest reader does: times must be numbers.
+  const auto bad = test::write_fixture_dataset(dir.path() / "bad", 3, 0, times);
+  std::string error;
+  EXPECT_FALSE(Catalog::load({DatasetSpec{"bad", dir.path() / "bad"}}, error));
+  EXPECT_NE(error.find("times[2]: \"1e-05x\" is not a time folder name"), std::string::npos) << error;
+
+  const auto data = test::write_fixture_dataset(dir.path() / "ds", 3, 0, {"0", "0.5", "2", "1e+01"});
+  auto catalog = Catalog::load({DatasetSpec{"ds", dir.path() / "ds"}}, error);
+  ASSERT_TRUE(catalog) << error;
+  TileCache cache(1 << 20);
+  Metrics metrics;
+  const Context ctx{*catalog, cache, metrics, nullptr};
+  auto get = [&](const std::string& target, std::initializer_list<std::pair<std::string, std::string>> headers = {}) {
+    Request req;
+    req.method(http::verb::get);
+    req.target(target);
+    req.version(11);
+    req.set(http::field::host, "localhost");
+    for (const auto& [k, v] : headers) req.set(k, v);
+    return handle(req, ctx);
+  };
+  const std::string url = "/api/datasets/ds/tiles/3/p/2";
+  std::set<std::string> etags;
+  const std::vector<std::pair<std::string, uint32_t>> names{{"", 0}, {"?time=0", 0}, {"?time=0.5", 1},
+                                                            {"?time=2", 2}, {"?time=1e%2B01", 3}, {"?time=1e+01", 3}};
+  for (const auto& [query, t] : names) {
+    SCOPED_TRACE(query);
+    const Reply r = get(url + query);
+    ASSERT_EQ(r.res.result_int(), 200u) << body_of(r.res);
+    const auto& tile = data.tiles.at(TileKey{t, 3, 0, 2});
+    EXPECT_EQ(body_of(r.res), std::string(tile.stored.begin(), tile.stored.end()));
+    EXPECT_EQ(r.res[http::field::etag], quoted_etag(tile.entry.hash));
+    EXPECT_EQ(r.res[http::field::cache_control], "public, max-age=31536000, immutable");
+    EXPECT_EQ(r.res["X-Tile-Time"], catalog->datasets()[0]->manifest.times[t]);
+    etags.insert(std::string(r.res[http::field::etag]));
+    // A validator of another time does not match.
+    const auto& other = data.tiles.at(TileKey{(t + 1) % 4, 3, 0, 2});
+    EXPECT_EQ(get(url + query, {{"If-None-Match", quoted_etag(other.entry.hash)}}).res.result_int(), 200u);
+    EXPECT_EQ(get(url + query, {{"If-None-Match", quoted_etag(tile.entry.hash)}}).res.result_int(), 304u);
+    const Reply raw = get(url + query + (query.empty() ? "?" : "&") + "format=raw");
+    ASSERT_EQ(raw.res.result_int(), 200u);
+    std::vector<float> got(raw.res.body().size / 4);
+    std::memcpy(got.data(), body_of(raw.res).data(), got.size() * 4);
+    EXPECT_EQ(got, tile.values);
+  }
+  EXPECT_EQ(etags.size(), 4u) << "one ETag per time";
+  EXPECT_EQ(get("/api/datasets/ds/tiles/3/_flags/2?time=0").res[http::field::etag],
+            get("/api/datasets/ds/tiles/3/_flags/2?time=2").res[http::field::etag])
+      << "identical frames, identical strong validator";
+
+  for (const std::string bad_time : {"5", "0.50", "1", "", "1e%2B1", "%zz"}) {
+    SCOPED_TRACE(bad_time);
+    const Reply r = get(url + "?time=" + bad_time);
+    EXPECT_EQ(r.res.result_int(), 404u);
+    EXPECT_EQ(r.res[http::field::cache_control], "no-store");
+    const auto j = nlohmann::json::parse(body_of(r.res));
+    EXPECT_EQ(j["error"], "Not Found");
+    EXPECT_EQ(j["times"], nlohmann::json::array({"0", "0.5", "2", "1e+01"}));
+    EXPECT_NE(j["detail"].get<std::string>().find("times: 0 0.5 2 1e+01"), std::string::npos) << j["detail"];
+  }
+  const auto list = nlohmann::json::parse(body_of(get("/api/datasets").res));
+  EXPECT_EQ(list[0]["times"], nlohmann::json::array({"0", "0.5", "2", "1e+01"}));
+  EXPECT_EQ(list[0]["time"], "0");
+  EXPECT_EQ(list[0]["tiles"], 4 * test::kFixtureTiles);
 }
 
 TEST_F(HandlerTest, MethodsHeadAndOptions) {

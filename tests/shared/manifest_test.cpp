@@ -26,9 +26,11 @@ Manifest sample_manifest() {
   m.max_lod = 2;
   m.halo = 1;
   m.times = {"400"};
-  Quantity p{"p", "scalar", 1, Encoding::q16, true, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2", {-1.5}, {3.25}, 2};
-  Quantity u{"U", "vector", 3, Encoding::f32, true, {0, 1, -1, 0, 0, 0, 0}, "m s^-1", {-1, -2, -3, 0}, {1, 2, 3, 4}, 0};
-  Quantity flags{kFlagsQuantity, "flags", 1, Encoding::u8, false, {}, "", {}, {}, 0};
+  Quantity p{"p", "scalar", 1, Encoding::q16, true, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2", {-1.5}, {3.25}, 2,
+             {{{-1.5}, {3.25}, 2}}};
+  Quantity u{"U",    "vector", 3, Encoding::f32, true, {0, 1, -1, 0, 0, 0, 0}, "m s^-1", {-1, -2, -3, 0}, {1, 2, 3, 4},
+             0,      {{{-1, -2, -3, 0}, {1, 2, 3, 4}, 0}}};
+  Quantity flags{kFlagsQuantity, "flags", 1, Encoding::u8, false, {}, "", {}, {}, 0, {}};
   m.quantities = {p, u, flags};
   uint64_t bytes = 64;
   for (int64_t id : {0, 5}) {
@@ -106,6 +108,80 @@ TEST(Manifest, RoundTrip) {
   EXPECT_FALSE(j["quantities"][2].contains("units"));
   EXPECT_EQ(j["index"]["entry_bytes"], 64);
   EXPECT_EQ(j["voxel_order"], "x-fastest");
+}
+
+// The same dataset with three times: one range per time whose union is the quantity's, the
+// per-tile figures over all times (bytes summed, so the pack is still header + tile bytes).
+Manifest three_times() {
+  Manifest m = sample_manifest();
+  m.times = {"0.5", "1", "1e+01"};
+  m.source_time = "0.5";
+  m.quantities[0].time_ranges = {{{-1.5}, {1}, 0}, {{-1}, {3.25}, 2}, {{0}, {2}, 0}};
+  m.quantities[1].time_ranges = {{{-1, -2, -3, 0}, {1, 2, 3, 4}, 0}, {{0, 0, 0, 0}, {1, 1, 1, 1.5}, 0}, {{0, 0, 0, 0}, {0, 0, 0, 0}, 0}};
+  for (Region& r : m.regions)
+    for (RegionTiles& t : r.tiles)
+      for (uint64_t& b : t.bytes) b *= 3;
+  m.pack_bytes = 64 + 3 * (m.pack_bytes - 64);
+  m.index_entries *= 3;
+  return m;
+}
+
+TEST(Manifest, SeveralTimesRoundTripAndAreChecked) {
+  const json j = to_json(three_times());
+  std::string error;
+  const auto back = parse_manifest(j.dump(), error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(to_json(*back), j);
+  EXPECT_EQ(back->time_index("1e+01"), 2);
+  EXPECT_EQ(back->time_index("10"), -1);  // names, not numbers
+  EXPECT_EQ(back->quantities[0].time_ranges[1].invalid_cells, 2);
+  EXPECT_EQ(j["quantities"][1]["time_ranges"][1]["max"], json::array({1, 1, 1, 1.5}));
+  EXPECT_FALSE(j["quantities"][2].contains("time_ranges"));
+
+  auto error_of = [](const std::function<void(json&)>& edit) {
+    json k = to_json(three_times());
+    edit(k);
+    std::string e;
+    return manifest_from_json(k, e) ? std::string("(accepted)") : e;
+  };
+  auto starts = [](const std::string& e, const std::string& prefix) { return e.rfind(prefix, 0) == 0; };
+  std::string e = error_of([](json& k) { k["quantities"][0].erase("time_ranges"); });
+  EXPECT_TRUE(starts(e, "quantities[0].time_ranges: missing (required when the dataset has several times)")) << e;
+  e = error_of([](json& k) { k["quantities"][0]["time_ranges"].erase(1); });
+  EXPECT_TRUE(starts(e, "quantities[0].time_ranges: expected 3 entries (one per time), got 2")) << e;
+  e = error_of([](json& k) { k["quantities"][0]["time_ranges"][1]["max"] = 3.0; });
+  EXPECT_TRUE(starts(e, "quantities[0].max: is not the greatest of time_ranges[].max")) << e;
+  e = error_of([](json& k) { k["quantities"][1]["time_ranges"][0]["min"][0] = -0.5; });
+  EXPECT_TRUE(starts(e, "quantities[1].min: is not the least")) << e;
+  e = error_of([](json& k) { k["quantities"][0]["time_ranges"][2]["min"] = 5.0; });
+  EXPECT_TRUE(starts(e, "quantities[0].time_ranges[2].min: min is greater than max")) << e;
+  e = error_of([](json& k) { k["quantities"][0]["time_ranges"][1]["invalid_cells"] = 0; });
+  EXPECT_TRUE(starts(e, "quantities[0].invalid_cells: is not the sum")) << e;
+  e = error_of([](json& k) { k["times"][2] = "0.7"; });
+  EXPECT_TRUE(starts(e, "times[2]: \"0.7\" does not come after \"1\"")) << e;
+  e = error_of([](json& k) { k["times"][1] = "0.5"; });
+  EXPECT_TRUE(starts(e, "times[1]: \"0.5\" does not come after")) << e;
+  e = error_of([](json& k) { k["times"][0] = "latest"; });
+  EXPECT_TRUE(starts(e, "times[0]: \"latest\" is not a time folder name")) << e;
+  e = error_of([](json& k) { k["index"]["entries"] = 18; });
+  EXPECT_TRUE(starts(e, "index.entries: 18, but")) << e;
+  e = error_of([](json& k) { k["regions"][0]["tiles"]["p"]["bytes"][0] = 100; });
+  EXPECT_TRUE(starts(e, "pack.bytes:")) << e;
+}
+
+// A dataset written before time series has no time_ranges: with its one time, the range is
+// the quantity's own.
+TEST(Manifest, SingleTimeWithoutTimeRangesIsRead) {
+  json j = to_json(sample_manifest());
+  for (auto& q : j["quantities"]) q.erase("time_ranges");
+  std::string error;
+  const auto m = manifest_from_json(j, error);
+  ASSERT_TRUE(m) << error;
+  ASSERT_EQ(m->quantities[0].time_ranges.size(), 1u);
+  EXPECT_EQ(m->quantities[0].time_ranges[0].max, std::vector<double>{3.25});
+  EXPECT_EQ(m->quantities[0].time_ranges[0].invalid_cells, 2);
+  EXPECT_EQ(m->quantities[1].time_ranges[0].min, (std::vector<double>{-1, -2, -3, 0}));
+  EXPECT_TRUE(m->quantities[2].time_ranges.empty());
 }
 
 TEST(Manifest, FileReaderNamesTheFile) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +19,12 @@ namespace cfdtiles {
 inline constexpr int kManifestVersion = 1;
 inline constexpr const char* kFlagsQuantity = "_flags";
 
+// A quantity's range at one time (scalar: 1 value; vector: x, y, z, magnitude).
+struct TimeRange {
+  std::vector<double> min, max;
+  int64_t invalid_cells = 0;
+};
+
 struct Quantity {
   std::string name;
   std::string kind;  // "scalar", "vector", "flags"
@@ -26,21 +33,24 @@ struct Quantity {
   bool shuffle = true;
   std::vector<double> dimensions;  // 7 SI exponents
   std::string units;
-  std::vector<double> min, max;    // scalar: 1 value; vector: x, y, z, magnitude; flags: empty
-  int64_t invalid_cells = 0;
+  std::vector<double> min, max;    // over all times; scalar: 1 value; vector: x, y, z, magnitude; flags: empty
+  int64_t invalid_cells = 0;       // summed over the times
+  std::vector<TimeRange> time_ranges;  // parallel to Manifest::times; empty for flags
 };
 
+// A region's tiles of one quantity over all times: the manifest's size does not grow with
+// the number of times (per-time, per-tile figures are in the index entries).
 struct RegionTiles {
-  std::vector<uint64_t> bytes;               // per lod
-  std::vector<std::vector<double>> min, max; // per lod; 1 value (scalar) or 4 (vector)
-  std::vector<int64_t> inferred;             // flags only: inferred voxels per lod
+  std::vector<uint64_t> bytes;               // per lod, summed over the times
+  std::vector<std::vector<double>> min, max; // per lod, over all times; 1 value (scalar) or 4 (vector)
+  std::vector<int64_t> inferred;             // flags only: inferred voxels per lod (the most of any time)
 };
 
 struct Region {
   int64_t id = 0;
   std::array<int64_t, 3> index{};
   Box bounds;
-  int64_t cells = 0;
+  int64_t cells = 0;               // cells binned at the first time
   std::vector<RegionTiles> tiles;  // parallel to Manifest::quantities
 };
 
@@ -54,7 +64,7 @@ struct GeometryFile {
 
 struct Manifest {
   // source
-  std::string source_path, source_time;
+  std::string source_path, source_time;  // source_time: the first of `times`
   int64_t source_cells = 0;
   bool source_decomposed = false;
   uint64_t input_bytes = 0;
@@ -62,7 +72,7 @@ struct Manifest {
   RegionGrid grid;  // bounds, requested size, dims, size
   int max_lod = 0;
   int halo = 1;
-  std::vector<std::string> times;
+  std::vector<std::string> times;  // OpenFOAM's names, numeric order, unique
   uint64_t pack_bytes = 0;
   uint64_t index_entries = 0;
   std::vector<Quantity> quantities;  // `_flags` last
@@ -72,6 +82,7 @@ struct Manifest {
   nlohmann::json build;  // free-form build statistics
 
   int quantity_index(const std::string& name) const;  // -1 if absent
+  int64_t time_index(std::string_view name) const;     // position in `times` (exact name), -1 if absent
   const Region* region(int64_t id) const;             // binary search; nullptr if empty/absent
 };
 

@@ -39,8 +39,10 @@ struct Reply {
 
 Reply handle(const Request& req, const Context& ctx);
 
-// A JSON error document {"error": <reason phrase>, "detail": ...}; also used by the session
-// for requests the parser refused (431, 414, 400) before there was a Request.
-Reply error_reply(boost::beast::http::status status, std::string_view detail, unsigned version, bool close);
+// A JSON error document {"error": <reason phrase>, "detail": ...[, extra_members]}; also
+// used by the session for requests the parser refused (431, 414, 400) before there was a
+// Request. extra_members: more members as JSON text ("\"times\": [...]"), or empty.
+Reply error_reply(boost::beast::http::status status, std::string_view detail, unsigned version, bool close,
+                  std::string_view extra_members = {});
 
 }  // namespace cfdtiles::server
