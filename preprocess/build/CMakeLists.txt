@@ -1,12 +1,15 @@
 # cfdtiles_build: the out-of-core LoD preprocessor behind `cfdtiles-preprocess build`.
-# Stages, one file each: bucket (pass 1: bin cells into partition files), accumulator +
+# Stages, one file each: bucket (pass 1: bin cells into partition files; placement_file:
+# where each cell went, for the later times of a series), accumulator +
 # lod_builder (pass 2: voxel means, parent fallback, flags), halo + part_store (neighbour
 # voxels at the same LoD), tile_encoder, dataset_writer (temp dir, pack, manifest, rename),
-# glb_writer (wall patches), progress, build_pipeline (orchestration). The core only sees a
-# CellSource; foam_source adapts the OpenFOAM reader to it, so the core is testable with
-# cells held in memory.
+# glb_writer (wall patches), progress, build_pipeline (orchestration, time by time). The core only sees a
+# CellSource; foam_source adapts the OpenFOAM reader to it (time_plan: which times and
+# fields), so the core is testable with cells held in memory.
 set(build_core_sources
   src/scratch_file.cpp
+  src/cell_source.cpp
+  src/placement_file.cpp
   src/bucket.cpp
   src/bin_pass.cpp
   src/region_pass.cpp
@@ -19,10 +22,12 @@ set(build_core_sources
   src/progress.cpp
   src/cancel.cpp
   src/memory_plan.cpp
+  src/series_stats.cpp
+  src/append_base.cpp
   src/build_pipeline.cpp
   src/tile_text.cpp)
 if(TARGET cfdtiles_foam)
-  list(APPEND build_core_sources src/foam_source.cpp)
+  list(APPEND build_core_sources src/foam_source.cpp src/time_plan.cpp)
 endif()
 add_library(cfdtiles_build STATIC ${build_core_sources})
 target_include_directories(cfdtiles_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

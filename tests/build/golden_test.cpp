@@ -19,7 +19,7 @@ TEST(Golden, TwoRegionsLod1WithHalo) {
   };
   const testing::MemorySource src({QuantitySpec{"p", 1, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2"}}, {cells});
   const SourceInfo info{
-      .path = std::string("/memory/golden"), .time = std::string("1"), .point_bounds = Box{{0, 0, 0}, {2, 1, 1}}};
+      .path = std::string("/memory/golden"), .times = {"1"}, .point_bounds = Box{{0, 0, 0}, {2, 1, 1}}};
   BuildOptions o;
   o.out = tmp.path() / "ds";
   o.region_size = 1;

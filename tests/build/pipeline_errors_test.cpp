@@ -24,7 +24,7 @@ const Box kBox{{0, 0, 0}, {20, 20, 10}};
 
 SourceInfo info() {
   // Designated initialisers: gcc 12 warns falsely (-Wrestrict) on assigning short literals.
-  return SourceInfo{.path = std::string("/memory"), .time = std::string("1"), .point_bounds = kBox};
+  return SourceInfo{.path = std::string("/memory"), .times = {"1"}, .point_bounds = kBox};
 }
 
 BuildOptions opts(const fs::path& out) {

@@ -36,7 +36,7 @@ std::vector<Cell> area_cells(size_t n) {
 SourceInfo info_for(const Box& b) {
   // Designated initialisers: gcc 12 warns falsely (-Wrestrict) on assigning short literals.
   return SourceInfo{
-      .path = std::string("/memory/case"), .time = std::string("1"), .input_bytes = 1000000, .point_bounds = b};
+      .path = std::string("/memory/case"), .times = {"1"}, .input_bytes = 1000000, .point_bounds = b};
 }
 
 BuildOptions options(const fs::path& out, int threads) {

@@ -6,16 +6,19 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "cfdtiles/build/cancel.hpp"
 #include "cfdtiles/build/parallel.hpp"
+#include "cfdtiles/build/placement_file.hpp"
 #include "prefetch_reader.hpp"
 
 namespace cfdtiles::build {
 namespace {
 using clock = std::chrono::steady_clock;
+constexpr size_t kPlacementBuffer = size_t{256} << 10;  // per piece being binned
 
 // What one piece contributes; merged in piece order afterwards.
 struct PieceStats {
@@ -63,8 +66,15 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
     st.invalid.assign(nq, 0);
     init_range(layout, st.min, st.max);
     BucketWriter writer(scratch, piece, parts, layout.slots, plan.bucket_buffer);
+    const bool replay = settings.placing == Placing::replay;
     // Read ahead on another thread: the read and the binning overlap (same chunks, same order).
-    PrefetchReader reader(source.open_piece(piece, plan.reader_budget, plan.reader_threads), plan.chunk_cells);
+    PrefetchReader reader(replay ? source.open_values(piece, settings.time, plan.reader_budget, plan.reader_threads)
+                                 : source.open_piece(piece, plan.reader_budget, plan.reader_threads),
+                          plan.chunk_cells);
+    std::optional<PlacementWriter> record;
+    std::optional<PlacementReader> places;
+    if (settings.placing == Placing::locate_and_record) record.emplace(placement_path(scratch, piece), kPlacementBuffer);
+    if (replay) places.emplace(placement_path(scratch, piece), kPlacementBuffer);
     CellChunk chunk;
     std::vector<double> vals(slots);
     PointBinner binner(grid, settings.max_lod);
@@ -74,15 +84,16 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
       const bool more = reader.next(chunk, plan.chunk_cells);
       st.read_seconds += std::chrono::duration<double>(clock::now() - r0).count();
       if (!more) break;
-      const size_t n = chunk.size();
       if (chunk.values.size() != nq)
         throw std::runtime_error("piece " + std::to_string(piece) + ": reader returned " +
                                  std::to_string(chunk.values.size()) + " quantities, expected " + std::to_string(nq));
+      const size_t n = replay ? chunk.values[0].size() / static_cast<size_t>(layout.components[0]) : chunk.size();
       for (size_t q = 0; q < nq; ++q)
         if (chunk.values[q].size() != n * static_cast<size_t>(layout.components[q]))
           throw std::runtime_error("piece " + std::to_string(piece) + ": quantity " + std::to_string(q) + " has " +
                                    std::to_string(chunk.values[q].size()) + " values for " + std::to_string(n) +
                                    " cells");
+      const std::span<const Placement> placed = replay ? places->next(n) : std::span<const Placement>();
       for (size_t i = 0; i < n; ++i) {
         bool bad = false;
         for (size_t q = 0; q < nq; ++q) {
@@ -96,21 +107,28 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
           if (q_bad) ++st.invalid[q];
           bad |= q_bad;
         }
-        const glm::dvec3& p = chunk.centres[i];
+        Placement at;
+        if (replay) {
+          at = placed[i];
+        } else if (settings.drop_outside && !grid.contains(chunk.centres[i])) {
+          // With the grid's coordinate tolerance: a centre on the study-area edge is kept at any offset.
+          at.region = kDropped;
+        } else {
+          const auto [region, vx] = binner.bin(chunk.centres[i]);
+          at = {static_cast<uint32_t>(region),
+                {static_cast<uint16_t>(vx[0]), static_cast<uint16_t>(vx[1]), static_cast<uint16_t>(vx[2])}};
+        }
+        if (record) record->add(at);
         if (bad) {
           ++st.skipped;
           continue;
         }
-        // With the grid's coordinate tolerance: a centre on the study-area edge is kept at any offset.
-        if (settings.drop_outside && !grid.contains(p)) {
+        if (at.region == kDropped) {
           ++st.outside;
           continue;
         }
-        const auto [region, vx] = binner.bin(p);
-        writer.add(static_cast<uint32_t>(region),
-                   {static_cast<uint16_t>(vx[0]), static_cast<uint16_t>(vx[1]), static_cast<uint16_t>(vx[2])},
-                   vals.data());
-        ++st.region_cells[static_cast<size_t>(region)];
+        writer.add(at.region, at.voxel, vals.data());
+        ++st.region_cells[at.region];
         ++st.binned;
         for (size_t q = 0; q < nq; ++q) {
           const auto c = static_cast<size_t>(layout.components[q]);
@@ -130,6 +148,10 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
       st.read += static_cast<int64_t>(n);
       cells_done.fetch_add(static_cast<int64_t>(n));
     }
+    if (places && !places->at_end())
+      throw std::runtime_error("piece " + std::to_string(piece) + ": time " + settings.time_name +
+                               " has fewer cells than the first time");
+    if (record) record->finish();
     writer.finish();
     st.records = writer.records_per_part();
     st.bytes = writer.bytes_written();

@@ -77,6 +77,12 @@ void BucketWriter::finish() {
   ::madvise(arena_, arena_bytes_, MADV_DONTNEED);
 }
 
+void remove_buckets(const std::filesystem::path& dir, size_t pieces, const Partitioning& parts) {
+  std::error_code ec;
+  for (size_t piece = 0; piece < pieces; ++piece)
+    for (int64_t part = 0; part < parts.parts(); ++part) std::filesystem::remove(bucket_path(dir, piece, part), ec);
+}
+
 void scan_partition(const std::filesystem::path& dir, const std::vector<std::vector<uint64_t>>& records, int64_t part,
                     int values, size_t chunk_bytes, const std::function<void(const BucketRecord&)>& fn) {
   const size_t rec = record_size(values);

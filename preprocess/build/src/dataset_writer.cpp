@@ -1,6 +1,7 @@
 #include "cfdtiles/build/dataset_writer.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <stdio.h>  // renameat2, RENAME_EXCHANGE (glibc >= 2.28)
 #include <unistd.h>
 
@@ -75,6 +76,12 @@ DatasetWriter::DatasetWriter(const fs::path& out, bool force) : out_(normalised(
     if (!replaceable(out_))
       throw std::runtime_error("refusing to replace " + out_.string() +
                                ": it is not a cfdtiles dataset (no manifest.json) and not an empty directory");
+    lock_fd_ = ::open(out_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (lock_fd_ >= 0 && ::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(lock_fd_);
+      lock_fd_ = -1;
+      throw std::runtime_error(out_.string() + " is being replaced by another build; run again when it has finished");
+    }
   }
   temp_ = out_;
   temp_ += ".tmp-" + std::to_string(::getpid());
@@ -89,6 +96,7 @@ DatasetWriter::~DatasetWriter() {
     std::error_code ec;
     fs::remove_all(temp_, ec);
   }
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the flock
 }
 
 void DatasetWriter::write_file(const std::string& name, const std::string& text) {

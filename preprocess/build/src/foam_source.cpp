@@ -9,11 +9,14 @@ namespace {
 
 bool buildable(const foam::FieldInfo& f) { return f.cls == "volScalarField" || f.cls == "volVectorField"; }
 
+// A piece's centre stream zipped with its field streams of one time; without centres (the
+// later times of a series) the fields are read in chunks of the same size on their own.
 class FoamPieceReader : public PieceReader {
  public:
   FoamPieceReader(const foam::Piece& piece, const std::string& time, const std::vector<foam::FieldInfo>& fields,
-                  const foam::ReadOptions& ro)
-      : piece_(piece), centres_(piece.centres(ro)) {
+                  const foam::ReadOptions& ro, bool with_centres)
+      : piece_(piece) {
+    if (with_centres) centres_ = piece.centres(ro);
     for (const auto& f : fields) {
       streams_.push_back(piece.field(time, f.name));
       components_.push_back(f.components);
@@ -22,33 +25,42 @@ class FoamPieceReader : public PieceReader {
 
   bool next(CellChunk& chunk, size_t max_cells) override {
     chunk.values.resize(streams_.size());
-    if (!centres_->next(chunk.centres, max_cells)) {
+    const int64_t cells = piece_.mesh().n_cells;
+    size_t n = 0;
+    if (centres_) {
+      if (centres_->next(chunk.centres, max_cells)) n = chunk.centres.size();
+    } else {
+      chunk.centres.clear();
+      n = static_cast<size_t>(std::min<int64_t>(static_cast<int64_t>(max_cells), cells - done_));
+    }
+    if (n == 0) {
       chunk.centres.clear();
       for (size_t q = 0; q < streams_.size(); ++q) {
         // A field with more values than the mesh has cells is as broken as one with fewer.
         if (streams_[q]->next(chunk.values[q], max_cells))
           throw foam::FoamError(streams_[q]->info().file.string() + ": more values than the " +
-                                std::to_string(piece_.mesh().n_cells) + " cells of " + piece_.root().string());
+                                std::to_string(cells) + " cells of " + piece_.root().string());
       }
       return false;
     }
-    const size_t n = chunk.centres.size();
     for (size_t q = 0; q < streams_.size(); ++q) {
       auto& v = chunk.values[q];
       const bool ok = streams_[q]->next(v, n);
       if (!ok || v.size() != n * static_cast<size_t>(components_[q]))
         throw foam::FoamError(streams_[q]->info().file.string() + ": field ends before cell " +
-                              std::to_string(centres_->first_cell() + static_cast<int64_t>(n)) + " of the " +
-                              std::to_string(piece_.mesh().n_cells) + " cells of " + piece_.root().string());
+                              std::to_string(done_ + static_cast<int64_t>(n)) + " of the " + std::to_string(cells) +
+                              " cells of " + piece_.root().string());
     }
+    done_ += static_cast<int64_t>(n);
     return true;
   }
 
  private:
   const foam::Piece& piece_;
-  std::unique_ptr<foam::CentreStream> centres_;
+  std::unique_ptr<foam::CentreStream> centres_;  // null: values only
   std::vector<std::unique_ptr<foam::FieldStream>> streams_;
   std::vector<int> components_;
+  int64_t done_ = 0;  // cells given so far
 };
 
 uint64_t regular_files_bytes(const fs::path& dir) {
@@ -92,22 +104,34 @@ std::vector<foam::FieldInfo> select_fields(const foam::Case& c, const std::strin
   return out;
 }
 
-FoamCellSource::FoamCellSource(const foam::Case& c, std::string time, std::vector<foam::FieldInfo> fields,
+FoamCellSource::FoamCellSource(const foam::Case& c, std::vector<std::string> times, std::vector<foam::FieldInfo> fields,
                                foam::CentreMethod centres, fs::path temp_dir)
-    : case_(c), time_(std::move(time)), fields_(std::move(fields)), centres_(centres), temp_dir_(std::move(temp_dir)) {
+    : case_(c), times_(std::move(times)), fields_(std::move(fields)), centres_(centres), temp_dir_(std::move(temp_dir)) {
+  if (times_.empty()) throw std::invalid_argument("FoamCellSource: no time to read");
   for (const auto& f : fields_)
     quantities_.push_back(QuantitySpec{f.name, f.components, f.dimensions, foam::units_from_dimensions(f.dimensions)});
   cells_ = case_.mesh_totals().n_cells;
 }
 
-std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t reader_memory,
-                                                        unsigned reader_threads) const {
+foam::ReadOptions FoamCellSource::read_options(uint64_t reader_memory, unsigned reader_threads) const {
   foam::ReadOptions ro;
   ro.threads = reader_threads;
   ro.memory_budget = reader_memory;
   ro.temp_dir = temp_dir_;
   ro.centres = centres_;
-  return std::make_unique<FoamPieceReader>(case_.piece(piece), time_, fields_, ro);
+  return ro;
+}
+
+std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t reader_memory,
+                                                        unsigned reader_threads) const {
+  return std::make_unique<FoamPieceReader>(case_.piece(piece), times_.front(), fields_,
+                                           read_options(reader_memory, reader_threads), true);
+}
+
+std::unique_ptr<PieceReader> FoamCellSource::open_values(size_t piece, size_t time, uint64_t reader_memory,
+                                                         unsigned reader_threads) const {
+  return std::make_unique<FoamPieceReader>(case_.piece(piece), times_.at(time), fields_,
+                                           read_options(reader_memory, reader_threads), false);
 }
 
 FoamWallSource::FoamWallSource(const foam::Case& c) : case_(c) {
@@ -135,22 +159,23 @@ void FoamWallSource::for_each_face(const std::function<void(size_t, std::span<co
   }
 }
 
-SourceInfo describe_source(const foam::Case& c, const std::string& time, const std::vector<foam::FieldInfo>& fields,
-                           bool point_bounds) {
+SourceInfo describe_source(const foam::Case& c, const std::vector<std::string>& times,
+                           const std::vector<foam::FieldInfo>& fields, bool point_bounds) {
   SourceInfo info;
   info.path = fs::absolute(c.dir()).lexically_normal().string();
-  info.time = time;
+  info.times = times;
   info.decomposed = c.decomposed();
   for (size_t i = 0; i < c.piece_count(); ++i) {
     const foam::Piece& piece = c.piece(i);
     info.input_bytes += regular_files_bytes(piece.root() / "constant" / "polyMesh");
-    for (const auto& f : piece.fields(time)) {
-      if (std::none_of(fields.begin(), fields.end(), [&](const foam::FieldInfo& w) { return w.name == f.name; }))
-        continue;
-      std::error_code ec;
-      const uint64_t size = fs::file_size(f.file, ec);
-      if (!ec) info.input_bytes += size;
-    }
+    for (const auto& time : times)
+      for (const auto& f : piece.fields(time)) {
+        if (std::none_of(fields.begin(), fields.end(), [&](const foam::FieldInfo& w) { return w.name == f.name; }))
+          continue;
+        std::error_code ec;
+        const uint64_t size = fs::file_size(f.file, ec);
+        if (!ec) info.input_bytes += size;
+      }
   }
   if (!point_bounds) return info;
   const foam::Bounds b = c.point_bounds();

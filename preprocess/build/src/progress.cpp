@@ -67,7 +67,7 @@ void Progress::draw(bool final) {
   const double rate = t > 0 ? static_cast<double>(done_) / t : 0;
   const double frac = total_ > 0 ? std::min(1.0, static_cast<double>(done_) / static_cast<double>(total_)) : 0;
   const double eta = rate > 0 && total_ > done_ ? static_cast<double>(total_ - done_) / rate : 0;
-  std::string line = phase_;
+  std::string line = prefix_ + phase_;
   line.push_back(' ');
   if (tty_ && total_ > 0) {
     constexpr size_t width = 28;

@@ -18,7 +18,7 @@ EncodedRegion encode_region(int64_t region, const RegionGrid& grid, const Region
   std::vector<float> values;
   std::vector<uint8_t> flags;
   auto key = [&](size_t q, int lod) {
-    return TileKey{0, static_cast<uint32_t>(region), static_cast<uint16_t>(q), static_cast<uint8_t>(lod)};
+    return TileKey{settings.time, static_cast<uint32_t>(region), static_cast<uint16_t>(q), static_cast<uint8_t>(lod)};
   };
   for (size_t q = 0; q < nq; ++q) {
     RegionTiles& rt = out.entry.tiles[q];

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <iterator>
 #include <map>
 
 #include "fields.hpp"
@@ -87,13 +89,81 @@ std::string Case::resolve_time(const std::optional<std::string>& wanted) const {
     auto v = time_value(*wanted);
     for (const auto& t : times_)
       if (t == *wanted || (v && time_value(t) == v)) return t;
-    std::string list;
-    for (const auto& t : times_) list += (list.empty() ? "" : " ") + t;
-    throw FoamError(dir_.string() + ": no time '" + *wanted + "' (times: " + (list.empty() ? "none" : list) + ")");
+    throw FoamError(dir_.string() + ": no time '" + *wanted + "' (times: " + list_text(times_) + ")");
   }
   for (auto it = times_.rbegin(); it != times_.rend(); ++it)
     if (!fields(*it).empty()) return *it;
   return times_.empty() ? std::string() : times_.back();
+}
+
+std::string Case::list_text(const std::vector<std::string>& times) {
+  constexpr size_t kShown = 24;
+  if (times.empty()) return "none";
+  std::string out;
+  for (size_t i = 0; i < times.size(); ++i) {
+    if (times.size() > kShown && i == kShown / 2) {
+      out += " ... (" + std::to_string(times.size() - kShown) + " more) ...";
+      i = times.size() - kShown / 2;
+    }
+    out += (out.empty() ? "" : " ") + times[i];
+  }
+  return out;
+}
+
+std::vector<std::string> Case::select_times(const std::string& selection) const {
+  auto with_fields = [&](const std::string& t) { return !fields(t).empty(); };
+  auto nothing = [&](const std::string& why) {
+    return FoamError(dir_.string() + ": --times " + selection + " " + why + " (times: " + list_text(times_) + ")");
+  };
+  std::vector<std::string> out;
+  if (selection == "all") {
+    std::copy_if(times_.begin(), times_.end(), std::back_inserter(out), with_fields);
+    if (out.empty()) throw nothing("matches nothing: no time folder has fields");
+    return out;
+  }
+  if (selection == "latest") {
+    std::string t = resolve_time(std::nullopt);
+    if (t.empty()) throw nothing("matches nothing: the case has no time folder");
+    return {t};
+  }
+  if (const size_t colon = selection.find(':'); colon != std::string::npos) {
+    const std::string lo = selection.substr(0, colon), hi = selection.substr(colon + 1);
+    const auto from = lo.empty() ? std::optional<double>(-INFINITY) : time_value(lo);
+    const auto to = hi.empty() ? std::optional<double>(INFINITY) : time_value(hi);
+    if (!from || !to || hi.find(':') != std::string::npos || *from > *to)
+      throw FoamError("--times " + selection + ": expected FROM:TO with FROM <= TO (numbers; either may be left out)");
+    for (const auto& t : times_) {
+      const double v = *time_value(t);
+      if (v >= *from && v <= *to && with_fields(t)) out.push_back(t);
+    }
+    if (out.empty()) throw nothing("matches no time with fields");
+    return out;
+  }
+  size_t start = 0;
+  while (start <= selection.size()) {
+    size_t comma = selection.find(',', start);
+    if (comma == std::string::npos) comma = selection.size();
+    const std::string name = selection.substr(start, comma - start);
+    if (name.empty()) throw FoamError("--times " + selection + ": empty time name in the list");
+    out.push_back(resolve_time(name));
+    start = comma + 1;
+  }
+  std::sort(out.begin(), out.end(), [](const std::string& a, const std::string& b) {
+    return *time_value(a) < *time_value(b);
+  });
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::optional<std::filesystem::path> Case::time_mesh(const std::string& last) const {
+  const auto end = time_value(last);
+  std::error_code ec;
+  for (const auto& t : times_) {
+    if (end && *time_value(t) > *end) break;
+    for (const auto& p : pieces_)
+      if (std::filesystem::exists(p->root() / t / "polyMesh", ec)) return p->root() / t / "polyMesh";
+  }
+  return std::nullopt;
 }
 
 MeshInfo Case::mesh_totals() const {

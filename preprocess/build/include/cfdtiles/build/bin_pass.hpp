@@ -1,10 +1,12 @@
 #pragma once
-// Pass 1: stream every piece once, check values, locate each cell's region and voxel at the
-// max LoD, and append it to the bucket files (bucket.hpp). Pieces are read in parallel,
-// each into its own files. Also gathers what the manifest needs from the cells: per-region
-// counts, global min/max per quantity, NaN/Inf counts.
+// Pass 1 (per time): stream every piece once, check values, locate each cell's region and
+// voxel at the max LoD (or take them from the first time's placement files), and append it
+// to the bucket files (bucket.hpp). Pieces are read in parallel, each into its own files.
+// Also gathers what the manifest needs from the cells: per-region counts, global min/max per
+// quantity, NaN/Inf counts.
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "cfdtiles/build/bucket.hpp"
@@ -26,9 +28,17 @@ struct BinResult {
   double seconds = 0, read_seconds = 0, bin_seconds = 0;  // wall; read/bin split by thread time
 };
 
+// Where the cells' regions and voxels come from (placement_file.hpp): located from their
+// centres (one time), located and recorded (the first time of a series), or replayed from
+// the record (the later times, which read values only).
+enum class Placing { locate, locate_and_record, replay };
+
 struct BinSettings {
   int max_lod = 0;
   bool drop_outside = false;  // --bounds given: cells whose centre is outside are dropped
+  Placing placing = Placing::locate;
+  size_t time = 0;        // the source's time to read (replay only)
+  std::string time_name;  // for messages
 };
 
 BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const ValueLayout& layout,

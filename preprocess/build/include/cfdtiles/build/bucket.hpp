@@ -75,6 +75,10 @@ class BucketWriter {
   uint64_t bytes_written_ = 0;
 };
 
+// Removes the bucket files of `pieces` pieces (the writers append: the next time of a series
+// starts with none).
+void remove_buckets(const std::filesystem::path& dir, size_t pieces, const Partitioning& parts);
+
 // Reads partition `part` back: piece 0's file, then piece 1's, ..., each in write order.
 // records[piece][part] says how many records each file holds (empty files are skipped).
 void scan_partition(const std::filesystem::path& dir, const std::vector<std::vector<uint64_t>>& records, int64_t part,

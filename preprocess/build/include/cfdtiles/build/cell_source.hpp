@@ -20,7 +20,8 @@ struct QuantitySpec {
 };
 
 // One chunk of consecutive cells of a piece: centres[i] and, for each quantity q,
-// values[q][i*components .. +components).
+// values[q][i*components .. +components). A values-only chunk (CellSource::open_values) has
+// no centres; its size is then that of the values.
 struct CellChunk {
   std::vector<glm::dvec3> centres;
   std::vector<std::vector<double>> values;
@@ -34,17 +35,27 @@ class PieceReader {
   virtual bool next(CellChunk& chunk, size_t max_cells) = 0;
 };
 
+// A source may hold several times of the same cells (a transient result): the first time is
+// read with the centres, the others as values only, in the same cell order, so the builder
+// locates each cell once.
 class CellSource {
  public:
   virtual ~CellSource() = default;
   virtual const std::vector<QuantitySpec>& quantities() const = 0;
   virtual int64_t cell_count() const = 0;  // all pieces together (for progress)
   virtual size_t piece_count() const = 0;
-  // Safe to call from several threads for different pieces. reader_memory: what the
-  // reader may spend on its own buffers, reader_threads: the threads it may use for one piece
-  // (both from the build's memory plan; the output must not depend on them).
+  virtual size_t time_count() const { return 1; }
+  // Centres and values of the first time. Safe to call from several threads for different
+  // pieces. reader_memory: what the reader may spend on its own buffers, reader_threads: the
+  // threads it may use for one piece (both from the build's memory plan; the output must not
+  // depend on them).
   virtual std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory,
                                                   unsigned reader_threads) const = 0;
+  // Values of time `time` (1 <= time < time_count()): chunks with `centres` empty, cells in
+  // the order open_piece() gives them; a field with more or fewer values than the piece has
+  // cells is an error.
+  virtual std::unique_ptr<PieceReader> open_values(size_t piece, size_t time, uint64_t reader_memory,
+                                                   unsigned reader_threads) const;
 };
 
 // Wall faces for geometry.glb: polygons (point coordinates in order) tagged by patch.

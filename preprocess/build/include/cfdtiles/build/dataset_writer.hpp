@@ -3,7 +3,9 @@
 // of OUT, so the final rename is atomic); commit() renames it to OUT. Until then the
 // destructor removes the temporary directory, so an exception, a full disk or an
 // interrupted run leaves nothing that looks like a dataset. An existing OUT is replaced only
-// with `force`, and only if it is a dataset (has manifest.json) or an empty directory.
+// with `force`, and only if it is a dataset (has manifest.json) or an empty directory; while
+// a build is to replace it, it holds a lock on it (flock), so a second build (a concurrent
+// --append, whose result would otherwise drop the first one's times) is refused.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -28,6 +30,7 @@ class DatasetWriter {
   std::filesystem::path out_, temp_;
   bool force_;
   bool committed_ = false;
+  int lock_fd_ = -1;  // OUT, flock'ed while this writer is to replace it
 };
 
 }  // namespace cfdtiles::build

@@ -1,6 +1,7 @@
 #pragma once
 // The OpenFOAM reader (cfdtiles/foam/case.hpp) as a CellSource and GeometrySource: each
-// piece's centre stream zipped with the field streams of the chosen time.
+// piece's centre stream zipped with the field streams of the first chosen time, then the
+// field streams of each later time.
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,18 +17,23 @@ namespace cfdtiles::build {
 std::vector<foam::FieldInfo> select_fields(const foam::Case& c, const std::string& time,
                                            const std::vector<std::string>& wanted);
 
+// The fields of `times` (numeric order): the first with the cell centres, the others values only.
 class FoamCellSource : public CellSource {
  public:
-  FoamCellSource(const foam::Case& c, std::string time, std::vector<foam::FieldInfo> fields, foam::CentreMethod centres,
-                 std::filesystem::path temp_dir);
+  FoamCellSource(const foam::Case& c, std::vector<std::string> times, std::vector<foam::FieldInfo> fields,
+                 foam::CentreMethod centres, std::filesystem::path temp_dir);
   const std::vector<QuantitySpec>& quantities() const override { return quantities_; }
   int64_t cell_count() const override { return cells_; }
   size_t piece_count() const override { return case_.piece_count(); }
+  size_t time_count() const override { return times_.size(); }
   std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory, unsigned reader_threads) const override;
+  std::unique_ptr<PieceReader> open_values(size_t piece, size_t time, uint64_t reader_memory,
+                                           unsigned reader_threads) const override;
 
  private:
+  foam::ReadOptions read_options(uint64_t reader_memory, unsigned reader_threads) const;
   const foam::Case& case_;
-  std::string time_;
+  std::vector<std::string> times_;
   std::vector<foam::FieldInfo> fields_;
   std::vector<QuantitySpec> quantities_;
   foam::CentreMethod centres_;
@@ -47,10 +53,10 @@ class FoamWallSource : public GeometrySource {
   std::vector<std::string> names_;
 };
 
-// Path, time, layout, input bytes (polyMesh files + the chosen fields' files of every piece)
-// and, with point_bounds, the bounding box of the points (streams the points once; not
-// needed when the study area is given).
-SourceInfo describe_source(const foam::Case& c, const std::string& time, const std::vector<foam::FieldInfo>& fields,
-                           bool point_bounds);
+// Path, times, layout, input bytes (polyMesh files + the chosen fields' files of every piece
+// at every time) and, with point_bounds, the bounding box of the points (streams the points
+// once; not needed when the study area is given).
+SourceInfo describe_source(const foam::Case& c, const std::vector<std::string>& times,
+                           const std::vector<foam::FieldInfo>& fields, bool point_bounds);
 
 }  // namespace cfdtiles::build

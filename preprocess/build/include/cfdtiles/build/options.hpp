@@ -5,9 +5,11 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cfdtiles/codec.hpp"
 #include "cfdtiles/grid.hpp"
+#include "cfdtiles/manifest.hpp"
 
 namespace cfdtiles::build {
 
@@ -29,13 +31,18 @@ struct BuildOptions {
   // Pyramids the halo pass keeps for the tile pass (pyramid_cache.hpp). The memory plan's
   // share by default; 0 makes the tile pass rebuild them all (tests compare the two).
   std::optional<uint64_t> pyramid_cache_bytes;
+  // --append: the manifest of the dataset at `out`, which the build extends with the
+  // source's times (its grid, LoDs, halo, quantities and encoding are the build's; its tiles
+  // are kept as they are). nullopt: a new dataset.
+  std::optional<Manifest> append;
+  std::string centres = "openfoam";  // recorded in the manifest, so --append can use the same
 };
 
 struct SourceInfo {
-  std::string path;  // absolute case path
-  std::string time;  // time directory read
+  std::string path;                // absolute case path
+  std::vector<std::string> times;  // time directories read, one per time of the CellSource
   bool decomposed = false;
-  uint64_t input_bytes = 0;  // mesh + field files read
+  uint64_t input_bytes = 0;  // mesh + field files read (all times)
   Box point_bounds;          // study area when no --bounds
 };
 

@@ -17,12 +17,14 @@ class Progress {
   void update(uint64_t done);  // throttled
   void end();                  // final line of the phase
   void note(const std::string& line);
+  // Put before every phase's line (the time being built, "time 0.5 (3/10) ").
+  void set_prefix(const std::string& prefix) { prefix_ = prefix; }
 
  private:
   void draw(bool final);
   bool enabled_, tty_;
   std::FILE* out_;
-  std::string phase_, unit_;
+  std::string prefix_, phase_, unit_;
   uint64_t total_ = 0, done_ = 0;
   std::chrono::steady_clock::time_point start_, last_;
 };

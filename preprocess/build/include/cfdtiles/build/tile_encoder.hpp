@@ -20,6 +20,7 @@ struct TileSettings {
   bool shuffle = false;  // measured: shuffled real tiles compress worse
   int zstd_level = 3;
   int halo = 1;
+  uint32_t time = 0;  // the tiles' time index (position in the dataset's times)
 };
 
 struct StoredTile {

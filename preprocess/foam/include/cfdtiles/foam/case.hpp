@@ -143,6 +143,20 @@ class Case {
   // The time to read: `wanted` if given (must exist, else FoamError listing the times),
   // otherwise the latest time that has fields.
   std::string resolve_time(const std::optional<std::string>& wanted) const;
+  // The times a selection names, in numeric order, each once:
+  //   "all"        every time that has fields
+  //   "latest"     resolve_time(nullopt)
+  //   "T1,T2,..."  these times (each must exist, matched as resolve_time does)
+  //   "FROM:TO"    the times with fields whose value lies in [FROM, TO]; either end may be
+  //                left out ("0.5:", ":2")
+  // A name that does not exist, a malformed range or a selection that matches nothing is a
+  // FoamError naming the case's times.
+  std::vector<std::string> select_times(const std::string& selection) const;
+  // The first polyMesh folder inside a time folder of any piece, among the times up to
+  // `last` (numerically): the sign of a moving or changing mesh. nullopt for a static mesh.
+  std::optional<std::filesystem::path> time_mesh(const std::string& last) const;
+  // Time names for messages: all of them, or the first and last few of a long list.
+  static std::string list_text(const std::vector<std::string>& times);
 
   size_t piece_count() const { return pieces_.size(); }
   const Piece& piece(size_t i) const { return *pieces_.at(i); }

@@ -1,0 +1,142 @@
+#include "build_args.hpp"
+
+#include <filesystem>
+
+#include "cfdtiles/build/append_base.hpp"
+#include "command.hpp"
+
+namespace cfdtiles::cli {
+namespace {
+namespace fs = std::filesystem;
+using namespace cfdtiles::build;
+
+Box parse_bounds(const std::string& text) {
+  std::vector<double> v;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t comma = text.find(',', start);
+    if (comma == std::string::npos) comma = text.size();
+    v.push_back(parse_double("bounds", text.substr(start, comma - start)));
+    start = comma + 1;
+  }
+  if (v.size() != 6) throw UsageError("option --bounds needs 6 numbers xmin,ymin,zmin,xmax,ymax,zmax");
+  Box b{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+  for (int a = 0; a < 3; ++a)
+    if (!(b.min[a] <= b.max[a])) throw UsageError("option --bounds: min > max on axis " + std::string(1, "xyz"[a]));
+  return b;
+}
+
+// The options that shape the tiles, from the command line; required unless --append takes
+// them from the dataset.
+void parse_shape(const Args& a, BuildOptions& o, bool required) {
+  if (const auto m = a.get_double("region-size")) {
+    if (!(*m > 0)) throw UsageError("option --region-size: must be > 0, got " + *a.get("region-size"));
+    o.region_size = *m;
+  } else if (required) {
+    throw UsageError("--region-size M is required");
+  }
+  if (const auto lod = a.get_int("max-lod")) {
+    if (*lod < 0 || *lod > kMaxLod)
+      throw UsageError("option --max-lod: must be 0.." + std::to_string(kMaxLod) + ", got " + std::to_string(*lod));
+    o.max_lod = static_cast<int>(*lod);
+  } else if (required) {
+    throw UsageError("--max-lod L is required");
+  }
+  o.halo = static_cast<int>(a.get_int("halo").value_or(1));
+  if (o.halo != 0 && o.halo != 1) throw UsageError("option --halo: must be 0 or 1");
+  if (auto b = a.get("bounds")) o.bounds = parse_bounds(*b);
+  if (auto e = a.get("encoding")) {
+    auto enc = parse_encoding(*e);
+    if (!enc || *enc == Encoding::u8) throw UsageError("option --encoding: '" + *e + "' is not f32, f16, q16 or q8");
+    o.encoding = *enc;
+  }
+  o.shuffle = a.flag("shuffle") && !a.flag("no-shuffle");
+  o.zstd_level = static_cast<int>(a.get_int("zstd-level").value_or(3));
+  if (o.zstd_level < 1 || o.zstd_level > 22) throw UsageError("option --zstd-level: must be 1..22");
+  o.centres = a.get_or("centres", "openfoam");
+  if (o.centres != "openfoam" && o.centres != "vertex") throw UsageError("option --centres: openfoam or vertex");
+}
+
+// --append: every shaping option comes from the dataset; one given on the command line must
+// agree with it.
+void take_from_dataset(const Args& a, const Manifest& m, BuildOptions& o, TimeRequest& t) {
+  auto differs = [&](const std::string& option, const std::string& dataset) {
+    throw UsageError("--append: option --" + option + " " + *a.get(option) + " differs from the dataset's " + dataset);
+  };
+  if (a.get("region-size") && o.region_size != m.grid.requested_size)
+    differs("region-size", std::to_string(m.grid.requested_size));
+  if (a.get("max-lod") && o.max_lod != m.max_lod) differs("max-lod", std::to_string(m.max_lod));
+  if (a.get("halo") && o.halo != m.halo) differs("halo", std::to_string(m.halo));
+  if (a.get("bounds")) throw UsageError("--append: the dataset's study area is used; leave out --bounds");
+  const Quantity& first = m.quantities.front();
+  if (a.get("encoding") && o.encoding != first.encoding) differs("encoding", std::string(encoding_name(first.encoding)));
+  if ((a.flag("shuffle") || a.flag("no-shuffle")) && o.shuffle != first.shuffle)
+    throw UsageError(std::string("--append: the dataset's tiles are ") + (first.shuffle ? "" : "not ") + "shuffled");
+  const nlohmann::json opts = m.build.is_object() ? m.build.value("options", nlohmann::json::object())
+                                                  : nlohmann::json::object();
+  const std::string centres = opts.is_object() ? opts.value("centres", "openfoam") : "openfoam";
+  if (a.get("centres") && o.centres != centres) differs("centres", centres);
+  std::vector<std::string> names;
+  for (const Quantity& q : m.quantities)
+    if (q.kind != "flags") names.push_back(q.name);
+  if (!t.fields.empty() && t.fields != names)
+    throw UsageError("--append: option --fields differs from the dataset's quantities");
+  o.region_size = m.grid.requested_size;
+  o.max_lod = m.max_lod;
+  o.halo = m.halo;
+  o.encoding = first.encoding;
+  o.shuffle = first.shuffle;
+  o.centres = centres;
+  if (!a.get("zstd-level") && opts.is_object() && opts.value("zstd_level", 0) >= 1)
+    o.zstd_level = opts.value("zstd_level", 3);
+  if (opts.is_object() && opts.value("bounds_given", false)) o.bounds = m.grid.bounds;  // drop cells outside, as before
+  t.fields = names;
+  t.existing = m.times;
+  o.append = m;
+}
+
+}  // namespace
+
+BuildCommand parse_build_command(const Args& a) {
+  if (a.positionals().size() != 2) throw UsageError("expected CASE and OUT");
+  BuildCommand cmd;
+  cmd.case_dir = a.positionals()[0];
+  BuildOptions& o = cmd.options;
+  TimeRequest& t = cmd.times;
+  o.out = a.positionals()[1];
+  const bool append = a.flag("append");
+  if (append && a.flag("force")) throw UsageError("--append extends OUT, --force rebuilds it: give one of them");
+  parse_shape(a, o, !append);
+  const int64_t threads = a.get_int("threads").value_or(0);
+  if (threads < 0 || threads > 1024) throw UsageError("option --threads: must be 1..1024");
+  o.threads = static_cast<int>(threads);
+  o.memory_budget = a.get_bytes("memory-budget").value_or(512ull << 20);
+  if (o.memory_budget < (16ull << 20)) throw UsageError("option --memory-budget: at least 16M");
+  o.force = a.flag("force");
+  o.skip_invalid = a.flag("skip-invalid");
+  if (auto dir = a.get("temp-dir")) o.temp_dir = *dir;
+  o.progress = !a.flag("quiet");
+
+  const auto one = a.get("time"), many = a.get("times");
+  if (one && many) throw UsageError("--time T and --times SELECTION: give one of them");
+  if (one && (one->find(',') != std::string::npos || one->find(':') != std::string::npos || *one == "all"))
+    throw UsageError("option --time takes one time; use --times for a list or range");
+  t.selection = one ? *one : many ? *many : "latest";
+  t.selection_given = one || many;
+  t.fields = a.get_list("fields");
+  t.skip_incomplete = a.flag("skip-incomplete-times");
+
+  std::error_code ec;
+  const bool exists = fs::exists(o.out, ec);
+  if (append) {
+    if (!exists)
+      throw std::runtime_error(o.out.string() + ": no dataset to extend (build it first, without --append)");
+    take_from_dataset(a, read_dataset_manifest(o.out), o, t);
+  } else if (exists && !o.force) {
+    // Refused before the (possibly long) reading starts.
+    throw std::runtime_error(o.out.string() + " already exists (use --force to rebuild it, or --append to add times)");
+  }
+  return cmd;
+}
+
+}  // namespace cfdtiles::cli

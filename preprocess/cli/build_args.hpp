@@ -1,0 +1,24 @@
+#pragma once
+// The `build` command line in typed form: BuildOptions plus what chooses the times and
+// fields. With --append the dataset at OUT supplies every setting it was built with; the
+// command line may repeat them, but not change them.
+#include <optional>
+#include <string>
+
+#include "args.hpp"
+#include "cfdtiles/build/options.hpp"
+#include "cfdtiles/build/time_plan.hpp"
+
+namespace cfdtiles::cli {
+
+struct BuildCommand {
+  build::BuildOptions options;
+  build::TimeRequest times;
+  std::string case_dir;
+};
+
+// UsageError for malformed or contradicting options; std::runtime_error when --append finds
+// no dataset (or a damaged one) at OUT.
+BuildCommand parse_build_command(const Args& a);
+
+}  // namespace cfdtiles::cli
