@@ -61,6 +61,51 @@ class MemorySource : public CellSource {
   std::vector<std::vector<Cell>> pieces_;
 };
 
+// Several times of the same cells: times[t][piece][i] has the centre of times[0][piece][i]
+// and the values of time t. Values-only chunks come in other sizes than the first time's, as
+// a real reader's may.
+class SeriesSource : public CellSource {
+ public:
+  SeriesSource(std::vector<QuantitySpec> q, std::vector<std::vector<std::vector<Cell>>> times)
+      : q_(std::move(q)), times_(std::move(times)), first_(q_, times_.front()) {}
+  const std::vector<QuantitySpec>& quantities() const override { return q_; }
+  int64_t cell_count() const override { return first_.cell_count(); }
+  size_t piece_count() const override { return first_.piece_count(); }
+  size_t time_count() const override { return times_.size(); }
+  std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t m, unsigned t) const override {
+    return first_.open_piece(piece, m, t);
+  }
+  std::unique_ptr<PieceReader> open_values(size_t piece, size_t time, uint64_t, unsigned) const override {
+    return std::make_unique<Values>(q_, times_.at(time).at(piece));
+  }
+
+ private:
+  class Values : public PieceReader {
+   public:
+    Values(const std::vector<QuantitySpec>& q, const std::vector<Cell>& cells) : q_(q), cells_(cells) {}
+    bool next(CellChunk& chunk, size_t max_cells) override {
+      chunk.centres.clear();
+      chunk.values.assign(q_.size(), {});
+      if (at_ >= cells_.size()) return false;
+      const size_t end = std::min(cells_.size(), at_ + std::min<size_t>(max_cells, 5));
+      for (; at_ < end; ++at_) {
+        size_t slot = 0;
+        for (size_t qi = 0; qi < q_.size(); ++qi)
+          for (int k = 0; k < q_[qi].components; ++k) chunk.values[qi].push_back(cells_[at_].v[slot++]);
+      }
+      return true;
+    }
+
+   private:
+    const std::vector<QuantitySpec>& q_;
+    const std::vector<Cell>& cells_;
+    size_t at_ = 0;
+  };
+  std::vector<QuantitySpec> q_;
+  std::vector<std::vector<std::vector<Cell>>> times_;
+  MemorySource first_;
+};
+
 inline std::vector<QuantitySpec> p_and_u() {
   return {QuantitySpec{"p", 1, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2"},
           QuantitySpec{"U", 3, {0, 1, -1, 0, 0, 0, 0}, "m s^-1"}};

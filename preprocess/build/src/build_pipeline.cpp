@@ -1,5 +1,6 @@
 #include "cfdtiles/build/build_pipeline.hpp"
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -224,6 +225,10 @@ void build_time(const CellSource& cells, size_t t, const std::string& name, Seri
   TilePassResult tiles = write_tiles(ctx, store ? &*store : nullptr, s.settings, pack, progress);
   store.reset();
   remove_buckets(*s.scratch, cells.piece_count(), *s.parts);
+  // The heap the time's passes freed goes back to the system: kept by the allocator, the next
+  // time's passes would find it fragmented and take more, and the peak would grow with the
+  // number of times (tests/build/series_test.cpp measures it).
+  ::malloc_trim(0);
   series.add_time(name, bins.min, bins.max, bins.invalid, std::move(tiles.regions));
   r.tiles += tiles.tiles;
   r.seconds_lod += parts_seconds + tiles.lod_seconds;
