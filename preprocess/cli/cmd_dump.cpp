@@ -11,14 +11,15 @@ namespace cfdtiles::cli {
 namespace {
 
 const char* kUsage =
-    "usage: cfdtiles-preprocess dump OUT --region R --quantity Q --lod D [--flags]\n"
+    "usage: cfdtiles-preprocess dump OUT --region R --quantity Q --lod D [--time T] [--flags]\n"
     "\n"
     "Prints tile (R, Q, D) of dataset OUT decoded to float values: a header, then one block\n"
     "per z slice, one line per y row, x left to right; vector components joined by ','.\n"
+    "  --time T  the time (a name of the manifest's times; default: the first)\n"
     "  --flags   print the region's _flags tile at that LoD instead (--quantity not needed)\n";
 
 int run(std::span<const std::string> argv) {
-  Args a(argv, {"region", "quantity", "lod"}, {"flags"});
+  Args a(argv, {"region", "quantity", "lod", "time"}, {"flags"});
   if (a.positionals().size() != 1) throw UsageError("expected the dataset directory OUT");
   const auto region = a.get_int("region");
   const auto lod = a.get_int("lod");
@@ -27,7 +28,8 @@ int run(std::span<const std::string> argv) {
   if (a.flag("flags")) quantity = "_flags";
   if (quantity.empty()) throw UsageError("--quantity Q (or --flags) is required");
   std::string text, error;
-  if (!build::dump_tile(a.positionals()[0], *region, quantity, static_cast<int>(*lod), text, error))
+  if (!build::dump_tile(a.positionals()[0], *region, quantity, static_cast<int>(*lod), text, error,
+                        a.get_or("time", "")))
     throw std::runtime_error(error);
   std::cout << text;
   return 0;

@@ -1,7 +1,9 @@
 // `cfdtiles-preprocess inspect CASE [--time T] [--json]`: a user's first look at a case —
-// mesh sizes, patches, bounds, times, and per field its class, dimensions, range and the
-// number of NaN/Inf values. Everything is streamed through cfdtiles_foam.
+// mesh sizes, patches, bounds, the times and which fields each has, and per field of one
+// time its class, dimensions, range and the number of NaN/Inf values. Everything is
+// streamed through cfdtiles_foam.
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <limits>
@@ -62,6 +64,32 @@ FieldStats field_stats(const foam::Case& c, const std::string& time, const foam:
   return s;
 }
 
+// The field names of every time folder (headers only) and whether it holds a mesh of its own.
+struct TimeFields {
+  std::string time;
+  std::vector<std::string> fields;
+  bool mesh = false;
+};
+
+std::vector<TimeFields> fields_per_time(const foam::Case& c) {
+  std::vector<TimeFields> out;
+  for (const auto& t : c.times()) {
+    TimeFields tf{t, {}, false};
+    for (const auto& f : c.fields(t)) tf.fields.push_back(f.name);
+    std::error_code ec;
+    for (size_t p = 0; p < c.piece_count() && !tf.mesh; ++p)
+      tf.mesh = std::filesystem::exists(c.piece(p).root() / t / "polyMesh", ec);
+    out.push_back(std::move(tf));
+  }
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string out;
+  for (const auto& s : v) out += (out.empty() ? "" : " ") + s;
+  return out.empty() ? "(none)" : out;
+}
+
 nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 
 std::string fmt(double x) {
@@ -79,6 +107,7 @@ int run_inspect(std::span<const std::string> argv) {
   foam::Bounds b = c.point_bounds();
   std::vector<FieldStats> stats;
   for (const auto& f : c.fields(time)) stats.push_back(field_stats(c, time, f));
+  const std::vector<TimeFields> per_time = fields_per_time(c);
 
   if (args.flag("json")) {
     nlohmann::json j;
@@ -96,6 +125,9 @@ int run_inspect(std::span<const std::string> argv) {
     j["patches"] = nlohmann::json::array();
     for (const auto& p : m.patches) j["patches"].push_back({{"name", p.name}, {"type", p.type}, {"faces", p.n_faces}});
     j["times"] = c.times();
+    j["time_fields"] = nlohmann::json::array();
+    for (const auto& tf : per_time)
+      j["time_fields"].push_back({{"time", tf.time}, {"fields", tf.fields}, {"mesh", tf.mesh}});
     j["time"] = time;
     j["fields"] = nlohmann::json::array();
     for (const auto& s : stats) {
@@ -138,9 +170,21 @@ int run_inspect(std::span<const std::string> argv) {
                   static_cast<long long>(p.n_faces));
     std::cout << line;
   }
-  std::cout << "times    ";
-  for (const auto& t : c.times()) std::cout << " " << t;
-  std::cout << (c.times().empty() ? " (none)" : "") << "\n";
+  std::cout << "times     " << c.times().size() << ": " << foam::Case::list_text(c.times()) << "\n";
+  // Fields per time; a run of times with the same fields (and no mesh of their own) is one line.
+  for (size_t i = 0; i < per_time.size();) {
+    size_t j = i + 1;
+    while (j < per_time.size() && per_time[j].fields == per_time[i].fields && !per_time[j].mesh && !per_time[i].mesh)
+      ++j;
+    const std::string when =
+        j - i == 1 ? per_time[i].time
+                   : per_time[i].time + " .. " + per_time[j - 1].time + " (" + std::to_string(j - i) + " times)";
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-28s ", when.c_str());
+    std::cout << line << joined(per_time[i].fields)
+              << (per_time[i].mesh ? "  + polyMesh (the mesh changes here: cannot be built)" : "") << "\n";
+    i = j;
+  }
   if (time.empty()) return 0;
   std::cout << "fields at " << time << ": " << stats.size() << "\n";
   for (const auto& s : stats) {

@@ -9,7 +9,7 @@
 namespace cfdtiles::build {
 
 bool dump_tile(const std::filesystem::path& dataset, int64_t region, const std::string& quantity, int lod,
-               std::string& text, std::string& error) {
+               std::string& text, std::string& error, const std::string& time) {
   auto m = read_manifest_file((dataset / "manifest.json").string(), error);
   if (!m) return false;
   auto pack = PackReader::open(dataset, error);
@@ -29,8 +29,14 @@ bool dump_tile(const std::filesystem::path& dataset, int64_t region, const std::
             std::to_string(m->grid.count() - 1);
     return false;
   }
-  const IndexEntry* e =
-      pack->find(TileKey{0, static_cast<uint32_t>(region), static_cast<uint16_t>(q), static_cast<uint8_t>(lod)});
+  const int64_t t = time.empty() ? 0 : m->time_index(time);
+  if (t < 0) {
+    error = dataset.string() + ": no time '" + time + "'; times:";
+    for (const auto& name : m->times) error += " " + name;
+    return false;
+  }
+  const IndexEntry* e = pack->find(TileKey{static_cast<uint32_t>(t), static_cast<uint32_t>(region),
+                                           static_cast<uint16_t>(q), static_cast<uint8_t>(lod)});
   if (!e) {
     error = dataset.string() + ": region " + std::to_string(region) + " has no tiles (empty region)";
     return false;
@@ -52,7 +58,8 @@ bool dump_tile(const std::filesystem::path& dataset, int64_t region, const std::
     return false;
   }
   char buf[64];
-  text = "# region " + std::to_string(region) + " quantity " + quantity + " lod " + std::to_string(lod) + " halo " +
+  text = "# region " + std::to_string(region) + " quantity " + quantity + " lod " + std::to_string(lod) +
+         (m->times.size() > 1 ? " time " + m->times[static_cast<size_t>(t)] : std::string()) + " halo " +
          std::to_string(m->halo) + " shape " + std::to_string(n) + "," + std::to_string(n) + "," + std::to_string(n) +
          "," + std::to_string(c) + " (z,y,x,c) encoding " +
          std::string(encoding_name(static_cast<Encoding>(e->encoding))) + "\n";

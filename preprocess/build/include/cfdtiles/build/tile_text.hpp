@@ -8,9 +8,10 @@
 
 namespace cfdtiles::build {
 
-// quantity: a manifest quantity name; flags: dump the `_flags` tile of that region and LoD.
-// Returns false and sets `error` (naming the dataset and what is missing) on failure.
+// quantity: a manifest quantity name (`_flags` for the flags tile); time: a name of the
+// manifest's times, empty for the first. Returns false and sets `error` (naming the dataset
+// and what is missing) on failure.
 bool dump_tile(const std::filesystem::path& dataset, int64_t region, const std::string& quantity, int lod,
-               std::string& text, std::string& error);
+               std::string& text, std::string& error, const std::string& time = {});
 
 }  // namespace cfdtiles::build

@@ -1,0 +1,31 @@
+#pragma once
+// A real transient OpenFOAM result made by the test itself: a 3D lid-driven cavity of
+// 10 x 10 x 10 cells (0.1 m cube, lid moving at 1 m/s in x), meshed by Debian's blockMesh
+// and run by icoFoam, writing a time every 0.01 s (binary fields, time 0 ASCII uniform).
+// Also OpenFOAM's own cell centres (postProcess -func writeCellCentres) for references, and
+// decomposePar. Each tool runs as a child with WM_PROJECT_DIR/FOAM_ETC set; a failure
+// returns its output.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace cfdtiles::build::testing {
+
+// blockMesh, icoFoam, postProcess and decomposePar are installed (Debian's openfoam).
+bool have_openfoam();
+
+// Writes the case (if `dir` does not hold it yet) and runs icoFoam from its latest time to
+// `end_time`. Empty on success, else the failing tool's output.
+std::string run_cavity(const std::filesystem::path& dir, const std::string& end_time);
+
+// decomposePar -time '0:' into `n` processor folders (split along x). Empty on success.
+std::string decompose_cavity(const std::filesystem::path& dir, int n);
+
+// OpenFOAM's cell centres of the case's mesh, in cell order, computed by postProcess
+// -func writeCellCentres in a copy of the mesh under `work`. Empty vector + `error` on failure.
+std::vector<glm::dvec3> openfoam_centres(const std::filesystem::path& dir, const std::filesystem::path& work,
+                                         std::string& error);
+
+}  // namespace cfdtiles::build::testing
