@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "analytic.hpp"
@@ -126,6 +127,29 @@ TEST(SynthCase, NanCellsAndZeroDirectory) {
   const std::string zero = slurp(dir.path / "c" / "0" / "U");
   EXPECT_NE(zero.find("internalField   uniform (0 0 0);"), std::string::npos);
   EXPECT_NE(slurp(dir.path / "c" / "0" / "p").find("internalField   uniform 0;"), std::string::npos);
+}
+
+// --times N: N time folders; the first is what a single time writes, each later one moves
+// the pattern (p differs) and scales the wind (Ux x (1 + k/20)).
+TEST(SynthCase, SeveralTimesEachWithItsOwnFields) {
+  TempDir dir("times");
+  ASSERT_EQ(run_synth(dir.str("one") + " --format ascii --time 0.5 " + kShape), 0);
+  ASSERT_EQ(run_synth(dir.str("three") + " --format ascii --time 0.5 --times 3 " + kShape), 0);
+  for (const char* t : {"0.5", "1.5", "2.5"}) EXPECT_TRUE(fs::exists(dir.path / "three" / t / "p")) << t;
+  EXPECT_FALSE(fs::exists(dir.path / "three" / "3.5"));
+  EXPECT_EQ(slurp(dir.path / "three" / "0.5" / "p"), slurp(dir.path / "one" / "0.5" / "p"));
+  EXPECT_EQ(slurp(dir.path / "three" / "0.5" / "U"), slurp(dir.path / "one" / "0.5" / "U"));
+  const auto p0 = read_internal_field(dir.path / "three" / "0.5" / "p", 1);
+  const auto p2 = read_internal_field(dir.path / "three" / "2.5" / "p", 1);
+  ASSERT_EQ(p0.size(), p2.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < p0.size(); ++i) differ += p0[i] != p2[i];
+  EXPECT_GT(differ, p0.size() * 9 / 10);
+  const auto u0 = read_internal_field(dir.path / "three" / "0.5" / "U", 3);
+  const auto u1 = read_internal_field(dir.path / "three" / "1.5" / "U", 3);
+  for (size_t i = 0; i < u0.size(); i += 3) ASSERT_NEAR(u1[i], 1.05 * u0[i], 1e-12 * (1 + std::fabs(u0[i]))) << i;
+  EXPECT_NE(run_synth(dir.str("bad") + " --times 0 " + kShape), 0);
+  EXPECT_NE(run_synth(dir.str("bad") + " --times 3 --no-fields " + kShape), 0);
 }
 
 TEST(SynthCase, NoFieldsWritesOnlyTheMesh) {

@@ -8,6 +8,8 @@
 //   Ux = 10 * max(zeta, 0)^(1/4)                       (a power-law wind profile)
 //   Uy = cos(2 pi xi) * sin(2 pi eta)
 //   Uz = 0.5 * sin(pi xi) * sin(pi zeta)
+// At the k-th time of --times N (k = 0 for the first, and for a single time) the pattern moves
+// and the wind grows: xi - k/10 replaces xi in p and Uy, and Ux is scaled by (1 + k/20).
 // The generator evaluates them at each cell's centroid, computed from the point coordinates exactly as
 // written (after --offset, --scalar-bits 32 or --precision rounding): every cell is an axis-aligned box
 // (split-hex polyhedra included: their faces are coplanar), so the centroid is the box centre, which is
@@ -32,16 +34,17 @@ inline std::array<double, 3> normalised(const Domain& d, double x, double y, dou
   return {(x - d.origin[0]) / d.size[0], (y - d.origin[1]) / d.size[1], (z - d.origin[2]) / d.size[2]};
 }
 
-inline double pressure(const Domain& d, double x, double y, double z) {
+inline double pressure(const Domain& d, double x, double y, double z, int k = 0) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const auto [xi, eta, zeta] = normalised(d, x, y, z);
-  return std::sin(kTwoPi * xi) * std::cos(kTwoPi * eta) + zeta;
+  return std::sin(kTwoPi * (xi - 0.1 * k)) * std::cos(kTwoPi * eta) + zeta;
 }
 
-inline std::array<double, 3> velocity(const Domain& d, double x, double y, double z) {
+inline std::array<double, 3> velocity(const Domain& d, double x, double y, double z, int k = 0) {
   constexpr double kPi = std::numbers::pi;
   const auto [xi, eta, zeta] = normalised(d, x, y, z);
-  return {10.0 * std::pow(std::max(zeta, 0.0), 0.25), std::cos(2.0 * kPi * xi) * std::sin(2.0 * kPi * eta),
+  return {10.0 * std::pow(std::max(zeta, 0.0), 0.25) * (1.0 + 0.05 * k),
+          std::cos(2.0 * kPi * (xi - 0.1 * k)) * std::sin(2.0 * kPi * eta),
           0.5 * std::sin(kPi * xi) * std::sin(kPi * zeta)};
 }
 

@@ -20,9 +20,11 @@ uint64_t write_owner_neighbour(const SubMesh& m, const fs::path& mesh_dir, const
 uint64_t write_boundary(const SubMesh& m, const fs::path& mesh_dir, const FoamFormat& fmt);
 
 // Analytic p in a time directory; cells whose base cell index is in nan_base get NaN (first child only).
-uint64_t write_pressure(const SubMesh& m, const fs::path& time_dir, const std::string& time, const FoamFormat& fmt,
-                        const std::unordered_set<int64_t>& nan_base);
-uint64_t write_velocity(const SubMesh& m, const fs::path& time_dir, const std::string& time, const FoamFormat& fmt);
+// `k`: the time's position among --times (analytic.hpp).
+uint64_t write_pressure(const SubMesh& m, const fs::path& time_dir, const std::string& time, int k,
+                        const FoamFormat& fmt, const std::unordered_set<int64_t>& nan_base);
+uint64_t write_velocity(const SubMesh& m, const fs::path& time_dir, const std::string& time, int k,
+                        const FoamFormat& fmt);
 // 0/p and 0/U with uniform values.
 uint64_t write_uniform_fields(const SubMesh& m, const fs::path& zero_dir, const FoamFormat& fmt);
 

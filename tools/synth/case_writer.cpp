@@ -199,9 +199,10 @@ CaseSummary write_case(const Options& o) {
     const SubMesh& m = *meshes[p];
     const fs::path dir = nprocs > 1 ? root / ("processor" + std::to_string(p)) : root;
     const fs::path mesh_dir = dir / "constant" / "polyMesh";
-    const fs::path time_dir = dir / o.time, zero_dir = dir / "0";
+    const fs::path zero_dir = dir / "0";
     fs::create_directories(mesh_dir);
-    if (o.fields) fs::create_directories(time_dir);
+    if (o.fields)
+      for (int k = 0; k < o.times; ++k) fs::create_directories(dir / time_name(o, k));
     if (o.zero_dir) fs::create_directories(zero_dir);
     const std::string prefix = nprocs > 1 ? "processor" + std::to_string(p) + "/" : "";
     // The biggest files first, so that the pool stays busy until the end.
@@ -212,11 +213,13 @@ CaseSummary write_case(const Options& o) {
         {prefix + "constant/polyMesh/points", [&m, mesh_dir, fmt] { return write_points(m, mesh_dir, fmt); }});
     jobs.push_back(
         {prefix + "constant/polyMesh/boundary", [&m, mesh_dir, fmt] { return write_boundary(m, mesh_dir, fmt); }});
-    if (o.fields) {
+    for (int k = 0; o.fields && k < o.times; ++k) {
+      const std::string time = time_name(o, k);
+      const fs::path time_dir = dir / time;
       jobs.push_back(
-          {prefix + o.time + "/U", [&m, time_dir, fmt, &o] { return write_velocity(m, time_dir, o.time, fmt); }});
-      jobs.push_back({prefix + o.time + "/p", [&m, time_dir, fmt, &o, &nan_base] {
-                        return write_pressure(m, time_dir, o.time, fmt, nan_base);
+          {prefix + time + "/U", [&m, time_dir, time, k, fmt] { return write_velocity(m, time_dir, time, k, fmt); }});
+      jobs.push_back({prefix + time + "/p", [&m, time_dir, time, k, fmt, &nan_base] {
+                        return write_pressure(m, time_dir, time, k, fmt, nan_base);
                       }});
     }
     if (o.zero_dir)

@@ -59,8 +59,8 @@ void for_each_centre(const SubMesh& m, F&& f) {
 
 }  // namespace
 
-uint64_t write_pressure(const SubMesh& m, const fs::path& time_dir, const std::string& time, const FoamFormat& fmt,
-                        const std::unordered_set<int64_t>& nan_base) {
+uint64_t write_pressure(const SubMesh& m, const fs::path& time_dir, const std::string& time, int k,
+                        const FoamFormat& fmt, const std::unordered_set<int64_t>& nan_base) {
   const Grid& g = m.grid();
   OutFile out(time_dir / "p", fmt);
   field_head(out, "volScalarField", time, "p", "[0 2 -2 0 0 0 0]");
@@ -71,34 +71,35 @@ uint64_t write_pressure(const SubMesh& m, const fs::path& time_dir, const std::s
     if (!nan_base.empty() && first_child && nan_base.count(m.global_base_index(b[0], b[1], b[2]))) {
       out.scalar(std::numeric_limits<double>::quiet_NaN());
     } else {
-      out.scalar(analytic::pressure(g.domain, x, y, z));
+      out.scalar(analytic::pressure(g.domain, x, y, z, k));
     }
   });
   out.end_list();
   out.put(";\n\n");
   boundary_field(out, m, "scalar", [&](const Face& f) {
     const auto c = face_centre(g, f);
-    out.scalar(analytic::pressure(g.domain, c[0], c[1], c[2]));
+    out.scalar(analytic::pressure(g.domain, c[0], c[1], c[2], k));
   });
   write_footer(out);
   return out.close();
 }
 
-uint64_t write_velocity(const SubMesh& m, const fs::path& time_dir, const std::string& time, const FoamFormat& fmt) {
+uint64_t write_velocity(const SubMesh& m, const fs::path& time_dir, const std::string& time, int k,
+                        const FoamFormat& fmt) {
   const Grid& g = m.grid();
   OutFile out(time_dir / "U", fmt);
   field_head(out, "volVectorField", time, "U", "[0 1 -1 0 0 0 0]");
   out.put("internalField   nonuniform List<vector> \n");
   out.begin_list(m.cells());
   for_each_centre(m, [&](double x, double y, double z, const std::array<int, 3>&, const std::array<int, 3>&) {
-    const auto u = analytic::velocity(g.domain, x, y, z);
+    const auto u = analytic::velocity(g.domain, x, y, z, k);
     out.vector(u[0], u[1], u[2]);
   });
   out.end_list();
   out.put(";\n\n");
   boundary_field(out, m, "vector", [&](const Face& f) {
     const auto c = face_centre(g, f);
-    const auto u = analytic::velocity(g.domain, c[0], c[1], c[2]);
+    const auto u = analytic::velocity(g.domain, c[0], c[1], c[2], k);
     out.vector(u[0], u[1], u[2]);
   });
   write_footer(out);

@@ -105,6 +105,9 @@ Options parse_options(const std::vector<std::string>& args) {
       auto [ptr, ec] = std::from_chars(o.time.data(), o.time.data() + o.time.size(), t);
       if (ec != std::errc{} || ptr != o.time.data() + o.time.size() || !std::isfinite(t) || t < 0)
         bad(a, "expected a non-negative time such as 1, 0.5 or 400, got '" + o.time + "'");
+    } else if (a == "--times") {
+      o.times = parse_number<int>(a, value());
+      if (o.times < 1 || o.times > 10000) bad(a, "expected a count of times 1..10000");
     } else if (a == "--zero-dir") {
       o.zero_dir = true;
     } else if (a == "--no-fields") {
@@ -137,7 +140,17 @@ Options parse_options(const std::vector<std::string>& args) {
   if (o.buildings < 0) bad("--buildings", "expected a count >= 0");
   if (o.nan_cells > 0 && !o.fields) bad("--nan-cells", "needs fields (remove --no-fields)");
   if (o.time == "0" && o.zero_dir) bad("--zero-dir", "the time directory is already 0");
+  if (o.times > 1 && !o.fields) bad("--times", "needs fields (remove --no-fields)");
   return o;
+}
+
+std::string time_name(const Options& o, int k) {
+  if (k == 0) return o.time;
+  double t = 0;
+  std::from_chars(o.time.data(), o.time.data() + o.time.size(), t);
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, t + k);
+  return std::string(buf, r.ptr);
 }
 
 std::string usage_text() {
@@ -172,6 +185,8 @@ Format
 
 Fields
   --time T                time directory of p and U (default 1)
+  --times N               write N time directories T, T+1, ..., T+N-1, each with its own p and U (the
+                          pattern moves and the wind grows from one to the next; default 1)
   --zero-dir              also write 0/ with uniform p 0 and U (0 0 0)
   --no-fields             mesh only
   --nan-cells K           put NaN into p of K cells chosen from --seed (written 'nan' in ASCII, as OpenFOAM
@@ -179,6 +194,7 @@ Fields
   Analytic fields at each cell centroid, xi=(x-ox)/LX, eta=(y-oy)/LY, zeta=(z-oz)/LZ with o = origin+offset:
     p  = sin(2 pi xi) cos(2 pi eta) + zeta
     U  = (10 max(zeta,0)^0.25,  cos(2 pi xi) sin(2 pi eta),  0.5 sin(pi xi) sin(pi zeta))
+  at the k-th time (k = 0 first) xi - k/10 replaces xi in p and Uy, and Ux is scaled by 1 + k/20.
   (see tools/synth/analytic.hpp). All patches are zeroGradient; processor patches carry face-centre values.
 
 Other

@@ -30,6 +30,7 @@ struct Options {
   int gzip_level = 1;
   int decompose = 0;  // 0 or 1: not decomposed
   std::string time = "1";
+  int times = 1;  // --times N: time directories time, time+1, ..., each with its own fields
   bool zero_dir = false;
   bool fields = true;
   int64_t nan_cells = 0;
@@ -38,6 +39,9 @@ struct Options {
   bool quiet = false;
   bool help = false;
 };
+
+// The name of the k-th time directory: --time + k, as OpenFOAM would write it (shortest form).
+std::string time_name(const Options& o, int k);
 
 // Parses argv; throws std::invalid_argument with a message naming the option on bad input.
 Options parse_options(const std::vector<std::string>& args);
