@@ -6,3 +6,10 @@ target_link_libraries(bench_build PRIVATE nlohmann_json::nlohmann_json cfdtiles_
 target_compile_definitions(bench_build PRIVATE CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
                                                CFDTILES_TESTDATA="${CFDTILES_TESTDATA}")
 add_dependencies(bench_build cfdtiles-preprocess cfdtiles-synth)
+
+# bench_times: N times of a generated case in one build (--times all) against N single-time
+# builds; prints the cost of each extra time relative to one build and the peak RSS.
+add_executable(bench_times bench_times.cpp)
+target_link_libraries(bench_times PRIVATE nlohmann_json::nlohmann_json cfdtiles_warnings)
+target_compile_definitions(bench_times PRIVATE CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+add_dependencies(bench_times cfdtiles-preprocess cfdtiles-synth)

@@ -1,77 +1,30 @@
-// Benchmark of `cfdtiles-preprocess build` (issue 3). For each generated case (cells x format)
+// Benchmark of `cfdtiles-preprocess build`. For each generated case (cells x format)
 // it runs the build as a child process, measures wall time and peak RSS (wait4), and reads
 // the per-phase seconds from the manifest's "build" section.
 //
 //   bench_build [--work DIR] [--cells 1000000,8000000] [--formats binary,ascii]
 //               [--region-size M] [--max-lod L] [--memory-budget 512M] [--threads N] [--keep]
 //
-// Goals (issue 3, 2-core machine): >= 2 M cells/s end to end on binary input with LoDs 0-5,
+// Goals (2-core machine): >= 2 M cells/s end to end on binary input with LoDs 0-5,
 // peak RSS <= 512 MiB, RSS flat (+-20 %) from 1 M to 8 M cells.
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "child.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Child {
-  int status = -1;
-  double seconds = 0;      // wall
-  double cpu_seconds = 0;  // user + system: meaningful even when other jobs share the cores
-  long peak_rss = 0;
-};
-
-Child run(std::vector<std::string> argv, const fs::path& log) {
-  if (argv[0].front() != '/') argv[0] = std::string(CFDTILES_BIN_DIR) + "/" + argv[0];
-  const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    std::vector<char*> args;
-    for (auto& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  struct rusage ru {};
-  ::wait4(pid, &status, 0, &ru);
-  Child c;
-  c.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  c.peak_rss = ru.ru_maxrss * 1024L;
-  c.cpu_seconds = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                  static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
-  return c;
-}
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
-  return out;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using cfdtiles::bench::Child;
+using cfdtiles::bench::run;
+using cfdtiles::bench::slurp;
+using cfdtiles::bench::split;
 
 double mcps(double cells, double s) { return s > 0 ? cells / s / 1e6 : 0; }
 

@@ -1,6 +1,9 @@
 #include "cfdtiles/build/memory_plan.hpp"
 
 #include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
 
 #include <algorithm>
 #include <stdexcept>
@@ -57,6 +60,15 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
   p.regions_per_part = std::clamp<int64_t>(std::min(per_part, balanced), 1, std::max<int64_t>(1, regions));
   p.pyramid_cache_bytes = halo ? budget / 4 : 0;
   return p;
+}
+
+uint64_t current_rss_bytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long long size = 0, resident = 0;
+  const int got = std::fscanf(f, "%llu %llu", &size, &resident);
+  std::fclose(f);
+  return got == 2 ? resident * static_cast<uint64_t>(::sysconf(_SC_PAGESIZE)) : 0;
 }
 
 uint64_t peak_rss_bytes() {

@@ -31,5 +31,7 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
 
 // Peak resident set size of this process so far (getrusage), bytes.
 uint64_t peak_rss_bytes();
+// Resident set size of this process now (/proc/self/statm), bytes; 0 where unknown.
+uint64_t current_rss_bytes();
 
 }  // namespace cfdtiles::build
