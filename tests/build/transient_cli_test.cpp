@@ -181,6 +181,24 @@ TEST_F(Transient, EveryTimeMatchesTheReferenceAndIsServedByName) {
   EXPECT_EQ(m.regions.size(), 8u);
   expect_tiles_match_reference(out, cavity().dir);
 
+  // A static client finds tile (t, region at position s of "regions", quantity q, lod l) at
+  // entry ((t * R + s) * Q + q) * (L + 1) + l of tiles.idx, without searching.
+  {
+    std::string err;
+    auto idx = PackReader::open(out, err);
+    ASSERT_TRUE(idx) << err;
+    const size_t R = m.regions.size(), Q = m.quantities.size(), L1 = static_cast<size_t>(m.max_lod) + 1;
+    ASSERT_EQ(idx->entries().size(), m.times.size() * R * Q * L1);
+    for (size_t t = 0; t < m.times.size(); ++t)
+      for (size_t si = 0; si < R; ++si)
+        for (size_t q = 0; q < Q; ++q)
+          for (size_t l = 0; l < L1; ++l) {
+            const IndexEntry& e = idx->entries()[((t * R + si) * Q + q) * L1 + l];
+            ASSERT_EQ(e.key(), (TileKey{static_cast<uint32_t>(t), static_cast<uint32_t>(m.regions[si].id),
+                                        static_cast<uint16_t>(q), static_cast<uint8_t>(l)}));
+          }
+  }
+
   // One time built alone gives that time's tiles of the series, byte for byte.
   const fs::path one = tmp.path() / "one";
   ASSERT_EQ(build(cavity().dir, one, {"--time", "0.02", "--region-size", "0.05", "--max-lod", "3"}).status, 0);

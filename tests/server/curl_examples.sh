@@ -15,7 +15,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 # has PATTERN: stdin contains PATTERN (reads all of stdin, so curl never gets SIGPIPE under pipefail)
 has() { grep -c -e "$1" >/dev/null; }
 
-"$writer" "$tmp/wind"
+"$writer" "$tmp/wind" 0 0.01 0.02
 "$serve" --data "$tmp/wind" --port 0 >"$tmp/out" 2>"$tmp/err" &
 pid=$!
 for _ in $(seq 100); do grep -q '^listening on ' "$tmp/out" && break; sleep 0.05; done
@@ -48,6 +48,18 @@ curl -sI "$base/api/datasets/wind/tiles/0/U/2" | has '^X-Tile-Shape: 6,6,6,3' ||
 curl -s "$base/metrics" | has '^cfdtiles_requests_total{route="tile",status="200"}' || fail "metrics"
 # Errors are JSON
 curl -s "$base/api/datasets/wind/tiles/x/p/0" | has '"error": "Bad Request"' || fail "JSON error"
+# Times: the names in the manifest, a tile of one time, its ETag and X-Tile-Time, a time not there
+curl -s "$base/api/datasets/wind" | python3 -c 'import json,sys; print(json.load(sys.stdin)["times"])' |
+  has "\['0', '0.01', '0.02'\]" || fail "manifest times"
+if command -v zstd >/dev/null; then
+  n=$(curl -s "$base/api/datasets/wind/tiles/0/p/2?time=0.02" | zstd -d | wc -c)
+  [[ $n == 864 ]] || fail "zstd -d of a tile of time 0.02 gave $n bytes"
+fi
+e1=$(curl -sI "$base/api/datasets/wind/tiles/0/p/2?time=0.01" | tr -d '\r' | sed -n 's/^[Ee][Tt]ag: //p')
+e2=$(curl -sI "$base/api/datasets/wind/tiles/0/p/2?time=0.02" | tr -d '\r' | sed -n 's/^[Ee][Tt]ag: //p')
+[[ -n $e1 && $e1 != "$e2" ]] || fail "ETags of two times: '$e1' '$e2'"
+curl -sI "$base/api/datasets/wind/tiles/0/p/2?time=0.02" | has '^X-Tile-Time: 0.02' || fail "X-Tile-Time"
+curl -s "$base/api/datasets/wind/tiles/0/p/2?time=9" | has '"times": \["0", "0.01", "0.02"\]' || fail "404 times"
 
 kill -TERM "$pid"
 wait "$pid" || fail "exit status $? after SIGTERM"
