@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "child.hpp"
+#include "bench_util.hpp"
 
 namespace fs = std::filesystem;
 
@@ -31,41 +31,15 @@ double mcps(double cells, double s) { return s > 0 ? cells / s / 1e6 : 0; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  fs::path work = fs::temp_directory_path() / "cfdtiles-bench-build";
-  std::string cells_list = "1000000,8000000", formats = "binary,ascii", region = "50", lod = "5", budget = "512M",
-              threads;
-  bool keep = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "bench_build: " << a << " needs a value\n";
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--work")
-      work = value();
-    else if (a == "--cells")
-      cells_list = value();
-    else if (a == "--formats")
-      formats = value();
-    else if (a == "--region-size")
-      region = value();
-    else if (a == "--max-lod")
-      lod = value();
-    else if (a == "--memory-budget")
-      budget = value();
-    else if (a == "--threads")
-      threads = value();
-    else if (a == "--keep")
-      keep = true;
-    else {
-      std::cerr << "usage: bench_build [--work DIR] [--cells N,N] [--formats binary,ascii] [--region-size M]\n"
-                   "                   [--max-lod L] [--memory-budget SIZE] [--threads N] [--keep]\n";
-      return 2;
-    }
-  }
+  const cfdtiles::bench::Args options(
+      argc, argv, {"work", "cells", "formats", "region-size", "max-lod", "memory-budget", "threads"}, {"keep"},
+      "usage: bench_build [--work DIR] [--cells N,N] [--formats binary,ascii] [--region-size M]\n"
+      "                   [--max-lod L] [--memory-budget SIZE] [--threads N] [--keep]\n");
+  const fs::path work = options.get("work", (fs::temp_directory_path() / "cfdtiles-bench-build").string());
+  const std::string cells_list = options.get("cells", "1000000,8000000"), formats = options.get("formats", "binary,ascii"),
+                    region = options.get("region-size", "50"), lod = options.get("max-lod", "5"),
+                    budget = options.get("memory-budget", "512M"), threads = options.get("threads", "");
+  const bool keep = options.flag("keep");
   fs::create_directories(work);
   const char* head = "%-30s %9s %8s | %7s %7s %7s %7s | %10s %8s | %8s %8s %7s | %9s\n";
   std::printf(head, "case", "cells", "wall s", "read", "bin", "lod", "write", "end-to-end", "per CPU-s", "in MB",

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "child.hpp"
+#include "bench_util.hpp"
 
 namespace fs = std::filesystem;
 using cfdtiles::bench::Child;
@@ -47,40 +47,15 @@ double parse_bytes(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  fs::path work = fs::temp_directory_path() / "cfdtiles-bench-times";
-  std::string cells = "1000000", region = "50", lod = "5", budget = "512M", threads;
-  int times = 10, runs = 3;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "bench_times: " << a << " needs a value\n";
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--work")
-      work = value();
-    else if (a == "--cells")
-      cells = value();
-    else if (a == "--times")
-      times = std::atoi(value().c_str());
-    else if (a == "--runs")
-      runs = std::atoi(value().c_str());
-    else if (a == "--region-size")
-      region = value();
-    else if (a == "--max-lod")
-      lod = value();
-    else if (a == "--memory-budget")
-      budget = value();
-    else if (a == "--threads")
-      threads = value();
-    else {
-      std::cerr << "usage: bench_times [--work DIR] [--cells N] [--times N] [--runs R] [--region-size M]\n"
-                   "                   [--max-lod L] [--memory-budget SIZE] [--threads N]\n";
-      return 2;
-    }
-  }
+  const cfdtiles::bench::Args options(
+      argc, argv, {"work", "cells", "times", "runs", "region-size", "max-lod", "memory-budget", "threads"}, {},
+      "usage: bench_times [--work DIR] [--cells N] [--times N] [--runs R] [--region-size M]\n"
+      "                   [--max-lod L] [--memory-budget SIZE] [--threads N]\n");
+  const fs::path work = options.get("work", (fs::temp_directory_path() / "cfdtiles-bench-times").string());
+  const std::string cells = options.get("cells", "1000000"), region = options.get("region-size", "50"),
+                    lod = options.get("max-lod", "5"), budget = options.get("memory-budget", "512M"),
+                    threads = options.get("threads", "");
+  const int times = options.get_int("times", 10), runs = options.get_int("runs", 3);
   if (times < 2 || runs < 1) {
     std::cerr << "bench_times: --times >= 2 and --runs >= 1\n";
     return 2;
@@ -114,10 +89,10 @@ int main(int argc, char** argv) {
 
   std::printf("%d times of %s cells (binary, region %s m, LoD 0-%s, budget %s), %d alternating runs\n", times,
               cells.c_str(), region.c_str(), lod.c_str(), budget.c_str(), runs);
-  const char* head = "%-4s %9s %9s %8s | %9s %9s %8s | %9s %9s | %9s %9s\n";
+  const char* head = "%-4s %9s %9s %8s | %9s %9s %8s | %9s %9s | %9s %9s %9s\n";
   std::printf(head, "run", "series s", "CPU s", "RSS MiB", "singles s", "CPU s", "max RSS", "first s", "extra s",
-              "extra/1st", "vs N sep.");
-  std::vector<double> series_s, series_cpu, singles_s, singles_cpu, first_s, extra_s, ratio_v, speedup_v;
+              "extra/1st", "CPU ratio", "vs N sep.");
+  std::vector<double> series_s, series_cpu, singles_s, singles_cpu, first_s, extra_s, ratio_v, cpu_ratio_v, speedup_v;
   long series_rss = 0, single_rss = 0;
   std::vector<double> per_time_median;
   for (int r = 0; r < runs; ++r) {
@@ -140,6 +115,7 @@ int main(int argc, char** argv) {
     // The first time's build: the mean single build (every single build reads the mesh again).
     const double one_build = walls / times;
     const double extra = (s.seconds - one_build) / (times - 1);
+    const double one_cpu = cpus / times, extra_cpu = (s.cpu_seconds - one_cpu) / (times - 1);
     series_s.push_back(s.seconds);
     series_cpu.push_back(s.cpu_seconds);
     singles_s.push_back(walls);
@@ -147,26 +123,29 @@ int main(int argc, char** argv) {
     first_s.push_back(one_build);
     extra_s.push_back(extra);
     ratio_v.push_back(extra / one_build);
+    cpu_ratio_v.push_back(extra_cpu / one_cpu);
     speedup_v.push_back(walls / s.seconds);
     series_rss = std::max(series_rss, s.peak_rss);
     single_rss = std::max(single_rss, rss);
     if (per_time_median.empty()) per_time_median.assign(per_time.size(), 0);
     for (size_t t = 0; t < per_time.size(); ++t) per_time_median[t] += per_time[t] / runs;
-    std::printf("%-4d %9.2f %9.2f %8.1f | %9.2f %9.2f %8.1f | %9.2f %9.2f | %9.3f %8.2fx\n", r + 1, s.seconds,
+    std::printf("%-4d %9.2f %9.2f %8.1f | %9.2f %9.2f %8.1f | %9.2f %9.2f | %9.3f %9.3f %8.2fx\n", r + 1, s.seconds,
                 s.cpu_seconds, s.peak_rss / 1048576.0, walls, cpus, rss / 1048576.0, one_build, extra,
-                extra / one_build, walls / s.seconds);
+                extra / one_build, extra_cpu / one_cpu, walls / s.seconds);
     std::fflush(stdout);
   }
-  std::printf("%-4s %9.2f %9.2f %8.1f | %9.2f %9.2f %8.1f | %9.2f %9.2f | %9.3f %8.2fx\n", "med", median(series_s),
-              median(series_cpu), series_rss / 1048576.0, median(singles_s), median(singles_cpu),
-              single_rss / 1048576.0, median(first_s), median(extra_s), median(ratio_v), median(speedup_v));
+  std::printf("%-4s %9.2f %9.2f %8.1f | %9.2f %9.2f %8.1f | %9.2f %9.2f | %9.3f %9.3f %8.2fx\n", "med",
+              median(series_s), median(series_cpu), series_rss / 1048576.0, median(singles_s), median(singles_cpu),
+              single_rss / 1048576.0, median(first_s), median(extra_s), median(ratio_v), median(cpu_ratio_v),
+              median(speedup_v));
   std::printf("\nper-time seconds inside the series build (manifest build.times.seconds, mean of the runs):");
   for (double v : per_time_median) std::printf(" %.3f", v);
   std::printf(
       "\nseries s: one build of all %d times; singles s: the %d builds of one time each (max RSS: the largest);\n"
       "first s: their mean (one time's build, mesh included); extra s = (series - first) / (N - 1): what each\n"
-      "time after the first costs; extra/1st: goal <= 0.5. RSS MiB: peak RSS of the series build (budget %s =\n"
-      "%.0f MiB, goal: within it and no higher than one time's). CPU s = user + system of the child(ren).\n",
+      "time after the first costs; extra/1st: goal <= 0.5; CPU ratio: the same in CPU seconds (user + system of\n"
+      "the children), the figure to trust when other jobs share the cores. RSS MiB: peak RSS of the series build\n"
+      "(budget %s = %.0f MiB, goal: within it and no higher than one time's).\n",
       times, times, budget.c_str(), parse_bytes(budget) / 1048576.0);
   fs::remove_all(work / "series.ds");
   fs::remove_all(work / "single.ds");

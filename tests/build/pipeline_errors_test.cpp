@@ -135,39 +135,6 @@ TEST_F(Errors, CancelLeavesNothing) {
   EXPECT_EQ(testing::count_prefixed(tmp.path(), "ds.tmp"), 0);
 }
 
-// Cells computed on the fly: nothing is held in memory by the source.
-class GeneratedSource : public CellSource {
- public:
-  explicit GeneratedSource(int64_t cells) : cells_(cells) {}
-  const std::vector<QuantitySpec>& quantities() const override { return q_; }
-  int64_t cell_count() const override { return cells_; }
-  size_t piece_count() const override { return 1; }
-  std::unique_ptr<PieceReader> open_piece(size_t, uint64_t, unsigned) const override {
-    return std::make_unique<Reader>(cells_);
-  }
-
- private:
-  struct Reader : PieceReader {
-    explicit Reader(int64_t n) : n_(n) {}
-    bool next(CellChunk& chunk, size_t max_cells) override {
-      chunk.centres.clear();
-      chunk.values.assign(2, {});
-      for (; i_ < n_ && chunk.centres.size() < max_cells; ++i_) {
-        const double t = static_cast<double>(i_);
-        const glm::dvec3 c(std::fmod(t * 0.618034, 1.0) * 100, std::fmod(t * 0.414214, 1.0) * 100,
-                           std::fmod(t * 0.302776, 1.0) * 50);
-        chunk.centres.push_back(c);
-        chunk.values[0].push_back(std::sin(c.x) + c.z);
-        for (double v : {c.x, c.y, -c.z}) chunk.values[1].push_back(v);
-      }
-      return !chunk.centres.empty();
-    }
-    int64_t n_, i_ = 0;
-  };
-  int64_t cells_;
-  std::vector<QuantitySpec> q_ = testing::p_and_u();
-};
-
 SourceInfo generated_info() {
   SourceInfo s = info();
   s.point_bounds = Box{{0, 0, 0}, {100, 100, 50}};
@@ -192,7 +159,7 @@ TEST_F(Errors, FullDiskIsAClearErrorAndLeavesNothing) {
       256 << 10, 256 << 10
     };
     ::setrlimit(RLIMIT_FSIZE, &lim);
-    GeneratedSource gen(200000);  // 8.4 MB of buckets
+    testing::GeneratedCells gen(200000);  // 8.4 MB of buckets
     try {
       run_build(gen, nullptr, generated_info(), opts(out));
       return 1;
@@ -225,7 +192,7 @@ TEST_F(Errors, PeakMemoryStaysInsideTheBudgetWhenBucketsAreLarger) {
 #endif
   // 1.8 M cells x 42-byte records = 76 MB of buckets through a 64 MiB budget.
   const auto [status, rss] = in_child([&] {
-    GeneratedSource gen(1800000);
+    testing::GeneratedCells gen(1800000);
     auto o = opts(out);
     o.region_size = 25;  // 4 x 4 x 2 regions
     o.max_lod = 5;

@@ -231,47 +231,6 @@ TEST(Series, ATimeThatEmptiesARegionOrHasNanIsRefusedNamingIt) {
   EXPECT_THROW(run_build(src, nullptr, info({"0", "1"}), options(out)), std::invalid_argument);
 }
 
-// Cells computed on the fly (nothing held by the source), `times` times of them.
-class GeneratedSeries : public CellSource {
- public:
-  GeneratedSeries(int64_t cells, size_t times) : cells_(cells), times_(times) {}
-  const std::vector<QuantitySpec>& quantities() const override { return q_; }
-  int64_t cell_count() const override { return cells_; }
-  size_t piece_count() const override { return 1; }
-  size_t time_count() const override { return times_; }
-  std::unique_ptr<PieceReader> open_piece(size_t, uint64_t, unsigned) const override {
-    return std::make_unique<Reader>(cells_, 0, true);
-  }
-  std::unique_ptr<PieceReader> open_values(size_t, size_t time, uint64_t, unsigned) const override {
-    return std::make_unique<Reader>(cells_, time, false);
-  }
-
- private:
-  struct Reader : PieceReader {
-    Reader(int64_t n, size_t time, bool centres) : n_(n), t_(static_cast<double>(time)), centres_(centres) {}
-    bool next(CellChunk& chunk, size_t max_cells) override {
-      chunk.centres.clear();
-      chunk.values.assign(2, {});
-      size_t k = 0;
-      for (; i_ < n_ && k < max_cells; ++i_, ++k) {
-        const double t = static_cast<double>(i_);
-        const glm::dvec3 c(std::fmod(t * 0.618034, 1.0) * 100, std::fmod(t * 0.414214, 1.0) * 100,
-                           std::fmod(t * 0.302776, 1.0) * 50);
-        if (centres_) chunk.centres.push_back(c);
-        chunk.values[0].push_back(std::sin(c.x + t_) + c.z);
-        for (double v : {c.x, c.y + t_, -c.z}) chunk.values[1].push_back(v);
-      }
-      return k > 0;
-    }
-    int64_t n_, i_ = 0;
-    double t_;
-    bool centres_;
-  };
-  int64_t cells_;
-  size_t times_;
-  std::vector<QuantitySpec> q_ = testing::p_and_u();
-};
-
 #if defined(__SANITIZE_ADDRESS__)
 #define CFDTILES_ASAN 1
 #elif defined(__has_feature)
@@ -284,7 +243,7 @@ class GeneratedSeries : public CellSource {
 long peak_rss_of(const fs::path& out, size_t times) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    GeneratedSeries gen(600000, times);
+    testing::GeneratedCells gen(600000, times);
     BuildOptions o = options(out);
     o.region_size = 25;  // 4 x 4 x 2 regions
     o.max_lod = 5;

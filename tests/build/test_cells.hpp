@@ -3,6 +3,7 @@
 // deterministic generator of cells with scalar p and vector U.
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -19,6 +20,34 @@ struct Cell {
   std::vector<double> v;  // all value slots (p, Ux, Uy, Uz)
 };
 
+// Cells held in memory read back in chunks of at most `cap` (odd sizes on purpose), with
+// their centres or values only.
+class CellsReader : public PieceReader {
+ public:
+  CellsReader(const std::vector<QuantitySpec>& q, const std::vector<Cell>& cells, bool centres, size_t cap)
+      : q_(q), cells_(cells), centres_(centres), cap_(cap) {}
+  bool next(CellChunk& chunk, size_t max_cells) override {
+    chunk.centres.clear();
+    chunk.values.assign(q_.size(), {});
+    if (at_ >= cells_.size()) return false;
+    const size_t end = std::min(cells_.size(), at_ + std::min(max_cells, cap_));
+    for (; at_ < end; ++at_) {
+      if (centres_) chunk.centres.push_back(cells_[at_].c);
+      size_t slot = 0;
+      for (size_t qi = 0; qi < q_.size(); ++qi)
+        for (int k = 0; k < q_[qi].components; ++k) chunk.values[qi].push_back(cells_[at_].v[slot++]);
+    }
+    return true;
+  }
+
+ private:
+  const std::vector<QuantitySpec>& q_;
+  const std::vector<Cell>& cells_;
+  bool centres_;
+  size_t cap_;
+  size_t at_ = 0;
+};
+
 class MemorySource : public CellSource {
  public:
   MemorySource(std::vector<QuantitySpec> q, std::vector<std::vector<Cell>> pieces)
@@ -31,32 +60,10 @@ class MemorySource : public CellSource {
   }
   size_t piece_count() const override { return pieces_.size(); }
   std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t, unsigned) const override {
-    return std::make_unique<Reader>(q_, pieces_.at(piece));
+    return std::make_unique<CellsReader>(q_, pieces_.at(piece), true, 7);
   }
 
  private:
-  class Reader : public PieceReader {
-   public:
-    Reader(const std::vector<QuantitySpec>& q, const std::vector<Cell>& cells) : q_(q), cells_(cells) {}
-    bool next(CellChunk& chunk, size_t max_cells) override {
-      chunk.centres.clear();
-      chunk.values.assign(q_.size(), {});
-      if (at_ >= cells_.size()) return false;
-      const size_t end = std::min(cells_.size(), at_ + std::min<size_t>(max_cells, 7));  // odd chunks on purpose
-      for (; at_ < end; ++at_) {
-        chunk.centres.push_back(cells_[at_].c);
-        size_t slot = 0;
-        for (size_t qi = 0; qi < q_.size(); ++qi)
-          for (int k = 0; k < q_[qi].components; ++k) chunk.values[qi].push_back(cells_[at_].v[slot++]);
-      }
-      return true;
-    }
-
-   private:
-    const std::vector<QuantitySpec>& q_;
-    const std::vector<Cell>& cells_;
-    size_t at_ = 0;
-  };
   std::vector<QuantitySpec> q_;
   std::vector<std::vector<Cell>> pieces_;
 };
@@ -76,31 +83,10 @@ class SeriesSource : public CellSource {
     return first_.open_piece(piece, m, t);
   }
   std::unique_ptr<PieceReader> open_values(size_t piece, size_t time, uint64_t, unsigned) const override {
-    return std::make_unique<Values>(q_, times_.at(time).at(piece));
+    return std::make_unique<CellsReader>(q_, times_.at(time).at(piece), false, 5);
   }
 
  private:
-  class Values : public PieceReader {
-   public:
-    Values(const std::vector<QuantitySpec>& q, const std::vector<Cell>& cells) : q_(q), cells_(cells) {}
-    bool next(CellChunk& chunk, size_t max_cells) override {
-      chunk.centres.clear();
-      chunk.values.assign(q_.size(), {});
-      if (at_ >= cells_.size()) return false;
-      const size_t end = std::min(cells_.size(), at_ + std::min<size_t>(max_cells, 5));
-      for (; at_ < end; ++at_) {
-        size_t slot = 0;
-        for (size_t qi = 0; qi < q_.size(); ++qi)
-          for (int k = 0; k < q_[qi].components; ++k) chunk.values[qi].push_back(cells_[at_].v[slot++]);
-      }
-      return true;
-    }
-
-   private:
-    const std::vector<QuantitySpec>& q_;
-    const std::vector<Cell>& cells_;
-    size_t at_ = 0;
-  };
   std::vector<QuantitySpec> q_;
   std::vector<std::vector<std::vector<Cell>>> times_;
   MemorySource first_;
@@ -110,6 +96,48 @@ inline std::vector<QuantitySpec> p_and_u() {
   return {QuantitySpec{"p", 1, {0, 2, -2, 0, 0, 0, 0}, "m^2 s^-2"},
           QuantitySpec{"U", 3, {0, 1, -1, 0, 0, 0, 0}, "m s^-1"}};
 }
+
+// Cells computed on the fly (nothing held by the source), `times` times of them: p and U of
+// time t are those of time 0 moved by t.
+class GeneratedCells : public CellSource {
+ public:
+  explicit GeneratedCells(int64_t cells, size_t times = 1) : cells_(cells), times_(times) {}
+  const std::vector<QuantitySpec>& quantities() const override { return q_; }
+  int64_t cell_count() const override { return cells_; }
+  size_t piece_count() const override { return 1; }
+  size_t time_count() const override { return times_; }
+  std::unique_ptr<PieceReader> open_piece(size_t, uint64_t, unsigned) const override {
+    return std::make_unique<Reader>(cells_, 0, true);
+  }
+  std::unique_ptr<PieceReader> open_values(size_t, size_t time, uint64_t, unsigned) const override {
+    return std::make_unique<Reader>(cells_, time, false);
+  }
+
+ private:
+  struct Reader : PieceReader {
+    Reader(int64_t n, size_t time, bool centres) : n_(n), t_(static_cast<double>(time)), centres_(centres) {}
+    bool next(CellChunk& chunk, size_t max_cells) override {
+      chunk.centres.clear();
+      chunk.values.assign(2, {});
+      size_t k = 0;
+      for (; i_ < n_ && k < max_cells; ++i_, ++k) {
+        const double t = static_cast<double>(i_);
+        const glm::dvec3 c(std::fmod(t * 0.618034, 1.0) * 100, std::fmod(t * 0.414214, 1.0) * 100,
+                           std::fmod(t * 0.302776, 1.0) * 50);
+        if (centres_) chunk.centres.push_back(c);
+        chunk.values[0].push_back(std::sin(c.x + t_) + c.z);
+        for (double v : {c.x, c.y + t_, -c.z}) chunk.values[1].push_back(v);
+      }
+      return k > 0;
+    }
+    int64_t n_, i_ = 0;
+    double t_;
+    bool centres_;
+  };
+  int64_t cells_;
+  size_t times_;
+  std::vector<QuantitySpec> q_ = p_and_u();
+};
 
 // n cells uniformly in [lo, hi) with smooth-ish values plus noise.
 inline std::vector<Cell> random_cells(size_t n, glm::dvec3 lo, glm::dvec3 hi, unsigned seed) {

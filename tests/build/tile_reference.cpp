@@ -88,33 +88,34 @@ const TileReference::Level& TileReference::owner(int64_t region, int lod, int64_
   return levels_.at(region)[static_cast<size_t>(lod)];
 }
 
-std::vector<double> TileReference::values(int64_t region, size_t quantity, int lod) const {
+template <class F>
+void TileReference::for_each_voxel(int64_t region, int lod, F&& f) const {
   const int64_t e = (int64_t{1} << lod) + 2 * halo_;
-  const auto c = static_cast<size_t>(components_[quantity]);
-  std::vector<double> out;
   for (int64_t k = 0; k < e; ++k)
     for (int64_t j = 0; j < e; ++j)
       for (int64_t i = 0; i < e; ++i) {
         size_t voxel = 0;
         bool clamped = false;
         const Level& lv = owner(region, lod, i, j, k, voxel, clamped);
-        for (size_t q = 0; q < c; ++q)
-          out.push_back(lv.values[voxel * static_cast<size_t>(slots_) + static_cast<size_t>(offset_[quantity]) + q]);
+        f(lv, voxel, clamped);
       }
+}
+
+std::vector<double> TileReference::values(int64_t region, size_t quantity, int lod) const {
+  const auto c = static_cast<size_t>(components_[quantity]);
+  const auto first = static_cast<size_t>(offset_[quantity]), slots = static_cast<size_t>(slots_);
+  std::vector<double> out;
+  for_each_voxel(region, lod, [&](const Level& lv, size_t voxel, bool) {
+    for (size_t q = 0; q < c; ++q) out.push_back(lv.values[voxel * slots + first + q]);
+  });
   return out;
 }
 
 std::vector<uint8_t> TileReference::flags(int64_t region, int lod) const {
-  const int64_t e = (int64_t{1} << lod) + 2 * halo_;
   std::vector<uint8_t> out;
-  for (int64_t k = 0; k < e; ++k)
-    for (int64_t j = 0; j < e; ++j)
-      for (int64_t i = 0; i < e; ++i) {
-        size_t voxel = 0;
-        bool clamped = false;
-        const Level& lv = owner(region, lod, i, j, k, voxel, clamped);
-        out.push_back(static_cast<uint8_t>(lv.inferred[voxel] | (clamped ? 2 : 0)));
-      }
+  for_each_voxel(region, lod, [&](const Level& lv, size_t voxel, bool clamped) {
+    out.push_back(static_cast<uint8_t>(lv.inferred[voxel] | (clamped ? 2 : 0)));
+  });
   return out;
 }
 

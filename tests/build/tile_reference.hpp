@@ -37,6 +37,9 @@ class TileReference {
   // The owner of tile voxel (i, j, k) of `region` at `lod`, and its local voxel; clamped
   // to the region itself when the owner has no cells.
   const Level& owner(int64_t region, int lod, int64_t i, int64_t j, int64_t k, size_t& voxel, bool& clamped) const;
+  // f(level, voxel, clamped) for every voxel of the tile, halo included, in (z, y, x) order.
+  template <class F>
+  void for_each_voxel(int64_t region, int lod, F&& f) const;
 
   RegionGrid grid_;
   int max_lod_, halo_;

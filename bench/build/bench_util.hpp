@@ -1,15 +1,20 @@
 #pragma once
-// What the build benchmarks share: a program of the build run as a child process (output to
-// a log file), its wall and CPU seconds and peak RSS (wait4), and small text helpers.
+// What the build benchmarks share: their command line (--name value options and flags), a
+// program of the build run as a child process (output to a log file) with its wall and CPU
+// seconds and peak RSS (wait4), and small text helpers.
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -49,6 +54,40 @@ inline Child run(std::vector<std::string> argv, const std::filesystem::path& log
                   static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
   return c;
 }
+
+// "--name value" for the names in `valued`, "--name" for those in `flags`; anything else
+// prints `usage` and exits 2.
+class Args {
+ public:
+  Args(int argc, char** argv, const std::set<std::string>& valued, const std::set<std::string>& flags,
+       const char* usage) {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      const std::string name = a.rfind("--", 0) == 0 ? a.substr(2) : std::string();
+      if (flags.count(name)) {
+        flags_.insert(name);
+      } else if (valued.count(name) && i + 1 < argc) {
+        values_[name] = argv[++i];
+      } else {
+        std::cerr << usage;
+        std::exit(2);
+      }
+    }
+  }
+  std::string get(const std::string& name, const std::string& fallback) const {
+    auto it = values_.find(name);
+    return it == values_.end() ? fallback : it->second;
+  }
+  int get_int(const std::string& name, int fallback) const {
+    auto it = values_.find(name);
+    return it == values_.end() ? fallback : std::atoi(it->second.c_str());
+  }
+  bool flag(const std::string& name) const { return flags_.count(name) > 0; }
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::set<std::string> flags_;
+};
 
 inline std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
