@@ -329,7 +329,10 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   m.source_path = info.path;
   m.source_cells = r.cells;
   m.source_decomposed = info.decomposed;
-  m.input_bytes = info.input_bytes + (base ? base->input_bytes : 0);
+  // An extended dataset's input is its own plus the new times' fields (the mesh is the same).
+  m.input_bytes = base ? base->input_bytes + (info.input_bytes - std::min(info.input_bytes, info.mesh_bytes))
+                       : info.input_bytes;
+  r.input_bytes = m.input_bytes;  // the reduction is the whole dataset's
   m.grid = grid;
   m.max_lod = o.max_lod;
   m.halo = o.halo;

@@ -167,7 +167,7 @@ SourceInfo describe_source(const foam::Case& c, const std::vector<std::string>& 
   info.decomposed = c.decomposed();
   for (size_t i = 0; i < c.piece_count(); ++i) {
     const foam::Piece& piece = c.piece(i);
-    info.input_bytes += regular_files_bytes(piece.root() / "constant" / "polyMesh");
+    info.mesh_bytes += regular_files_bytes(piece.root() / "constant" / "polyMesh");
     for (const auto& time : times)
       for (const auto& f : piece.fields(time)) {
         if (std::none_of(fields.begin(), fields.end(), [&](const foam::FieldInfo& w) { return w.name == f.name; }))
@@ -177,6 +177,7 @@ SourceInfo describe_source(const foam::Case& c, const std::vector<std::string>& 
         if (!ec) info.input_bytes += size;
       }
   }
+  info.input_bytes += info.mesh_bytes;
   if (!point_bounds) return info;
   const foam::Bounds b = c.point_bounds();
   if (b.empty()) throw std::runtime_error(c.dir().string() + ": the mesh has no points");

@@ -43,6 +43,7 @@ struct SourceInfo {
   std::vector<std::string> times;  // time directories read, one per time of the CellSource
   bool decomposed = false;
   uint64_t input_bytes = 0;  // mesh + field files read (all times)
+  uint64_t mesh_bytes = 0;   // the polyMesh files among them
   Box point_bounds;          // study area when no --bounds
 };
 
