@@ -2,6 +2,8 @@
 // Also cancellation, --force replacement, a full disk (RLIMIT_FSIZE in a child) and the
 // memory budget (peak RSS of a child building from generated cells, measured by wait4).
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -117,6 +119,23 @@ TEST_F(Errors, ExistingOutNeedsForceAndOnlyDatasetsAreReplaced) {
   o.out = other;
   expect_failure<std::runtime_error>(src, o, "not a cfdtiles dataset");
   EXPECT_TRUE(fs::exists(other / "holiday.jpg"));
+}
+
+// While one build is to replace OUT (it holds a flock on it), another is refused: two
+// --append runs would otherwise each publish the old times plus only their own.
+TEST_F(Errors, ASecondBuildReplacingTheSameOutIsRefused) {
+  run_build(src, nullptr, info(), opts(out));
+  const std::string first = testing::read_file(out / "manifest.json");
+  const int fd = ::open(out.c_str(), O_RDONLY | O_DIRECTORY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  auto o = opts(out);
+  o.force = true;
+  expect_failure<std::runtime_error>(src, o, "is being replaced by another build");
+  EXPECT_EQ(testing::read_file(out / "manifest.json"), first);
+  ::close(fd);
+  run_build(src, nullptr, info(), o);  // free again
+  EXPECT_TRUE(fs::exists(out / "manifest.json"));
 }
 
 TEST_F(Errors, UnwritableOut) {
