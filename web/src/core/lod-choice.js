@@ -26,9 +26,32 @@ export const NO_LOD = -1;
 export const HYSTERESIS = 0.2;  // in octaves of projected size (about 15 %)
 const BINS_PER_OCTAVE = 8;
 
+const F64 = new Float64Array(1);
+const U32 = new Uint32Array(F64.buffer);
+const HI = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1 ? 1 : 0;  // the exponent's word
+const TWO_OVER_LN2 = 2 / Math.LN2;
+
+/**
+ * log2(v) for a positive, finite v, within 6e-6 (the exponent from the float's bits, the mantissa
+ * m in [1, 2) by the series of atanh((m - 1) / (m + 1))); about 3x faster than Math.log2, which
+ * was a third of the per-region cost of a frame. The LoD rules only need it well inside the
+ * hysteresis band (0.2 octave).
+ */
+export function fastLog2(v) {
+  F64[0] = v;
+  const hi = U32[HI];
+  const e = (hi >>> 20) - 1023;
+  if (e === -1023 || e === 1024) return Math.log2(v);  // subnormal, zero, infinite, NaN
+  U32[HI] = (hi & 0x000fffff) | 0x3ff00000;
+  const m = F64[0];
+  const t = (m - 1) / (m + 1);
+  const t2 = t * t;
+  return e + TWO_OVER_LN2 * t * (1 + t2 * (1 / 3 + t2 * (1 / 5 + t2 * (1 / 7 + t2 / 9))));
+}
+
 /** log2 of the projected size, in pixels, of a region's LoD 0 voxel. */
 export function log2Projected(ext, dist, pxPerUnit) {
-  return Math.log2((ext * pxPerUnit) / Math.max(dist, ext * 1e-6));
+  return fastLog2((ext * pxPerUnit) / Math.max(dist, ext * 1e-6));
 }
 
 /**

@@ -207,3 +207,19 @@ test('sse stops at the finest LoD that holds information; finest does not', () =
   const full = createSim({manifest: one(), maxConcurrent: 0});
   assert.equal(full.regions.infoMax[0], 5);
 });
+
+test('fastLog2 stays within 6e-6 of Math.log2', async () => {
+  const {fastLog2} = await import('../../src/core/lod-choice.js');
+  let worst = 0;
+  for (let k = -2000; k <= 2000; ++k) {
+    for (const f of [1, 1.0001, 1.25, Math.SQRT2, 1.5, 1.9999]) {
+      const v = f * 2 ** (k / 10);
+      worst = Math.max(worst, Math.abs(fastLog2(v) - Math.log2(v)));
+    }
+  }
+  assert.ok(worst < 6e-6, `worst ${worst}`);
+  assert.equal(fastLog2(8), 3);
+  assert.equal(fastLog2(0), -Infinity);
+  assert.equal(fastLog2(Infinity), Infinity);
+  assert.equal(fastLog2(1e-310), Math.log2(1e-310));
+});
