@@ -23,15 +23,18 @@
 // window.cfdtiles (scripts, tests, the panel): stats(), getState(), setCamera({position, target,
 // up, fov}), setDataset(name), setQuantity(name), setMode(m), setIso(v), setRange(a, b),
 // setBudget(gpuBytes, cpuBytes = gpuBytes / 2), setParams(obj) (render parameters, pixelError,
-// barbSpacing, maxConcurrent), setStrategy('sse'|'finest'|'thesis'), setLods(kind, lods),
-// setOverview(ratio), resetView(), axisView(axis, sign), setFlyMode(bool), ready().
+// barbSpacing, rangePerTime, maxConcurrent), setStrategy('sse'|'finest'|'thesis'), setLods(kind,
+// lods), setOverview(ratio), setTime(name), stepTime(delta), play(), pause(), setSpeed(steps/s),
+// resetView(), axisView(axis, sign), setFlyMode(bool), ready() (methods in api.js).
 // Calls made before the first dataset is open wait for it (they return a promise then).
 // ready() resolves once nothing for the current view is queued, in flight or waiting to upload,
 // the camera has been still for SETTLE_MS, the buildings are loaded, and the frame drawn after
 // that is on the canvas: the same URL and camera then give the same pixels. Tiles that failed or
 // cannot fit the budget do not hold it back. It rejects when the dataset or renderer failed.
+import {createApi, paramsFor} from './api.js';
 import {Camera} from './core/camera.js';
 import {defaultQuantity, validateManifest, viewableQuantities} from './core/manifest.js';
+import {Playback} from './core/playback.js';
 import {DEFAULT_BARB_SPACING, DEFAULT_PIXEL_ERROR, STRATEGIES} from './core/policy.js';
 import {Session} from './core/session.js';
 import {createServerSource} from './core/source.js';
@@ -57,14 +60,6 @@ export function addPanelControls(fn) {
   if (panelInstance) fn(panelInstance.gui, window.cfdtiles);
 }
 
-/** Default display parameters for a quantity. */
-function paramsFor(q, previous) {
-  const vector = q.kind === 'vector';
-  const range = vector ? [0, q.max[3]] : [q.min, q.max];
-  const mode = vector ? 'barbs' : previous.mode === 'barbs' ? 'iso' : previous.mode;
-  return {...previous, quantity: q.name, mode, range, iso: (range[0] + range[1]) / 2};
-}
-
 export async function startApp(
     {canvas, overlayRoot, panelContainer = null, source = null, query = location.search}) {
   const args = new URLSearchParams(query);
@@ -75,59 +70,69 @@ export async function startApp(
     return args.has(name) && Number.isFinite(v) && v >= 0 ? v : fallback;
   };
   const overlay = createOverlay(overlayRoot);
-  const camera = new Camera();
-  let renderMod = null;
-  let renderer = null;
+  const budgetMB = Number(args.get('budget'));
+  // The state the API (api.js) and the frame loop share.
+  const st = {
+    camera: new Camera(),
+    renderMod: null,
+    renderer: null,
+    session: null,
+    playback: null,
+    datasets: [],
+    fatal: null,    // Error: renderer or dataset could not start
+    loading: null,  // promise of the dataset being opened
+    version: 0,     // bumps on every change that can alter what should be drawn
+    waiters: [],    // ready() calls: {version, resolve, reject}
+    frameMs: 0,
+    frames: 0,
+    strategy: STRATEGIES.includes(args.get('strategy')) ? args.get('strategy') : 'sse',
+    budgets: {gpuBytes: (budgetMB > 0 ? budgetMB : 512) * MB, cpuBytes: (budgetMB > 0 ? budgetMB / 2 : 256) * MB},
+    maxConcurrent: 6,
+    params: {
+      mode: 'iso',
+      quantity: null,
+      iso: null,
+      range: null,
+      rangePerTime: false,
+      colormap: 'viridis',
+      opacity: 0.05,
+      barbScale: 1,
+      barbFilter: {},
+      showInferred: false,
+      slice: null,
+      flags: false,
+      pixelError: num('pixelError', 0) > 0 ? num('pixelError', 0) : DEFAULT_PIXEL_ERROR,
+      barbSpacing: num('barbSpacing', 0) > 0 ? num('barbSpacing', 0) : DEFAULT_BARB_SPACING,
+    },
+    changed: () => {
+      st.version += 1;
+    },
+    showError: (msg) => overlay.error(msg),
+    syncPanel: () => {
+      if (panelInstance) panelInstance.sync(api.getState());
+    },
+    viewSize,
+    openDataset,
+    showTime,
+  };
   let legend = null;
-  let session = null;
-  let datasets = [];
-  let fatal = null;    // Error: renderer or dataset could not start
-  let loading = null;  // promise of the dataset being opened
   let geometryLoading = null;  // promise of the buildings being loaded
-  let version = 0;     // bumps on every change that can alter what should be drawn
   let renderedVersion = -1;
   let renderedSig = '';  // the tiles of the last frame drawn
   let lastRenderT = 0;
-  let frameMs = 0;
-  let frames = 0;
   let lastOverlay = 0;
-  let waiters = [];
-  let strategy = STRATEGIES.includes(args.get('strategy')) ? args.get('strategy') : 'sse';
-  const budgetMB = Number(args.get('budget'));
-  const budgets = {gpuBytes: (budgetMB > 0 ? budgetMB : 512) * MB, cpuBytes: (budgetMB > 0 ? budgetMB / 2 : 256) * MB};
-  let maxConcurrent = 6;
-  let params = {
-    mode: 'iso',
-    quantity: null,
-    iso: null,
-    range: null,
-    colormap: 'viridis',
-    opacity: 0.05,
-    barbScale: 1,
-    barbFilter: {},
-    showInferred: false,
-    slice: null,
-    flags: false,
-    pixelError: num('pixelError', 0) > 0 ? num('pixelError', 0) : DEFAULT_PIXEL_ERROR,
-    barbSpacing: num('barbSpacing', 0) > 0 ? num('barbSpacing', 0) : DEFAULT_BARB_SPACING,
-  };
 
-  const changed = () => {
-    version += 1;
-  };
-  const showError = (msg) => overlay.error(msg);
-
-  const controls = attachControls(canvas, camera, {
-    sceneSize: () => (session ? Math.hypot(...session.manifest.grid.region_size) * 2 : 100),
-    onChange: changed,
+  st.controls = attachControls(canvas, st.camera, {
+    sceneSize: () => (st.session ? Math.hypot(...st.session.manifest.grid.region_size) * 2 : 100),
+    onChange: st.changed,
     onKey: (k, shift) => {
-      if (!session) return;
+      if (!st.session) return;
       if (k === 'r')
         api.resetView();
       else if (k === 'x' || k === 'y' || k === 'z')
         api.axisView(k, shift ? -1 : 1);
       else if (k === 'f')
-        changed();
+        st.changed();
     },
   });
 
@@ -140,8 +145,8 @@ export async function startApp(
   }
 
   function settle(err) {
-    const list = waiters;
-    waiters = [];
+    const list = st.waiters;
+    st.waiters = [];
     for (const w of list) (err ? w.reject(err) : w.resolve(api.stats()));
   }
 
@@ -150,32 +155,36 @@ export async function startApp(
     const v = validateManifest(raw);
     if (!v.ok) throw new Error(`dataset '${name}': ${v.error}`);
     const manifest = v.manifest;
-    if (session) session.dispose();
-    session = null;
-    if (renderer) renderer.dispose();
-    renderer = renderMod.createRenderer(canvas, {manifest});
-    session = new Session({
+    if (st.session) st.session.dispose();
+    st.session = null;
+    if (st.renderer) st.renderer.dispose();
+    st.renderer = st.renderMod.createRenderer(canvas, {manifest});
+    const session = new Session({
       name,
       manifest,
       source,
       onChange: pump,
-      renderer,
-      budgets,
-      maxConcurrent,
-      strategy,
+      renderer: st.renderer,
+      budgets: st.budgets,
+      maxConcurrent: st.maxConcurrent,
+      strategy: st.strategy,
       // The first back-off after a failed request (doubling, capped); tests shorten it.
       retryBaseMs: num('retryAfter', 500),
     });
+    const first = session.times.indexOf(args.get('time'));
+    session.setTime(Math.max(0, first));
+    st.session = session;
+    st.playback = new Playback(session.times.length, session.time);
     const qs = viewableQuantities(manifest);
     const want = args.get('quantity');
-    params = paramsFor(qs.find((q) => q.name === want) ?? defaultQuantity(manifest), params);
+    st.params = paramsFor(qs.find((q) => q.name === want) ?? defaultQuantity(manifest), st.params, session.time);
     const mode = args.get('mode');
-    if (mode === 'iso' || mode === 'volume' || mode === 'barbs') params.mode = mode;
-    camera.aspect = viewSize().width / viewSize().height;
-    camera.reset(manifest.bounds);
-    changed();
+    if (mode === 'iso' || mode === 'volume' || mode === 'barbs') st.params.mode = mode;
+    st.camera.aspect = viewSize().width / viewSize().height;
+    st.camera.reset(manifest.bounds);
+    st.changed();
     geometryLoading = manifest.geometry && manifest.geometry.length ? loadGeometry(name, manifest) : null;
-    syncPanel();
+    st.syncPanel();
   }
 
   async function loadGeometry(name, manifest) {
@@ -184,22 +193,35 @@ export async function startApp(
       if (res.status === 404) return;
       if (!res.ok) throw new Error(`HTTP ${res.status}`);
       const buf = await res.arrayBuffer();
-      if (!session || session.name !== name) return;
-      const r = renderer.setGeometry(buf);
+      if (!st.session || st.session.name !== name) return;
+      const r = st.renderer.setGeometry(buf);
       if (r && r.ok === false) throw new Error(r.error);
-      changed();
+      st.changed();
     } catch (e) {
-      showError(`buildings not shown: ${e.message}`);
+      st.showError(`buildings not shown: ${e.message}`);
     } finally {
-      if (session && session.name === name) geometryLoading = null;
+      if (st.session && st.session.name === name) geometryLoading = null;
     }
+  }
+
+  /** Shows time index t (the API, the panel and playback); the colour range follows if per time. */
+  function showTime(t) {
+    st.session.setTime(t);
+    st.playback.seek(t);
+    if (st.params.rangePerTime) {
+      const q = st.session.manifest.quantities.find((x) => x.name === st.params.quantity);
+      st.params = {...paramsFor(q, st.params, t), iso: st.params.iso};
+    }
+    st.changed();
+    st.syncPanel();
   }
 
   // One loading step: the scheduler's answer applied (cancel, evict, fetch, upload).
   function loadStep(t, opts) {
     const {width, height} = viewSize();
-    camera.aspect = width / height;
-    return session.step(camera.toScheduler(width, height, canvas.clientHeight), params, t, opts);
+    st.camera.aspect = width / height;
+    st.session.setAhead(st.playback.ahead);
+    return st.session.step(st.camera.toScheduler(width, height, canvas.clientHeight), st.params, t, opts);
   }
 
   // Loading does not wait for the next animation frame: when a tile arrives (or fails), the
@@ -211,218 +233,66 @@ export async function startApp(
     pumpQueued = true;
     setTimeout(() => {
       pumpQueued = false;
-      if (session && !fatal) loadStep(performance.now(), {draw: false});
+      if (st.session && !st.fatal) loadStep(performance.now(), {draw: false});
     }, 0);
   }
 
   function frame(t) {
     requestAnimationFrame(frame);
-    if (!session || fatal) return;
+    if (!st.session || st.fatal) return;
     const {width, height} = viewSize();
-    const out = loadStep(t);
-    const versionNow = version;
+    let out = loadStep(t);
+    const step = st.playback.tick(t, out.aheadReady);
+    if (step >= 0) {
+      showTime(step);
+      out = loadStep(t);
+    }
+    const versionNow = st.version;
     // A camera or setting change renders at once; tiles arriving render at most every
     // PROGRESS_MS (and once loading is complete), so a burst of arrivals does not cost a frame each.
     const tilesChanged = out.signature !== renderedSig;
-    const progressMs = Math.max(PROGRESS_MS, PROGRESS_FRAMES * (renderer.gpuFrameMs?.() ?? 0));
+    const progressMs = Math.max(PROGRESS_MS, PROGRESS_FRAMES * (st.renderer.gpuFrameMs?.() ?? 0));
     if (versionNow !== renderedVersion || (tilesChanged && (out.complete || t - lastRenderT >= progressMs))) {
       const t0 = performance.now();
       try {
-        renderer.render(camera.toView(width, height), out.draw, params);
+        st.renderer.render(st.camera.toView(width, height), out.draw, st.params);
       } catch (e) {
-        fatal = new Error(`render failed: ${e.message}`);
-        showError(fatal.message);
-        settle(fatal);
+        st.fatal = new Error(`render failed: ${e.message}`);
+        st.showError(st.fatal.message);
+        settle(st.fatal);
         return;
       }
-      frameMs = performance.now() - t0;
-      frames += 1;
+      st.frameMs = performance.now() - t0;
+      st.frames += 1;
       renderedSig = out.signature;
       lastRenderT = t;
       renderedVersion = versionNow;
     }
     // The frame on the canvas is the final one for this view: resolve ready().
-    if (out.complete && !geometryLoading && renderedVersion === version && renderedSig === out.signature &&
-        waiters.length) {
-      const ready = waiters.filter((w) => w.version <= renderedVersion);
-      waiters = waiters.filter((w) => w.version > renderedVersion);
+    if (out.complete && !geometryLoading && renderedVersion === st.version && renderedSig === out.signature &&
+        st.waiters.length) {
+      const ready = st.waiters.filter((w) => w.version <= renderedVersion);
+      st.waiters = st.waiters.filter((w) => w.version > renderedVersion);
       for (const w of ready) w.resolve(api.stats());
     }
     if (t - lastOverlay > 250) {
       lastOverlay = t;
       overlay.update(api.stats());
       if (legend) {
-        const q = session.manifest.quantities.find((x) => x.name === params.quantity);
+        const q = st.session.manifest.quantities.find((x) => x.name === st.params.quantity);
         legend.update({
-          name: params.mode === 'barbs' ? `|${q.name}|` : q.name,
+          name: st.params.mode === 'barbs' ? `|${q.name}|` : q.name,
           units: q.units || '',
-          min: params.range[0],
-          max: params.range[1],
-          colormap: params.colormap
+          min: st.params.range[0],
+          max: st.params.range[1],
+          colormap: st.params.colormap
         });
       }
-      if (session.workerError) showError(`decode worker: ${session.workerError}`);
+      if (st.session.workerError) st.showError(`decode worker: ${st.session.workerError}`);
     }
   }
 
-  function syncPanel() {
-    if (panelInstance) panelInstance.sync(api.getState());
-  }
-
-  const need = () => {
-    if (!session) throw new Error('no dataset loaded');
-    return session;
-  };
-
-  const api = {
-    stats() {
-      const base = session ? session.stats() : {dataset: null};
-      return {
-        ...base,
-        quantity: params.quantity,
-        mode: params.mode,
-        frameMs,
-        frames,
-        renderer: renderer ? renderer.stats() : null,
-        error: fatal ? fatal.message : null,
-      };
-    },
-    getState() {
-      const s = session;
-      const q = s && s.manifest.quantities.find((x) => x.name === params.quantity);
-      return {
-        datasets: datasets.map((d) => d.name),
-        dataset: s ? s.name : null,
-        quantities: s ? viewableQuantities(s.manifest).map((x) => x.name) : [],
-        params: {...params},
-        strategy,
-        budgets: {...budgets},
-        maxConcurrent,
-        flyMode: controls.flyMode,
-        camera: camera.toView(viewSize().width, viewSize().height),
-        lods: s ? {scalar: s.policies.scalar.lods, vector: s.policies.vector.lods} : null,
-        overview: s ? s.policies.scalar.overview : 0,
-        valueRange: q ? (q.kind === 'vector' ? [0, q.max[3]] : [q.min, q.max]) : null,
-        manifest: s ? s.manifest : null,
-      };
-    },
-    setCamera(v) {
-      const err = camera.set(v);
-      if (err) throw new Error(err);
-      changed();
-    },
-    async setDataset(name) {
-      if (!datasets.some((d) => d.name === name)) throw new Error(`unknown dataset '${name}'`);
-      if (!renderMod) throw fatal ?? new Error('renderer not loaded');
-      loading = openDataset(name);
-      try {
-        await loading;
-        showError('');
-      } catch (e) {
-        showError(e.message);
-        throw e;
-      } finally {
-        loading = null;
-      }
-    },
-    setQuantity(name) {
-      const q = viewableQuantities(need().manifest).find((x) => x.name === name);
-      if (!q) throw new Error(`unknown quantity '${name}'`);
-      params = paramsFor(q, params);
-      changed();
-      syncPanel();
-    },
-    setMode(m) {
-      if (m !== 'iso' && m !== 'volume' && m !== 'barbs')
-        throw new Error(`mode: expected 'iso', 'volume' or 'barbs', got '${m}'`);
-      params = {...params, mode: m};
-      changed();
-      syncPanel();
-    },
-    setIso(v) {
-      if (!Number.isFinite(v)) throw new Error('iso: expected a finite number');
-      params = {...params, iso: v};
-      changed();
-      syncPanel();
-    },
-    setRange(a, b) {
-      if (!Number.isFinite(a) || !Number.isFinite(b) || a > b) throw new Error('range: expected finite a <= b');
-      params = {...params, range: [a, b]};
-      changed();
-      syncPanel();
-    },
-    setBudget(gpuBytes, cpuBytes = gpuBytes / 2) {
-      if (!(gpuBytes > 0) || !(cpuBytes > 0)) throw new Error('budget: expected positive byte counts');
-      budgets.gpuBytes = gpuBytes;
-      budgets.cpuBytes = cpuBytes;
-      if (session) session.setBudgets(budgets);
-      changed();
-      syncPanel();
-    },
-    setParams(obj) {
-      const {maxConcurrent: mc, quantity, mode, iso, range, ...rest} = obj || {};
-      for (const f of ['pixelError', 'barbSpacing']) {
-        if (rest[f] !== undefined && !(Number.isFinite(rest[f]) && rest[f] > 0))
-          throw new Error(`${f}: expected a positive number of pixels`);
-      }
-      // The fields the loader depends on go through their checked setters.
-      if (quantity !== undefined) api.setQuantity(quantity);
-      if (mode !== undefined) api.setMode(mode);
-      if (iso !== undefined) api.setIso(iso);
-      if (range !== undefined) {
-        if (!Array.isArray(range) || range.length !== 2) throw new Error('range: expected [a, b]');
-        api.setRange(range[0], range[1]);
-      }
-      if (mc !== undefined) {
-        if (!(Number.isInteger(mc) && mc >= 1)) throw new Error('maxConcurrent: expected an integer >= 1');
-        maxConcurrent = mc;
-        if (session) session.maxConcurrent = mc;
-      }
-      params = {...params, ...rest};
-      changed();
-      syncPanel();
-    },
-    setStrategy(s) {
-      if (!STRATEGIES.includes(s)) throw new Error(`strategy: expected one of ${STRATEGIES.join(', ')}`);
-      strategy = s;
-      if (session) session.setStrategy(s);
-      changed();
-      syncPanel();
-    },
-    setLods(kind, lods) {
-      const err = need().setLods(kind, lods);
-      if (!err) changed();
-      return err;
-    },
-    /** Overview distance (ratio of the region size; 0 = the thesis rules only). */
-    setOverview(ratio) {
-      const err = need().setOverview(ratio);
-      if (err) throw new Error(err);
-      changed();
-      syncPanel();
-    },
-    resetView() {
-      camera.reset(need().manifest.bounds);
-      changed();
-    },
-    axisView(axis, sign) {
-      camera.axisView(need().manifest.bounds, axis, sign);
-      changed();
-    },
-    setFlyMode(v) {
-      controls.flyMode = v;
-      syncPanel();
-    },
-    showError,
-    ready() {
-      if (fatal) return Promise.reject(fatal);
-      return new Promise((resolve, reject) => {
-        const w = {version, resolve, reject};
-        if (loading) loading.catch((e) => reject(e));
-        waiters.push(w);
-      });
-    },
-  };
+  const api = createApi(st);
   // Until the first dataset is open, calls wait for it instead of failing on a missing session
   // or dataset list (a script may call as soon as window.cfdtiles exists).
   let started = false;
@@ -443,60 +313,61 @@ export async function startApp(
 
   // The renderer is a separate module: if it cannot load, say so on screen.
   try {
-    renderMod = await import('./render/renderer.js');
+    st.renderMod = await import('./render/renderer.js');
   } catch (e) {
-    fatal = new Error(`renderer module failed to load: ${e.message}`);
+    st.fatal = new Error(`renderer module failed to load: ${e.message}`);
   }
   try {
-    if (renderMod) {
+    if (st.renderMod) {
       const {createLegend} = await import('./render/legend.js');
       legend = createLegend(overlayRoot.querySelector('.cfd-legend-slot') ?? overlayRoot);
     }
   } catch {
     legend = null;  // the legend is optional
   }
-  if (renderMod) {
+  if (st.renderMod) {
     // The renderer's own controls (barb filters, slice, transfer function, ray quality).
     try {
       addPanelControls((await import('./render/panel-controls.js')).renderControls);
     } catch (e) {
-      showError(`renderer controls unavailable: ${e.message}`);
+      st.showError(`renderer controls unavailable: ${e.message}`);
     }
   }
   try {
-    const colormaps = renderMod ? Object.keys((await import('./render/colormaps.js')).COLORMAPS) : ['viridis'];
+    const colormaps = st.renderMod ? Object.keys((await import('./render/colormaps.js')).COLORMAPS) : ['viridis'];
     panelInstance = createPanel(api, {colormaps, container: panelContainer});
     // Where the panel would cover much of the view, it starts closed (its title bar opens it).
     if (window.innerWidth < 1200 || window.innerHeight < 700) panelInstance.gui.close();
     for (const fn of panelHooks) fn(panelInstance.gui, api);
   } catch (e) {
-    showError(`control panel unavailable: ${e.message}`);
+    st.showError(`control panel unavailable: ${e.message}`);
   }
 
   try {
-    datasets = await source.listDatasets();
+    st.datasets = await source.listDatasets();
   } catch (e) {
-    fatal = fatal ?? e;
+    st.fatal = st.fatal ?? e;
   }
-  if (!fatal && datasets.length === 0) fatal = new Error('the server has no datasets');
-  if (!fatal) {
+  if (!st.fatal && st.datasets.length === 0) st.fatal = new Error('the server has no datasets');
+  if (!st.fatal) {
     const want = args.get('dataset');
-    const pick = datasets.find((d) => d.name === want) ?? datasets[0];
+    const pick = st.datasets.find((d) => d.name === want) ?? st.datasets[0];
     try {
       await direct.setDataset(pick.name);
     } catch (e) {
-      fatal = e;
+      st.fatal = e;
     }
   }
   markStarted();
-  if (fatal) {
-    showError(fatal.message);
-    if (renderMod === null || /WebGL2/.test(fatal.message)) {
-import('./render/legend.js').then((m) => m.showRenderError(overlayRoot, fatal)).catch(() => {});
+  if (st.fatal) {
+    const fatal = st.fatal;
+    st.showError(fatal.message);
+    if (st.renderMod === null || /WebGL2/.test(fatal.message)) {
+      import('./render/legend.js').then((m) => m.showRenderError(overlayRoot, fatal)).catch(() => {});
     }
     settle(fatal);
   }
-  syncPanel();
+  st.syncPanel();
   requestAnimationFrame(frame);
   return api;
 }

@@ -11,16 +11,18 @@
 //                  evicting candidates (never a visible region's target) to make room
 import {KEEP, PREFETCH, VISIBLE} from './frustum.js';
 
-export const WANT_VISIBLE = 0;       // fetch classes, in priority order
-export const WANT_PREFETCH = 1;
-const EVICT_UNUSED = 0;       // eviction classes, evicted first to last: other quantity, outside
-const EVICT_PREFETCH = 1;     // the prefetch pyramid or finer than the region shows; a region next
-const EVICT_SUPERSEDED = 2;   // to the view; a region in view, not the LoD it draws
+export const WANT_VISIBLE = 0;       // fetch classes, in priority order: the view, the next time,
+export const WANT_AHEAD = 1;         // the regions next to the view
+export const WANT_PREFETCH = 2;
+const EVICT_UNUSED = 0;       // eviction classes, evicted first to last: other quantity or time,
+const EVICT_PREFETCH = 1;     // outside the prefetch pyramid or finer than the region shows; a
+const EVICT_SUPERSEDED = 2;   // region next to the view; a region in view, not the LoD it draws;
+const EVICT_AHEAD = 3;        // the next time's target of a region in view
 
 // ---- reviewCache ----------------------------------------------------------------------------
 
 export function reviewCache(f) {
-  const {S, cache, q, comp} = f;
+  const {S, cache, q, comp, time, ahead} = f;
   const drawnFlags = new Set();
   for (const e of f.draw)
     if (e.flagsId >= 0) drawnFlags.add(e.flagsId);
@@ -30,7 +32,10 @@ export function reviewCache(f) {
     if (e.state === 'failed') continue;
     const i = e.ri;
     f.evaluate(i);
-    const ours = e.q === q || e.q === comp;
+    const mine = e.q === q || e.q === comp;
+    const current = mine && e.t === time;
+    const next = mine && ahead >= 0 && e.t === ahead;
+    const ours = current || next;
     const beyond = ((S.keep[i] >> e.lod) & 1) === 0;  // the thesis' unload rule
     const level = S.level[i];
     if (e.state === 'queued' || e.state === 'fetching') {
@@ -53,16 +58,18 @@ export function reviewCache(f) {
       cpuFreed += cpu;
       continue;
     }
-    if (ours && (e.q === q ? S.drawn[i] === e.lod && level === VISIBLE : drawnFlags.has(e.id))) continue;
+    if (current && (e.q === q ? S.drawn[i] === e.lod && level === VISIBLE : drawnFlags.has(e.id))) continue;
     let cls = EVICT_SUPERSEDED;
     if (!ours || level < PREFETCH || S.drawMax[i] < 0 || e.lod > S.drawMax[i])
       cls = EVICT_UNUSED;
     else if (level === PREFETCH)
       cls = EVICT_PREFETCH;
+    else if (next)
+      cls = e.lod === S.target[i] ? EVICT_AHEAD : EVICT_UNUSED;
     // A tile the view would request right now if it were missing is never evicted to make room
     // for another fetch (it would be fetched again at once: thrashing under a tight budget); only
     // a lowered budget frees it.
-    const needed = ours && level === VISIBLE && e.lod === S.target[i];
+    const needed = current && level === VISIBLE && e.lod === S.target[i];
     f.candidates.push({id: e.id, cls, needed, lastUsed: e.lastUsed, gpu, cpu});
   }
   f.candidates.sort((a, b) => a.needed - b.needed || a.cls - b.cls || a.lastUsed - b.lastUsed);
@@ -143,10 +150,11 @@ function admitFrom(f) {
     const id = w.ids[k];
     const lod = keys.lod(id);
     const isComp = w.ranks[k] & 1;
-    const cls = (w.ranks[k] >> 1) >= L1 ? WANT_PREFETCH : WANT_VISIBLE;
+    const cls = Math.floor((w.ranks[k] >> 1) / L1);
     const est = isComp ? f.estC[lod] : f.estQ[lod];
-    // Room from candidates this fetch may displace: a prefetch only displaces unused tiles.
-    const maxCls = cls === WANT_VISIBLE ? EVICT_SUPERSEDED : EVICT_UNUSED;
+    // Room from candidates this fetch may displace: the view's own wants anything not needed, the
+    // next time's what is not the next time's, a prefetch only unused tiles.
+    const maxCls = cls === WANT_VISIBLE ? EVICT_AHEAD : cls === WANT_AHEAD ? EVICT_SUPERSEDED : EVICT_UNUSED;
     let g = f.gpuFree;
     let c = f.cpuFree;
     let j = f.next;

@@ -78,6 +78,27 @@ function quantity(qv, k, path) {
   return k;
 }
 
+/** quantities[].time_ranges: one {min, max} per time (optional with one time). */
+function timeRanges(qv, count, path) {
+  if (qv.kind === 'flags') return;
+  if (qv.time_ranges === undefined) {
+    if (count > 1) fail(path, `expected one entry per time (${count})`);
+    return;
+  }
+  const list = arr(qv.time_ranges, path);
+  if (list.length !== count) fail(path, `expected ${count} entries (one per time), got ${list.length}`);
+  list.forEach((r, t) => {
+    obj(r, `${path}[${t}]`);
+    if (qv.kind === 'scalar') {
+      num(r.min, `${path}[${t}].min`);
+      num(r.max, `${path}[${t}].max`);
+    } else {
+      vecN(r.min, 4, `${path}[${t}].min`);
+      vecN(r.max, 4, `${path}[${t}].max`);
+    }
+  });
+}
+
 function regionTiles(t, quantities, L1, path) {
   obj(t, path);
   for (const qv of quantities) {
@@ -132,7 +153,14 @@ function validate(m) {
   int(m.halo, 'manifest.halo', 0, 1);
   if (m.voxel_order !== undefined && m.voxel_order !== 'x-fastest')
     fail('manifest.voxel_order', 'expected \'x-fastest\'');
-  if (m.times !== undefined) arr(m.times, 'manifest.times').forEach((t, k) => str(t, `manifest.times[${k}]`));
+  const times = m.times === undefined ? ['0'] : arr(m.times, 'manifest.times');
+  if (times.length === 0) fail('manifest.times', 'expected at least one time');
+  const seen = new Set();
+  times.forEach((t, k) => {
+    str(t, `manifest.times[${k}]`);
+    if (seen.has(t)) fail(`manifest.times[${k}]`, `duplicate time '${t}'`);
+    seen.add(t);
+  });
 
   const qs = arr(m.quantities, 'manifest.quantities');
   if (qs.length === 0) fail('manifest.quantities', 'expected at least one quantity');
@@ -143,6 +171,7 @@ function validate(m) {
     names.add(qv.name);
     if (qv.kind === 'flags' && k !== qs.length - 1)
       fail(`manifest.quantities[${k}]`, '\'_flags\' must be the last quantity');
+    timeRanges(qv, times.length, `manifest.quantities[${k}].time_ranges`);
   });
   if (!qs.some((qv) => qv.kind !== 'flags'))
     fail('manifest.quantities', 'expected at least one scalar or vector quantity');
@@ -211,4 +240,15 @@ export function defaultQuantity(manifest) {
     if (q) return q;
   }
   return qs.find((q) => !COORDINATES.test(q.name)) ?? qs[0];
+}
+
+/** The time names of a manifest (a dataset without `times` holds one). */
+export function timesOf(manifest) {
+  return Array.isArray(manifest.times) && manifest.times.length ? manifest.times : ['0'];
+}
+
+/** The value range of quantity q at time t ([min, max]; vectors: of the magnitude). */
+export function rangeAt(q, t) {
+  const r = q.time_ranges ? q.time_ranges[t] : q;
+  return q.kind === 'vector' ? [0, r.max[3]] : [r.min, r.max];
 }

@@ -17,11 +17,12 @@
 //                   disappears while another LoD loads; nothing where the value filter (iso
 //                   value, volume range, barb filters) rules that tile out
 //   collectWants    tiles to fetch: each visible region's target, a placeholder PLACEHOLDER_STEPS
-//                   coarser while it has nothing else, the companion flags tile; a coarse tile for
-//                   regions in the prefetch pyramid. Order: visible before prefetch, coarse before
-//                   fine, near before far
+//                   coarser while it has nothing else, the companion flags tile; while a time
+//                   series plays, the same targets at the next time (input.ahead); a coarse tile
+//                   for regions in the prefetch pyramid. Order: visible, then the next time, then
+//                   prefetch; coarse before fine, near before far
 //   reviewCache, enforceBudget, admit (budget.js): cancellations, evictions and admissions
-import {admit, enforceBudget, reviewCache, WANT_PREFETCH, WANT_VISIBLE} from './budget.js';
+import {admit, enforceBudget, reviewCache, WANT_AHEAD, WANT_PREFETCH, WANT_VISIBLE} from './budget.js';
 import {OUT, PREFETCH, ViewPyramids, VISIBLE} from './frustum.js';
 import {fitThreshold, log2Projected, NO_LOD, targetFor, thesisRules, withHysteresis} from './lod-choice.js';
 import {passMask} from './regions.js';
@@ -85,6 +86,8 @@ function passMasks(S, R, q, L1, filter) {
  *   camera    {position, direction, up, fov (vertical, degrees), aspect, heightPx (CSS pixels)}
  *   quantity  index of the quantity shown; companion: index of a quantity wanted alongside at the
  *             same LoD (the `_flags` tiles), or -1
+ *   time      index of the time shown (default 0); ahead: index of the time to fetch next (the
+ *             drawn targets at that time, below the view's own wants), or -1
  *   policy    policy.js: strategy, kind, pixelError, barbSpacing, lods, prefetchMargin, overview
  *   filter    regions.js tilePasses filter (null: no value culling)
  *   budgets   {gpuBytes, cpuBytes}; maxConcurrent: requests in flight at most
@@ -122,11 +125,18 @@ function beginFrame(input) {
   S.frame = (S.frame + 1) >>> 0 || 1;
   const q = input.quantity;
   const comp = input.companion ?? -1;
+  const time = input.time ?? 0;
+  const ahead = input.ahead ?? -1;
+  const slot = keys.slotOf(q, time);
+  const compSlot = comp >= 0 ? keys.slotOf(comp, time) : -1;
+  const aheadSlot = ahead >= 0 ? keys.slotOf(q, ahead) : -1;
+  const aheadCompSlot = ahead >= 0 && comp >= 0 ? keys.slotOf(comp, ahead) : -1;
+  for (const x of [slot, compSlot, aheadSlot, aheadCompSlot]) if (x >= 0) cache.ensureSlot(x);
   const strategy = policy.strategy;
   const tanHalf = Math.tan((camera.fov * Math.PI) / 360);
   const L = keys.L1 - 1;
   const f = {
-    R, keys, cache, camera, policy, S, q, comp, L,
+    R, keys, cache, camera, policy, S, q, comp, L, time, ahead, slot, compSlot, aheadSlot, aheadCompSlot,
     L1: keys.L1,
     frame: S.frame,
     thesis: strategy === 'thesis',
@@ -171,6 +181,7 @@ function beginFrame(input) {
       visibleWaiting: 0,
       threshold: 0,
       budgetLimited: false,
+      aheadMissing: 0,  // drawn targets of the next time not yet on the GPU
     },
   };
   // Only the best few wants are kept (wants.js); admit() asks for all of them when it must.
@@ -269,7 +280,7 @@ function visitRegions(f) {
       for (let x = lo[0]; x <= hi[0]; ++x) {
         const i = G.slot[row + x];
         if (i < 0) continue;
-        const cached = cache.resident[f.q][i] | cache.pending[f.q][i];
+        const cached = cache.resident[f.slot][i] | cache.pending[f.slot][i];
         if (cached === 0) {
           // Nothing cached and beyond every load distance: nothing to do for this region.
           const dx = R.cx[i] - p[0];
@@ -349,8 +360,10 @@ function chooseTargets(f) {
   f.counts.visibleRegions = f.nVisible;
   if (f.thesis) return;
   const {budgets, L} = f;
-  // One region's targets as a share of the budgets: the larger of GPU and CPU (kept bytes).
+  // One region's targets as a share of the budgets: the larger of GPU and CPU (kept bytes); twice
+  // that while the next time is fetched alongside.
   const cost = [];
+  const times = f.ahead >= 0 ? 2 : 1;
   for (let l = 0; l <= L; ++l) {
     let gpu = f.estQ[l].gpu;
     let kept = f.estQ[l].kept;
@@ -358,7 +371,7 @@ function chooseTargets(f) {
       gpu += f.estC[l].gpu;
       kept += f.estC[l].kept;
     }
-    cost.push(Math.max(gpu / budgets.gpuBytes, kept / budgets.cpuBytes));
+    cost.push(times * Math.max(gpu / budgets.gpuBytes, kept / budgets.cpuBytes));
   }
   const x0 = S.x0Visible;
   const masks = S.maskVisible;
@@ -406,8 +419,8 @@ function dropFarthest(f, cost) {
 
 function chooseDraws(f) {
   const {S, cache, keys} = f;
-  const resident = cache.resident[f.q];
-  const cRes = f.comp >= 0 ? cache.resident[f.comp] : null;
+  const resident = cache.resident[f.slot];
+  const cRes = f.comp >= 0 ? cache.resident[f.compSlot] : null;
   for (let k = 0; k < f.nVisible; ++k) {
     const i = S.visible[k];
     const top = S.drawMax[i];
@@ -425,8 +438,8 @@ function chooseDraws(f) {
       regionIndex: i,
       region: f.R.ids[i],
       lod: sel,
-      id: keys.id(i, f.q, sel),
-      flagsId: withFlags ? keys.id(i, f.comp, sel) : -1,
+      id: keys.id(i, f.q, sel, f.time),
+      flagsId: withFlags ? keys.id(i, f.comp, sel, f.time) : -1,
     });
   }
 }
@@ -445,12 +458,13 @@ function firstUsable(f, i, from, to, blocked) {
 }
 
 function collectWants(f) {
-  const {S, cache, keys, q, comp} = f;
+  const {S, cache, keys, q, comp, time} = f;
   f.counts.culledRange = 0;
   f.counts.pendingVisible = 0;
-  const resident = cache.resident[q];
-  const pending = cache.pending[q];
-  const blocked = cache.blocked[q];
+  f.counts.aheadMissing = 0;
+  const resident = cache.resident[f.slot];
+  const pending = cache.pending[f.slot];
+  const blocked = cache.blocked[f.slot];
   for (let k = 0; k < f.nVisible; ++k) {
     const i = S.visible[k];
     const t = S.target[i];
@@ -466,19 +480,20 @@ function collectWants(f) {
       if ((pending[i] & bit) !== 0)
         f.counts.pendingVisible += 1;
       else if ((blocked[i] & bit) === 0)
-        want(f, keys.id(i, q, t), WANT_VISIBLE, t, 0, d, 1);
+        want(f, keys.id(i, q, t, time), WANT_VISIBLE, t, 0, d, 1);
       // Placeholder: something coarse to show at once while nothing else is there.
       if (t > 0 && (have & ~bit) === 0) {
         const l = firstUsable(f, i, t - PLACEHOLDER_STEPS, t - 1, blocked[i]);
-        if (l >= 0) want(f, keys.id(i, q, l), WANT_VISIBLE, l, 0, d, 0);
+        if (l >= 0) want(f, keys.id(i, q, l, time), WANT_VISIBLE, l, 0, d, 0);
       }
     }
-    if (comp >= 0 && ((cache.resident[comp][i] | cache.blocked[comp][i]) & bit) === 0) {
-      if ((cache.pending[comp][i] & bit) !== 0)
+    if (comp >= 0 && ((cache.resident[f.compSlot][i] | cache.blocked[f.compSlot][i]) & bit) === 0) {
+      if ((cache.pending[f.compSlot][i] & bit) !== 0)
         f.counts.pendingVisible += 1;
       else
-        want(f, keys.id(i, comp, t), WANT_VISIBLE, t, 1, d, 1);
+        want(f, keys.id(i, comp, t, time), WANT_VISIBLE, t, 1, d, 1);
     }
+    if (f.ahead >= 0) wantAhead(f, i, t, d);
   }
   // Regions next to the view: one coarse tile, so that turning the camera shows them at once.
   for (let k = 0; k < f.nPrefetch; ++k) {
@@ -486,7 +501,21 @@ function collectWants(f) {
     const t = S.target[i];
     if (t < 0 || ((resident[i] | pending[i]) & ((2 << t) - 1)) !== 0) continue;
     const l = firstUsable(f, i, t - PLACEHOLDER_STEPS, t, blocked[i]);
-    if (l >= 0) want(f, keys.id(i, q, l), WANT_PREFETCH, l, 0, S.dist[i], 0);
+    if (l >= 0) want(f, keys.id(i, q, l, time), WANT_PREFETCH, l, 0, S.dist[i], 0);
   }
   f.counts.wanted = f.wants.total;
+}
+
+/** The next time's tiles of region i at its target LoD t (and its companion's). */
+function wantAhead(f, i, t, d) {
+  const {cache, keys} = f;
+  const bit = 1 << t;
+  const pairs = [[f.q, f.aheadSlot, 0]];
+  if (f.comp >= 0) pairs.push([f.comp, f.aheadCompSlot, 1]);
+  for (const [q, slot, isComp] of pairs) {
+    if ((cache.resident[slot][i] & bit) !== 0) continue;
+    if ((cache.blocked[slot][i] & bit) !== 0) continue;  // failed: playback does not wait for it
+    f.counts.aheadMissing += 1;
+    if ((cache.pending[slot][i] & bit) === 0) want(f, keys.id(i, q, t, f.ahead), WANT_AHEAD, t, isComp, d, 0);
+  }
 }

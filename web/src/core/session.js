@@ -8,6 +8,7 @@
 // decode worker hands over texture bytes: the main thread only uploads.
 import {texturePlan, tileCost} from './gpu-tile.js';
 import {Loader} from './loader.js';
+import {timesOf} from './manifest.js';
 import {APP_OVERVIEW, defaultPolicy, STRATEGIES, validatePolicy} from './policy.js';
 import {prepareRegions} from './regions.js';
 import {schedule} from './scheduler.js';
@@ -32,7 +33,10 @@ export class Session {
     this.renderer = opts.renderer;
     this.onChange = opts.onChange ?? (() => {});
     this.regions = prepareRegions(opts.manifest);
-    this.keys = new KeySpace(this.regions);
+    this.times = timesOf(opts.manifest);
+    this.keys = new KeySpace(this.regions, this.times);
+    this.time = 0;    // index of the time shown
+    this.ahead = -1;  // index of the time fetched next (playback), -1: none
     this.cache = new TileCache(this.keys, {retryBaseMs: opts.retryBaseMs ?? 500});
     this.budgets = {...opts.budgets};  // setBudgets() changes them
     this.maxConcurrent = opts.maxConcurrent ?? 6;
@@ -89,6 +93,18 @@ export class Session {
     return null;
   }
 
+  /** Shows time index t (see manifest times); returns null or a message. */
+  setTime(t) {
+    if (!(Number.isInteger(t) && t >= 0 && t < this.times.length)) return `time: no time index ${t}`;
+    this.time = t;
+    return null;
+  }
+
+  /** Fetches time index t ahead of showing it (t = -1: nothing ahead). */
+  setAhead(t) {
+    this.ahead = Number.isInteger(t) && t >= 0 && t < this.times.length && t !== this.time ? t : -1;
+  }
+
   /** Sets the overview distance (ratio of the region size, 0 = off) of both kinds. */
   setOverview(ratio) {
     if (!(Number.isFinite(ratio) && ratio >= 0)) return 'overview: expected a number >= 0';
@@ -116,6 +132,7 @@ export class Session {
   /** What the worker needs for one tile: the source's request, the expected shape, the plan. */
   #request(id) {
     const key = this.keys.toKey(id);
+    if (this.times.length === 1) delete key.time;  // the URLs of a single time stay as they were
     const qi = this.keys.quantity(id);
     const q = this.manifest.quantities[qi];
     const n = tileEdge(key.lod, this.manifest.halo);
@@ -141,8 +158,9 @@ export class Session {
    * One frame of loading. camera: scheduler camera (Camera.toScheduler); params: app params.
    * Returns {draw (renderer draw list), signature (changes whenever the picture's tiles do),
    * complete (nothing for this view is queued, in flight or waiting to upload, the camera is
-   * still, and every wanted tile is drawn or cannot be)}; with draw = false (loading between
-   * frames) only {complete}.
+   * still, and every wanted tile is drawn or cannot be), aheadReady (the time fetched ahead has
+   * every tile the view draws)}; with draw = false (loading between frames) only complete and
+   * aheadReady.
    */
   step(camera, params, now = performance.now(), {draw: wantDraw = true} = {}) {
     const qi = this.manifest.quantities.findIndex((q) => q.name === params.quantity);
@@ -175,6 +193,8 @@ export class Session {
       maxConcurrent: this.maxConcurrent,
       cost: this.cost,
       settled,
+      time: this.time,
+      ahead: this.ahead,
     });
     this.schedulerMs = performance.now() - t0;
     this.last = out;
@@ -194,7 +214,9 @@ export class Session {
 
     const idle = this.cache.inFlight === 0 && this.cache.waitingUpload === 0;
     const complete = out.complete && idle && settled;
-    if (!wantDraw) return {complete};
+    // The next time can be shown without a missing tile.
+    const aheadReady = this.ahead >= 0 && out.counts.aheadMissing === 0 && out.complete;
+    if (!wantDraw) return {complete, aheadReady};
     const regions = this.manifest.regions;
     const draw = [];
     let signature = '';
@@ -206,7 +228,7 @@ export class Session {
       draw.push({tile: e.texture, flags: flags ? flags.texture : null, bounds: regions[d.regionIndex].bounds});
       signature += `${e.texture.uid}:${flags ? flags.texture.uid : 0},`;
     }
-    return {draw, signature, complete};
+    return {draw, signature, complete, aheadReady};
   }
 
   #free(id) {
@@ -253,6 +275,8 @@ export class Session {
     return {
       dataset: this.name,
       strategy: this.strategy,
+      time: this.times[this.time],
+      aheadMissing: counts.aheadMissing ?? 0,
       tiles: {byState, byLod},
       drawn: this.last ? this.last.draw.length : 0,
       drawnByLod,

@@ -1,7 +1,9 @@
 // Where a dataset's bytes come from. The rest of the client only talks to a source:
 //   listDatasets()            -> [{name, ...}]
 //   loadManifest(name)        -> the manifest JSON (validated by the caller)
-//   tileRequest(name, key)    -> a plain, structured-cloneable description of one tile request
+//   tileRequest(name, key)    -> a plain, structured-cloneable description of one tile request;
+//                                key: {region, quantity, lod, time?} (time: a name of the
+//                                manifest's times; absent for a dataset of one time)
 //                                for the decode worker: {url, range?: [first, last], meta?}
 //                                meta (shape, encoding, shuffle, min, max) is given when the source
 //                                knows it up front; otherwise the worker reads the X-Tile-* headers
@@ -60,7 +62,8 @@ export function createServerSource(base = '') {
       return getJson(ds(name), `dataset '${name}' manifest`, signal);
     },
     tileRequest(name, key) {
-      return {url: `${ds(name)}/tiles/${key.region}/${encodeURIComponent(key.quantity)}/${key.lod}`};
+      const time = key.time === undefined ? '' : `?time=${encodeURIComponent(key.time)}`;
+      return {url: `${ds(name)}/tiles/${key.region}/${encodeURIComponent(key.quantity)}/${key.lod}${time}`};
     },
     geometryUrl(name) {
       return `${ds(name)}/geometry`;

@@ -94,7 +94,11 @@ export function parseIndex(bytes) {
   return {ok: true, entries, packBytes};
 }
 
-/** Index entries of time 0 by "region/quantityIndex/lod", checked against the manifest. */
+/**
+ * Index entries by "time/region/quantityIndex/lod", checked against the manifest: every tile of
+ * every time is there, and per tile the frames of all times add up to the manifest's bytes (which
+ * are over all times).
+ */
 function tableFor(manifest, parsed, where) {
   const fail = (why) => {
     throw new Error(`${where}: ${why}`);
@@ -105,9 +109,11 @@ function tableFor(manifest, parsed, where) {
     fail(`pack size ${parsed.packBytes}, manifest pack.bytes says ${manifest.pack.bytes}`);
   const quantities = manifest.quantities || [];
   const table = new Map();
+  const times = Array.isArray(manifest.times) && manifest.times.length ? manifest.times.length : 1;
   for (const e of parsed.entries) {
     if (e.quantity >= quantities.length) fail(`entry quantity ${e.quantity}, manifest has ${quantities.length}`);
-    if (e.time === 0) table.set(`${e.region}/${e.quantity}/${e.lod}`, e);
+    if (e.time >= times) fail(`entry time ${e.time}, manifest has ${times} time(s)`);
+    table.set(`${e.time}/${e.region}/${e.quantity}/${e.lod}`, e);
   }
   // Every tile the manifest lists is in the index with the manifest's frame size: this stands in
   // for the entries' XXH64, which is not recomputed here (BigInt arithmetic over a large index
@@ -116,9 +122,13 @@ function tableFor(manifest, parsed, where) {
     quantities.forEach((q, qi) => {
       const bytes = (r.tiles && r.tiles[q.name] && r.tiles[q.name].bytes) || [];
       bytes.forEach((b, lod) => {
-        const e = table.get(`${r.id}/${qi}/${lod}`);
-        if (!e) fail(`no entry for region ${r.id}, quantity ${q.name}, lod ${lod}`);
-        if (e.stored !== b) fail(`region ${r.id} ${q.name} lod ${lod}: ${e.stored} bytes, manifest says ${b}`);
+        let sum = 0;
+        for (let t = 0; t < times; ++t) {
+          const e = table.get(`${t}/${r.id}/${qi}/${lod}`);
+          if (!e) fail(`no entry for region ${r.id}, quantity ${q.name}, lod ${lod}, time ${t}`);
+          sum += e.stored;
+        }
+        if (sum !== b) fail(`region ${r.id} ${q.name} lod ${lod}: ${sum} bytes, manifest says ${b}`);
       });
     });
   }
@@ -181,7 +191,8 @@ export function createStaticSource(datasets) {
       const ds = open.get(name);
       if (!ds) throw new Error(`dataset '${name}': tileRequest before loadManifest`);
       const qi = ds.manifest.quantities.findIndex((q) => q.name === key.quantity);
-      const e = qi >= 0 ? ds.table.get(`${key.region}/${qi}/${key.lod}`) : undefined;
+      const t = key.time === undefined ? 0 : (ds.manifest.times ?? []).indexOf(key.time);
+      const e = qi >= 0 && t >= 0 ? ds.table.get(`${t}/${key.region}/${qi}/${key.lod}`) : undefined;
       // A key the index lacks still gets a request (an empty range the worker reports as a bad
       // tile) so that the loader's failure path, not an exception in the frame loop, handles it.
       if (!e) return {url: `${ds.packUrl}#missing-${key.region}-${key.quantity}-${key.lod}`, range: [0, 0]};

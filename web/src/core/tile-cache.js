@@ -50,11 +50,11 @@ export class TileCache {
     this.entries = new Map();
     this.decodedIds = new Set();  // entries in state decoded, in the order they arrived
     this.failedIds = new Set();   // entries in state failed
-    const n = keys.prepared.n;
-    // Per quantity and region: bit `lod` set when that tile is on the GPU / on its way / failed.
-    this.resident = Array.from({length: keys.Q}, () => new Uint16Array(n));
-    this.pending = Array.from({length: keys.Q}, () => new Uint16Array(n));
-    this.blocked = Array.from({length: keys.Q}, () => new Uint16Array(n));
+    // Per slot (time and quantity, tile-key.js) and region: bit `lod` set when that tile is on the
+    // GPU / on its way / failed. A slot's masks are made when first used (ensureSlot).
+    this.resident = [];
+    this.pending = [];
+    this.blocked = [];
     this.failures = new Map();  // id -> consecutive failures (back-off escalation)
     this.gpuBytes = 0;
     this.gpuReserved = 0;
@@ -70,13 +70,22 @@ export class TileCache {
     return this.entries.get(id);
   }
 
+  /** Makes the LoD masks of a slot (what the scheduler reads) if they are not there yet. */
+  ensureSlot(slot) {
+    if (this.resident[slot]) return;
+    const n = this.keys.prepared.n;
+    this.resident[slot] = new Uint16Array(n);
+    this.pending[slot] = new Uint16Array(n);
+    this.blocked[slot] = new Uint16Array(n);
+  }
+
   state(id) {
     const e = this.entries.get(id);
     return e ? e.state : 'evicted';
   }
 
   #bits(e, which, on) {
-    const arr = this[which][e.q];
+    const arr = this[which][e.slot];
     const bit = 1 << e.lod;
     arr[e.ri] = on ? arr[e.ri] | bit : arr[e.ri] & ~bit;
   }
@@ -94,11 +103,14 @@ export class TileCache {
    */
   queue(id, est, now = 0) {
     this.#expect(id, ['evicted'], 'queue');
+    this.ensureSlot(this.keys.slot(id));
     const e = {
       id,
       ri: this.keys.regionIndex(id),
       q: this.keys.quantity(id),
       lod: this.keys.lod(id),
+      t: this.keys.time(id),
+      slot: this.keys.slot(id),
       state: 'queued',
       estCpu: est.cpu,
       estGpu: est.gpu,

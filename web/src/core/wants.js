@@ -7,7 +7,7 @@
 export class WantList {
   constructor() {
     this.cap = 0;
-    this.ids = new Int32Array(64);
+    this.ids = new Float64Array(64);  // tile ids can pass 2^31 (tile-key.js)
     this.ranks = new Int32Array(64);
     this.dists = new Float64Array(64);
     this.vis = new Uint8Array(64);

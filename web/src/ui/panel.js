@@ -28,12 +28,32 @@ export function createPanel(api, {colormaps, container}) {
     maxConcurrent: 6,
     overview: 0,
     flyMode: false,
+    time: '',
+    speed: 5,
+    rangePerTime: false,
   };
   const ctl = {};
   const data = gui.addFolder('Data');
   ctl.dataset = data.add(ui, 'dataset', []).name('dataset').onChange((v) => api.setDataset(v));
   ctl.quantity = data.add(ui, 'quantity', []).name('quantity').onChange((v) => api.setQuantity(v));
   ctl.mode = data.add(ui, 'mode', ['iso', 'volume', 'barbs']).name('mode').onChange((v) => api.setMode(v));
+
+  // Time series: shown only for a dataset of several times.
+  const timeFolder = gui.addFolder('Time');
+  ctl.time = timeFolder.add(ui, 'time', []).name('time').onChange((v) => api.setTime(v));
+  const player = {
+    play: () => (api.getState().playing ? api.pause() : api.play()),
+    back: () => api.stepTime(-1),
+    forward: () => api.stepTime(1),
+  };
+  ctl.play = timeFolder.add(player, 'play').name('play / pause');
+  timeFolder.add(player, 'back').name('step back');
+  timeFolder.add(player, 'forward').name('step forward');
+  ctl.speed = timeFolder.add(ui, 'speed', 0.5, 30, 0.5).name('steps per second').onFinishChange((v) => api.setSpeed(v));
+  ctl.rangePerTime = timeFolder.add(ui, 'rangePerTime').name('colour range per time').onChange((v) => api.setParams({
+    rangePerTime: v
+  }));
+  timeFolder.hide();
 
   const display = gui.addFolder('Display');
   ctl.iso = display.add(ui, 'iso').name('iso value').onChange((v) => api.setIso(v));
@@ -114,6 +134,14 @@ export function createPanel(api, {colormaps, container}) {
       ctl.dataset = ctl.dataset.options(state.datasets).onChange((v) => api.setDataset(v));
       ctl.dataset._cfdNames = state.datasets.join('\n');
     }
+    if (state.times.join('\n') !== ctl.time._cfdNames) {
+      ctl.time = ctl.time.options(state.times).onChange((v) => api.setTime(v));
+      ctl.time._cfdNames = state.times.join('\n');
+      if (state.times.length > 1)
+        timeFolder.show();
+      else
+        timeFolder.hide();
+    }
     if (state.quantities.join('\n') !== ctl.quantity._cfdNames) {
       ctl.quantity = ctl.quantity.options(state.quantities).onChange((v) => api.setQuantity(v));
       ctl.quantity._cfdNames = state.quantities.join('\n');
@@ -138,7 +166,11 @@ export function createPanel(api, {colormaps, container}) {
       maxConcurrent: state.maxConcurrent,
       overview: state.overview,
       flyMode: state.flyMode,
+      time: state.time ?? '',
+      speed: state.speed ?? ui.speed,
+      rangePerTime: !!p.rangePerTime,
     });
+    ctl.play.name(state.playing ? 'pause' : 'play');
     if (state.valueRange) {
       const [lo, hi] = state.valueRange;
       const step = (hi - lo) / 1000 || 0.001;

@@ -32,6 +32,10 @@ export const CHROMIUM_ARGS = [
   '--disable-quic',
   '--disable-renderer-backgrounding',
   '--disable-background-timer-throttling',
+  // Headless Chromium on SwiftShader otherwise runs animation frames at 1 Hz as soon as a page
+  // draws WebGL every frame (measured: 1016 ms between frames; 10-50 ms with these two).
+  '--disable-gpu-vsync',
+  '--disable-frame-rate-limit',
 ];
 
 const bin = (name) => path.join(BIN_DIR, name);

@@ -3,6 +3,7 @@
 import assert from 'node:assert/strict';
 import {test} from 'node:test';
 
+import {WANT_PREFETCH, WANT_VISIBLE} from '../../src/core/budget.js';
 import {boxInFrustum, frustumPlanes, pointInFrustum} from '../../src/core/frustum.js';
 import {prepareRegions, tilePasses} from '../../src/core/regions.js';
 
@@ -54,7 +55,7 @@ test('prefetch: regions just outside the view come after the visible ones', () =
   const sim = createSim({manifest: grid(), strategy: 'sse', maxConcurrent: 1000});
   const out = sim.step(lookX(1, {fov: 40, aspect: 1}));
   const cls = out.fetch.map((f) => f.cls);
-  assert.ok(cls.includes(0) && cls.includes(1), 'both visible and prefetch requests');
+  assert.ok(cls.includes(WANT_VISIBLE) && cls.includes(WANT_PREFETCH), 'both visible and prefetch requests');
   assert.deepEqual(cls, [...cls].sort((a, b) => a - b), 'visible before prefetch');
   // coarse before fine, then near before far inside each class
   for (let k = 1; k < out.fetch.length; ++k) {
@@ -67,7 +68,7 @@ test('prefetch: regions just outside the view come after the visible ones', () =
   // margin 0: no prefetch at all
   const strict = createSim({manifest: grid(), strategy: 'sse', maxConcurrent: 1000});
   strict.policy.prefetchMargin = 0;
-  assert.ok(strict.step(lookX(1, {fov: 40, aspect: 1})).fetch.every((f) => f.cls === 0));
+  assert.ok(strict.step(lookX(1, {fov: 40, aspect: 1})).fetch.every((f) => f.cls === WANT_VISIBLE));
 });
 
 test('value-range culling: iso value and volume range against per-LoD min/max', () => {

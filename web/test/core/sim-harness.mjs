@@ -54,9 +54,10 @@ export function createSim({
   maxLatency = 4,
   failRate = 0,
   settled = true,
+  times = ['0'],
 }) {
   const regions = prepareRegions(manifest);
-  const keys = new KeySpace(regions);
+  const keys = new KeySpace(regions, times);
   const cache = new TileCache(keys, {retryBaseMs: 3, retryMaxMs: 20});
   const kind = manifest.quantities[quantity].kind;
   const pol = policy ?? defaultPolicy(kind, manifest.max_lod, strategy);
@@ -78,6 +79,8 @@ export function createSim({
     last: null,
     fetchedIds: [],
     settled,  // what the scheduler is told; tests of hysteresis set it to false
+    time: 0,  // the time shown and the time fetched ahead (-1: none)
+    ahead: -1,
     scheduleMs: [],     // wall time of each schedule() call (the benchmark reads it)
     scheduleCpuMs: [],  // CPU time of the same calls (robust on a busy machine)
   };
@@ -108,6 +111,8 @@ export function createSim({
       maxConcurrent,
       cost,
       settled: sim.settled,
+      time: sim.time,
+      ahead: sim.ahead,
     });
     sim.scheduleMs.push(performance.now() - t0);
     const c1 = process.cpuUsage(c0);
@@ -125,7 +130,7 @@ export function createSim({
       sim.requests += 1;
       sim.fetchedIds.push(f.id);
     }
-    for (const d of out.draw) cache.touch(keys.id(d.regionIndex, sim.quantity, d.lod), now);
+    for (const d of out.draw) cache.touch(d.id, now);
     sim.peakGpu = Math.max(sim.peakGpu, cache.gpuCommitted());
     sim.peakCpu = Math.max(sim.peakCpu, cache.cpuCommitted());
     // Network: completions for this frame, then immediate upload.
@@ -153,7 +158,7 @@ export function createSim({
     let out;
     for (let k = 0; k < maxFrames; ++k) {
       out = sim.step(camera, filter);
-      if (out.complete && flight.size === 0 && out.fetch.length === 0) return out;
+      if (out.complete && flight.size === 0 && out.fetch.length === 0 && !out.counts.aheadMissing) return out;
     }
     return out;
   };

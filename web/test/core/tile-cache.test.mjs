@@ -15,10 +15,38 @@ const setup = () => {
   return {keys, cache: new TileCache(keys, {retryBaseMs: 100, retryMaxMs: 350})};
 };
 
+test('keys with times: numbers, slots and {region, quantity, lod, time} round-trip', () => {
+  const m = makeManifest({dims: [3, 2, 2], maxLod: 4});
+  const R = prepareRegions(m);
+  const keys = new KeySpace(R, ['0.1', '0.2', '0.3']);
+  const seen = new Set();
+  for (let t = 0; t < 3; ++t) {
+    for (let i = 0; i < R.n; ++i) {
+      for (let q = 0; q < keys.Q; ++q) {
+        for (let l = 0; l <= 4; ++l) {
+          const id = keys.id(i, q, l, t);
+          assert.ok(!seen.has(id));
+          seen.add(id);
+          assert.deepEqual([keys.regionIndex(id), keys.quantity(id), keys.lod(id), keys.time(id)], [i, q, l, t]);
+          assert.equal(keys.slot(id), keys.slotOf(q, t));
+          assert.equal(keys.fromKey(keys.toKey(id)), id);
+        }
+      }
+    }
+  }
+  assert.equal(keys.toKey(keys.id(1, 0, 2, 2)).time, '0.3');
+  assert.equal(keys.fromKey({region: R.ids[0], quantity: 'p', lod: 0, time: '9'}), undefined);
+  // Past 2^31: a million regions, a thousand times.
+  const big = new KeySpace({...R, n: 1e6}, Array.from({length: 1000}, (_, k) => String(k)));
+  const id = big.id(999999, 1, 3, 999);
+  assert.ok(id > 2 ** 31);
+  assert.deepEqual([big.regionIndex(id), big.quantity(id), big.lod(id), big.time(id)], [999999, 1, 3, 999]);
+});
+
 test('keys round-trip between numbers and {region, quantity, lod}', () => {
   const {keys} = setup();
   const id = keys.id(3, 1, 2);
-  assert.deepEqual(keys.toKey(id), {region: 3, quantity: '_flags', lod: 2});
+  assert.deepEqual(keys.toKey(id), {region: 3, quantity: '_flags', lod: 2, time: '0'});
   assert.equal(keys.fromKey({region: 3, quantity: '_flags', lod: 2}), id);
   assert.equal(keys.fromKey({region: 9, quantity: 'p', lod: 0}), undefined);
   assert.equal(keys.label(keys.id(1, 0, 3)), '1/p/3');

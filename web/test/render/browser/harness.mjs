@@ -9,6 +9,8 @@ import http from 'node:http';
 import path from 'node:path';
 import {fileURLToPath} from 'node:url';
 
+import {CHROMIUM_ARGS} from '../../browser/launch.mjs';
+
 const here = path.dirname(fileURLToPath(import.meta.url));
 export const WEB_ROOT = path.resolve(here, '../../..');
 export const ARTIFACTS = path.resolve(WEB_ROOT, '../test-artifacts/render');
@@ -19,19 +21,8 @@ const TYPES = {
   '.json': 'application/json'
 };
 
-export const CHROMIUM_ARGS = [
-  '--headless=new',
-  '--use-angle=swiftshader',
-  '--enable-unsafe-swiftshader',
-  '--ignore-gpu-blocklist',
-  '--no-sandbox',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-  '--no-first-run',
-  '--disable-quic',
-];
-
+// One set of browser flags for every browser test (test/browser/launch.mjs).
+export {CHROMIUM_ARGS};
 /**
  * Serves WEB_ROOT on 127.0.0.1 (random port); with `apiUpstream` (a
  * cfdtiles-serve URL) requests under /api/ are forwarded there, so pages see
