@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reader benchmark (issue 2): read + OpenFOAM cell centres + every field of generated cases,
+# Reader benchmark: read + OpenFOAM cell centres + every field of generated cases,
 # binary and ASCII twins, best of N runs each, against VTK's vtkOpenFOAMReader on the same
 # files when python3-vtk9 is installed (the peer; the issue quotes ~0.9 M cells/s binary).
 #   bench/read/run.sh [BUILD_DIR] [WORK_DIR] [CELLS ...]     defaults: build /tmp/cfdtiles-bench-read 1000000

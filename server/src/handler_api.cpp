@@ -1,4 +1,4 @@
-// The dataset endpoints under /api/datasets (DESIGN.md "HTTP API", dataset-format.md "HTTP").
+// The dataset endpoints under /api/datasets (docs/design.md "Dataset and HTTP", docs/dataset-format.md "HTTP").
 #include <bit>
 #include <charconv>
 #include <cstring>

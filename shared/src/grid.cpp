@@ -1,4 +1,4 @@
-// Region grid maths (DESIGN.md "Region grid"). Everything is double precision; the region
+// Region grid maths (docs/design.md "Region grid"). Everything is double precision; the region
 // boundaries are computed by one function (edge()) that both locate() and region_box() use,
 // and every comparison with a boundary (or with a half-integer region count) allows the axis'
 // coordinate tolerance, with ties going up, so that a translated case (1e7 m offsets, 1 mm
@@ -86,7 +86,7 @@ RegionGrid RegionGrid::make(const Box& bounds, double m) {
   double n[3];
   for (int d = 0; d < 3; ++d) {
     if (!std::isfinite(length[d])) throw std::invalid_argument("study area extent overflows a double");
-    // Half away from zero, as DESIGN.md asks; near-ties (within what the bounds' rounding
+    // Half away from zero, as docs/design.md says; near-ties (within what the bounds' rounding
     // can move L) count as ties, so the count does not depend on where the case lies.
     const double tol = coordinate_tolerance(bounds.min[d], bounds.max[d]);
     n[d] = std::max(1.0, round_with_tolerance(length[d] / m, tol / m));

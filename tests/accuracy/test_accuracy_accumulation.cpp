@@ -1,4 +1,4 @@
-// Accumulation error of voxel means (issue 7: "one voxel averaging 10^7 values").
+// Accumulation error of voxel means (one voxel averaging 10^7 values).
 //
 // 10^7 values go straight into the builder's own accumulator (cfdtiles::build::
 // RegionAccumulator + build_pyramid, the code `build` runs per region), which takes about a

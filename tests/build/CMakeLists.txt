@@ -1,4 +1,4 @@
-# Tests of the LoD builder (issue 3). The core tests run on cells held in memory; the CLI
+# Tests of the LoD builder. The core tests run on cells held in memory; the CLI
 # tests drive cfdtiles-preprocess on cases written by cfdtiles-synth.
 cfdtiles_add_gtest(build_core_test lod_builder_test.cpp halo_test.cpp bucket_test.cpp glb_writer_test.cpp
                    prefetch_reader_test.cpp work_loop_test.cpp)

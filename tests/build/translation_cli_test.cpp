@@ -1,4 +1,4 @@
-// End to end (issue 7, "coordinates offset by 1e7 m with 1e-3 m cells"): the same small synth
+// End to end (coordinates offset by 1e7 m with 1e-3 m cells): the same small synth
 // case built at the origin and at --offset 1e7,1e7,0 gives the same grid, the same regions with
 // the same cell counts, byte-equal `_flags` tiles (every centre lands in the same voxel) and
 // p / U tiles equal within 1e-5. The case sits on both knife edges: 0.02 / 0.008 = 2.5 and

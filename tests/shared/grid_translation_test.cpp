@@ -1,4 +1,4 @@
-// Translation invariance of the region grid (issue 7, "coordinates offset by 1e7 m"): a case
+// Translation invariance of the region grid (coordinates offset by 1e7 m): a case
 // and the same case moved by T (every coordinate rounded to fl(x + T), as cfdtiles-synth
 // --offset and a georeferenced mesh do) must get the same region counts, and every cell
 // centre the same region and voxel. Tolerance stated in grid.hpp (kCoordinateUlps).

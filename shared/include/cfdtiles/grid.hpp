@@ -1,5 +1,5 @@
 #pragma once
-// Region grid maths (DESIGN.md "Region grid"; thesis eq. 3.3/3.4, alg. 5.2) and LoD tile
+// Region grid maths (docs/design.md "Region grid"; thesis eq. 3.3/3.4, alg. 5.2) and LoD tile
 // geometry. Pure functions on doubles; used by the preprocessor, the server and tests.
 #include <array>
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Far from the origin (issue 7, "Extremes"): the same synthetic case generated twice, once at the
+// Far from the origin (the extremes of coordinates): the same synthetic case generated twice, once at the
 // origin and once offset by 1e7 m in x and y, with 1 mm cells. float32 has a spacing of 1 m at 1e7,
 // so a client that put absolute coordinates on the GPU would collapse the whole 32 mm domain into
 // one float32 step. The client keeps every GPU position relative to manifest.origin, in doubles

@@ -1,5 +1,5 @@
 #pragma once
-// The one-voxel halo (DESIGN.md "Seams"; docs/dataset-format.md "Region grid and LoDs").
+// The one-voxel halo (docs/design.md "Levels of detail and flags"; docs/dataset-format.md "Region grid and LoDs").
 //
 // A region's tile at LoD d with halo 1 has (2^d + 2)^3 voxels; the outer shell comes from
 // the 26 neighbours (faces, edges, corners) at the same LoD, so trilinear sampling is

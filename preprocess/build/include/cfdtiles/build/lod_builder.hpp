@@ -5,7 +5,7 @@
 // Neumaier compensation, so a voxel's mean does not depend on the order its cells arrive
 // in: a decomposed case and its reconstructed twin give the same tiles. Coarser LoDs sum
 // their 8 children, so a parent's mean is exactly the mean of all cells below it. A voxel
-// without cells takes its parent's value and is flagged inferred (DESIGN.md "Levels of
+// without cells takes its parent's value and is flagged inferred (docs/design.md "Levels of
 // detail"; LoD 0 of a region with cells always has cells).
 #include <array>
 #include <cstddef>
