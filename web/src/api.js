@@ -1,6 +1,7 @@
 // window.cfdtiles: what scripts, tests and the panel call (README "window.cfdtiles"). Every
 // method works on the app's shared state `st` (app.js): it checks its arguments, changes the
 // state and calls st.changed() when what should be drawn changes. No DOM here.
+import {pixelRay} from './core/analysis.js';
 import {rangeAt, timesOf, viewableQuantities} from './core/manifest.js';
 import {STRATEGIES} from './core/policy.js';
 
@@ -12,6 +13,8 @@ export function paramsFor(q, previous, t = 0) {
   const mode = vector ? 'barbs' : previous.mode === 'barbs' ? 'iso' : previous.mode;
   return {...previous, quantity: q.name, mode, range, iso: (range[0] + range[1]) / 2};
 }
+
+const isPoint = (p) => Array.isArray(p) && p.length === 3 && p.every(Number.isFinite);
 
 export function createApi(st) {
   const need = () => {
@@ -183,6 +186,30 @@ export function createApi(st) {
       const err = need() && st.playback.setSpeed(v);
       if (err) throw new Error(err);
       touched();
+    },
+    /**
+     * The value under CSS pixel (x, y) of the view: {position, value, quantity, units, lod,
+     * region, inferred}, or null off the data (a promise).
+     */
+    probe(x, y) {
+      need();
+      const {width, height} = st.cssSize();
+      const ray = pixelRay(st.camera.toView(width, height), width, height, x, y);
+      return ray ? st.analysis.probe(ray, st.params) : Promise.resolve(null);
+    },
+    /** n values along the segment a -> b (world): {positions, values, lods} (a promise). */
+    sampleLine(a, b, n = 200) {
+      need();
+      if (!isPoint(a) || !isPoint(b)) throw new Error('sampleLine: expected two points [x, y, z]');
+      if (!(Number.isInteger(n) && n >= 2 && n <= 100000)) throw new Error('sampleLine: n in [2, 100000]');
+      return st.analysis.sampleLine(a, b, n, st.params);
+    },
+    /** Counts of the drawn measured voxels in `bins` bins over the quantity's range: {edges, counts}. */
+    histogram(bins = 64) {
+      need();
+      if (!(Number.isInteger(bins) && bins >= 1 && bins <= 4096)) throw new Error('histogram: bins in [1, 4096]');
+      const q = quantity();
+      return st.analysis.histogram(bins, st.params, q.kind === 'vector' ? [0, q.max[3]] : [q.min, q.max]);
     },
     resetView() {
       st.camera.reset(need().manifest.bounds);

@@ -32,6 +32,7 @@
 // that is on the canvas: the same URL and camera then give the same pixels. Tiles that failed or
 // cannot fit the budget do not hold it back. It rejects when the dataset or renderer failed.
 import {createApi, paramsFor} from './api.js';
+import {Analysis} from './core/analysis.js';
 import {Camera} from './core/camera.js';
 import {defaultQuantity, validateManifest, viewableQuantities} from './core/manifest.js';
 import {Playback} from './core/playback.js';
@@ -77,6 +78,7 @@ export async function startApp(
     renderMod: null,
     renderer: null,
     session: null,
+    analysis: null,
     playback: null,
     datasets: [],
     fatal: null,    // Error: renderer or dataset could not start
@@ -112,6 +114,7 @@ export async function startApp(
       if (panelInstance) panelInstance.sync(api.getState());
     },
     viewSize,
+    cssSize: () => ({width: Math.max(1, canvas.clientWidth), height: Math.max(1, canvas.clientHeight)}),
     openDataset,
     showTime,
   };
@@ -156,6 +159,7 @@ export async function startApp(
     if (!v.ok) throw new Error(`dataset '${name}': ${v.error}`);
     const manifest = v.manifest;
     if (st.session) st.session.dispose();
+    if (st.analysis) st.analysis.dispose();
     st.session = null;
     if (st.renderer) st.renderer.dispose();
     st.renderer = st.renderMod.createRenderer(canvas, {manifest});
@@ -174,6 +178,7 @@ export async function startApp(
     const first = session.times.indexOf(args.get('time'));
     session.setTime(Math.max(0, first));
     st.session = session;
+    st.analysis = new Analysis(session);
     st.playback = new Playback(session.times.length, session.time);
     const qs = viewableQuantities(manifest);
     const want = args.get('quantity');

@@ -129,19 +129,21 @@ export class Session {
     return p;
   }
 
-  /** What the worker needs for one tile: the source's request, the expected shape, the plan. */
-  #request(id) {
+  /** One tile's request as the source makes it, with the shape and encoding it must have. */
+  valueRequest(id) {
     const key = this.keys.toKey(id);
     if (this.times.length === 1) delete key.time;  // the URLs of a single time stay as they were
-    const qi = this.keys.quantity(id);
-    const q = this.manifest.quantities[qi];
+    const q = this.manifest.quantities[this.keys.quantity(id)];
     const n = tileEdge(key.lod, this.manifest.halo);
     return {
       ...this.source.tileRequest(this.name, key),
       expected: {shape: [n, n, n, q.kind === 'flags' ? 1 : q.components], encoding: q.encoding},
-      plan: this.plans[qi],
-      halo: this.manifest.halo,
     };
+  }
+
+  /** What the decode worker needs for one tile: the request, its texture plan, the halo. */
+  #request(id) {
+    return {...this.valueRequest(id), plan: this.plans[this.keys.quantity(id)], halo: this.manifest.halo};
   }
 
   #settled(camera, now) {

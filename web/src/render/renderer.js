@@ -22,7 +22,7 @@ import {compileProgram, createRenderTarget} from './gl-util.js';
 import {parseGLB} from './glb.js';
 import {BARB_FS, BARB_VS, BUILDING_FS, BUILDING_VS, COPY_FS, COPY_VS} from './shaders/mesh.js';
 import {RAYMARCH_FS, RAYMARCH_VS} from './shaders/raymarch.js';
-import {haloTexcoordTransform, stepLength} from './texcoord.js';
+import {haloTexcoordTransform, stepLength} from '../core/texcoord.js';
 import {createTileStore} from './tile-store.js';
 
 const DEFAULTS = {

@@ -8,7 +8,7 @@
 
 import {TEXEL_BYTES} from '../core/gpu-tile.js';
 
-import {lodFromShape} from './texcoord.js';
+import {lodFromShape} from '../core/texcoord.js';
 
 const TEXEL_TYPES = {
   r8: (gl) => [gl.R8, gl.RED, gl.UNSIGNED_BYTE, gl.LINEAR],

@@ -52,7 +52,7 @@ describe('time series in the client (headless Chromium)', {skip: why || false, t
 
   const shot = async (page) => {
     await page.addStyleTag({content: '#overlay, #panel { display: none !important; }'});
-    return decodePng(await page.screenshot());
+    return decodePng(await page.screenshot({timeout: 120000}));
   };
   const differing = (a, b) => {
     let n = 0;

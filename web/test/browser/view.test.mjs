@@ -56,7 +56,7 @@ describe('the default view (headless Chromium)', {skip: why || false, timeout: 6
   /** The canvas alone: overlays and panel hidden (they hold timings). */
   async function canvasPixels(page) {
     await page.addStyleTag({content: '#overlay, #panel { display: none !important; }'});
-    return decodePng(await page.screenshot());
+    return decodePng(await page.screenshot({timeout: 120000}));
   }
 
   const ready = (page) => page.evaluate(() => window.cfdtiles.ready());

@@ -1,4 +1,4 @@
-// flagAwareTrilinear (src/render/texcoord.js), the JS reference of the ray-marcher's flag-aware
+// flagAwareTrilinear (src/core/texcoord.js), the JS reference of the ray-marcher's flag-aware
 // sampler: trilinear over the 8 texels around a sample, the inferred ones (flag bit 0: no cell
 // centre, value copied from the parent LoD) left out and the weights of the measured ones
 // renormalised; plain trilinear when none of them is measured.
@@ -15,7 +15,7 @@
 import assert from 'node:assert/strict';
 import {describe, it} from 'node:test';
 
-import {flagAwareTrilinear} from '../../src/render/texcoord.js';
+import {flagAwareTrilinear} from '../../src/core/texcoord.js';
 import {rng} from '../core/sim-harness.mjs';
 
 const INFERRED = 1;

@@ -4,7 +4,7 @@
 // it by the slice plane and by the opaque depth (buildings), and marches the
 // region's 3D texture with a step tied to the voxel size of the drawn LoD.
 // Output is premultiplied colour, blended "over" what is behind (regions are
-// drawn back to front). texcoord.js and compositing.js hold the JS references.
+// drawn back to front). core/texcoord.js and compositing.js hold the JS references.
 //
 // Sampling: hardware LINEAR filtering, or, when the region's `_flags` tile is
 // on the GPU (u_flagAware), a manual 8-tap trilinear that leaves out the
@@ -12,7 +12,7 @@
 // LoD) and renormalises the weights of the measured ones; plain trilinear when
 // none of the 8 is measured. Same rule as the accuracy tool's "trilinear"
 // (preprocess/accuracy/src/sampler.cpp, docs/accuracy.md); JS reference:
-// flagAwareTrilinear in texcoord.js. Costs 16 texelFetch per sample instead
+// flagAwareTrilinear in core/texcoord.js. Costs 16 texelFetch per sample instead
 // of one filtered fetch, so it is only on when the flags are loaded.
 
 export const RAYMARCH_VS = `#version 300 es

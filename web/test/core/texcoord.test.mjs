@@ -1,7 +1,7 @@
 import assert from 'node:assert/strict';
 import {describe, it} from 'node:test';
 
-import {haloTexcoord, haloTexcoordTransform, lodFromShape, stepLength} from '../../src/render/texcoord.js';
+import {haloTexcoord, haloTexcoordTransform, lodFromShape, stepLength} from '../../src/core/texcoord.js';
 
 // What GL's linear filtering with CLAMP_TO_EDGE returns for a 1D texture at u.
 function sampleLinear(texels, u) {
