@@ -211,6 +211,11 @@ export function createApi(st) {
       const q = quantity();
       return st.analysis.histogram(bins, st.params, q.kind === 'vector' ? [0, q.max[3]] : [q.min, q.max]);
     },
+    /** The picture with its legend as a PNG Blob (a promise). */
+    screenshot() {
+      need();
+      return st.screenshot();
+    },
     resetView() {
       st.camera.reset(need().manifest.bounds);
       st.changed();

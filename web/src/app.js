@@ -42,7 +42,9 @@ import {createServerSource} from './core/source.js';
 import {createStaticSource} from './core/static-source.js';
 import {attachControls} from './ui/controls.js';
 import {createOverlay} from './ui/overlay.js';
+import {createAnalysisUi} from './ui/analysis-panel.js';
 import {createPanel} from './ui/panel.js';
+import {attachUrlState, hashToView} from './ui/url-state.js';
 
 const MB = 1 << 20;
 const PROGRESS_MS = 250;
@@ -117,6 +119,8 @@ export async function startApp(
     cssSize: () => ({width: Math.max(1, canvas.clientWidth), height: Math.max(1, canvas.clientHeight)}),
     openDataset,
     showTime,
+    screenshot,
+    legendInfo,
   };
   let legend = null;
   let geometryLoading = null;  // promise of the buildings being loaded
@@ -124,10 +128,13 @@ export async function startApp(
   let renderedSig = '';  // the tiles of the last frame drawn
   let lastRenderT = 0;
   let lastOverlay = 0;
+  let lastDraw = [];  // the draw list of the frame on the canvas
+  let analysisUi = null;
 
   st.controls = attachControls(canvas, st.camera, {
     sceneSize: () => (st.session ? Math.hypot(...st.session.manifest.grid.region_size) * 2 : 100),
     onChange: st.changed,
+    onClick: (x, y) => analysisUi?.click(x, y),
     onKey: (k, shift) => {
       if (!st.session) return;
       if (k === 'r')
@@ -221,6 +228,37 @@ export async function startApp(
     st.syncPanel();
   }
 
+  /** What the legend shows for the current params. */
+  function legendInfo() {
+    const q = st.session.manifest.quantities.find((x) => x.name === st.params.quantity);
+    return {
+      name: st.params.mode === 'barbs' || q.kind === 'vector' ? `|${q.name}|` : q.name,
+      units: q.units || '',
+      min: st.params.range[0],
+      max: st.params.range[1],
+      colormap: st.params.colormap,
+    };
+  }
+
+  /**
+   * The picture as a PNG Blob: the frame drawn again and copied at once (the drawing buffer is
+   * not kept), with the legend, without the panel and the overlays.
+   */
+  function screenshot() {
+    const {width, height} = viewSize();
+    st.renderer.render(st.camera.toView(width, height), lastDraw, st.params);
+    const out = document.createElement('canvas');
+    out.width = canvas.width;
+    out.height = canvas.height;
+    const ctx = out.getContext('2d');
+    ctx.drawImage(canvas, 0, 0);
+    const dpr = canvas.width / Math.max(1, canvas.clientWidth);
+    ctx.scale(dpr, dpr);
+    st.legendModule?.drawLegend(ctx, legendInfo(), canvas.clientWidth, canvas.clientHeight);
+    return new Promise((resolve, reject) =>
+      out.toBlob((b) => (b ? resolve(b) : reject(new Error('screenshot: the canvas could not be encoded'))), 'image/png'));
+  }
+
   // One loading step: the scheduler's answer applied (cancel, evict, fetch, upload).
   function loadStep(t, opts) {
     const {width, height} = viewSize();
@@ -269,6 +307,7 @@ export async function startApp(
       }
       st.frameMs = performance.now() - t0;
       st.frames += 1;
+      lastDraw = out.draw;
       renderedSig = out.signature;
       lastRenderT = t;
       renderedVersion = versionNow;
@@ -283,16 +322,7 @@ export async function startApp(
     if (t - lastOverlay > 250) {
       lastOverlay = t;
       overlay.update(api.stats());
-      if (legend) {
-        const q = st.session.manifest.quantities.find((x) => x.name === st.params.quantity);
-        legend.update({
-          name: st.params.mode === 'barbs' ? `|${q.name}|` : q.name,
-          units: q.units || '',
-          min: st.params.range[0],
-          max: st.params.range[1],
-          colormap: st.params.colormap
-        });
-      }
+      if (legend) legend.update(legendInfo());
       if (st.session.workerError) st.showError(`decode worker: ${st.session.workerError}`);
     }
   }
@@ -324,8 +354,8 @@ export async function startApp(
   }
   try {
     if (st.renderMod) {
-      const {createLegend} = await import('./render/legend.js');
-      legend = createLegend(overlayRoot.querySelector('.cfd-legend-slot') ?? overlayRoot);
+      st.legendModule = await import('./render/legend.js');
+      legend = st.legendModule.createLegend(overlayRoot.querySelector('.cfd-legend-slot') ?? overlayRoot);
     }
   } catch {
     legend = null;  // the legend is optional
@@ -344,6 +374,7 @@ export async function startApp(
     // Where the panel would cover much of the view, it starts closed (its title bar opens it).
     if (window.innerWidth < 1200 || window.innerHeight < 700) panelInstance.gui.close();
     for (const fn of panelHooks) fn(panelInstance.gui, api);
+    analysisUi = createAnalysisUi(api, {root: overlayRoot, gui: panelInstance.gui});
   } catch (e) {
     st.showError(`control panel unavailable: ${e.message}`);
   }
@@ -355,7 +386,7 @@ export async function startApp(
   }
   if (!st.fatal && st.datasets.length === 0) st.fatal = new Error('the server has no datasets');
   if (!st.fatal) {
-    const want = args.get('dataset');
+    const want = hashToView(location.hash).dataset ?? args.get('dataset');
     const pick = st.datasets.find((d) => d.name === want) ?? st.datasets[0];
     try {
       await direct.setDataset(pick.name);
@@ -374,5 +405,6 @@ export async function startApp(
   }
   st.syncPanel();
   requestAnimationFrame(frame);
+  if (!st.fatal) await attachUrlState(api).start();
   return api;
 }

@@ -16,26 +16,36 @@ async function errorDetail(res) {
   }
 }
 
-/** req: {url, range?, meta?, expected?}; signal: an AbortSignal or undefined. */
-export async function fetchStored(req, signal) {
+/** The response's body, or {error, permanent}. */
+async function get(req, signal, cache) {
   let res;
   try {
     const headers = req.range ? {Range: `bytes=${req.range[0]}-${req.range[1]}`} : undefined;
-    res = await fetch(req.url, {signal, headers});
+    res = await fetch(req.url, {signal, headers, cache});
   } catch (e) {
-    return {ok: false, error: `network error: ${e.message}`, permanent: false};
+    return {error: `network error: ${e.message}`, permanent: false};
   }
   if (!(res.ok || (req.range && res.status === 206))) {
     const transient = res.status >= 500 || res.status === 408 || res.status === 429;
     const detail = await errorDetail(res);
-    return {ok: false, error: `HTTP ${res.status}${detail ? ` (${detail})` : ''}`, permanent: !transient};
+    return {error: `HTTP ${res.status}${detail ? ` (${detail})` : ''}`, permanent: !transient};
   }
-  let body;
   try {
-    body = new Uint8Array(await res.arrayBuffer());
+    return {res, body: new Uint8Array(await res.arrayBuffer())};
   } catch (e) {
-    return {ok: false, error: `reading the body: ${e.message}`, permanent: false};
+    return {error: `reading the body: ${e.message}`, permanent: false};
   }
+}
+
+/** req: {url, range?, meta?, expected?}; signal: an AbortSignal or undefined. */
+export async function fetchStored(req, signal) {
+  let got = await get(req, signal, 'default');
+  // Chromium's HTTP cache can answer a range it holds with a 206 and an empty body (seen with
+  // several workers asking for ranges of one pack at once): ask the server again, uncached.
+  if (!got.error && req.range && got.body.length !== req.range[1] - req.range[0] + 1)
+    got = await get(req, signal, 'no-store');
+  if (got.error) return {ok: false, error: got.error, permanent: got.permanent};
+  const {res, body} = got;
   let meta = req.meta;
   if (!meta) {
     const h = parseTileHeaders((name) => res.headers.get(name));

@@ -124,6 +124,44 @@ export function createLegend(parent, doc = parent.ownerDocument) {
   return {element: el, update, dispose: () => el.remove()};
 }
 
+/**
+ * Draws the legend (title, colour bar, ticks, NaN swatch) onto a 2D canvas context with its
+ * lower right corner at (right, bottom), as the DOM widget shows it: for saved pictures.
+ */
+export function drawLegend(ctx, {name = '', units = '', min = 0, max = 1, colormap = 'viridis', nanColor = [1, 0, 1], n = 5},
+                           right, bottom) {
+  const w = 240;
+  const h = 74;
+  const x = right - w - 8;
+  const y = bottom - h - 8;
+  ctx.save();
+  ctx.fillStyle = 'rgba(20,20,24,0.75)';
+  ctx.fillRect(x, y, w, h);
+  ctx.fillStyle = '#eee';
+  ctx.font = 'bold 12px sans-serif';
+  ctx.textBaseline = 'top';
+  ctx.fillText(units ? `${name} [${prettyUnits(units)}]` : name, x + 8, y + 6);
+  const barW = w - 16;
+  for (let k = 0; k < barW; ++k) {
+    ctx.fillStyle = cssColour(sampleColormap(colormap, k / (barW - 1)));
+    ctx.fillRect(x + 8 + k, y + 24, 1, 14);
+  }
+  ctx.fillStyle = '#eee';
+  ctx.font = '12px sans-serif';
+  ctx.textAlign = 'center';
+  const values = legendTicks(min, max, n);
+  formatTicks(values).forEach((label, i) => {
+    const f = max > min ? (values[i] - min) / (max - min) : 0.5;
+    ctx.fillText(label, x + 8 + f * barW, y + 41);
+  });
+  ctx.textAlign = 'left';
+  ctx.fillStyle = cssColour(Array.isArray(nanColor) ? nanColor.slice(0, 3) : [1, 0, 1]);
+  ctx.fillRect(x + 8, y + 58, 10, 10);
+  ctx.fillStyle = '#eee';
+  ctx.fillText('NaN / no data', x + 22, y + 57);
+  ctx.restore();
+}
+
 /** Replaces `parent`'s content with a clear message when rendering cannot start. */
 export function showRenderError(parent, error, doc = parent.ownerDocument) {
   const box = doc.createElement('div');

@@ -2,13 +2,16 @@
 //   left drag: rotate (orbit the target; in fly mode: look around)   shift+left or middle: pan
 //   right drag or wheel: zoom                                          W/A/S/D: fly, Q/E: down/up
 //   shift: fly faster   R: reset   X/Y/Z: view along +axis, with shift: along -axis   F: orbit/fly
-// Fly speed follows the scene size. Calls onChange() after every camera change.
+// Fly speed follows the scene size. Calls onChange() after every camera change, and onClick(x,
+// y) (CSS pixels in the canvas) for a left press released where it started (the probe tools).
+
+const CLICK_SLOP_PX = 4;
 
 const ROTATE_PER_PX = 0.005;  // radians per pixel
 const ZOOM_PER_PX = 0.005;
 const ZOOM_PER_WHEEL = 0.0015;
 
-export function attachControls(canvas, camera, {sceneSize, onChange, onKey}) {
+export function attachControls(canvas, camera, {sceneSize, onChange, onKey, onClick}) {
   let drag = null;
   let flyMode = false;
   const keys = new Set();
@@ -18,7 +21,7 @@ export function attachControls(canvas, camera, {sceneSize, onChange, onKey}) {
   const down = (ev) => {
     canvas.focus();
     const button = ev.button === 0 && ev.shiftKey ? 1 : ev.button;
-    drag = {button, x: ev.clientX, y: ev.clientY};
+    drag = {button, x: ev.clientX, y: ev.clientY, x0: ev.clientX, y0: ev.clientY, moved: false};
     canvas.setPointerCapture?.(ev.pointerId);
     ev.preventDefault();
   };
@@ -26,6 +29,8 @@ export function attachControls(canvas, camera, {sceneSize, onChange, onKey}) {
     if (!drag) return;
     const dx = ev.clientX - drag.x;
     const dy = ev.clientY - drag.y;
+    if (!drag.moved && Math.hypot(ev.clientX - drag.x0, ev.clientY - drag.y0) < CLICK_SLOP_PX) return;
+    drag.moved = true;
     drag.x = ev.clientX;
     drag.y = ev.clientY;
     const h = canvas.clientHeight || 1;
@@ -42,8 +47,13 @@ export function attachControls(canvas, camera, {sceneSize, onChange, onKey}) {
     onChange();
   };
   const up = (ev) => {
+    const click = drag && drag.button === 0 && !drag.moved;
     drag = null;
     canvas.releasePointerCapture?.(ev.pointerId);
+    if (click && onClick) {
+      const r = canvas.getBoundingClientRect();
+      onClick(ev.clientX - r.left, ev.clientY - r.top);
+    }
   };
   const wheel = (ev) => {
     camera.dolly(Math.exp(ev.deltaY * ZOOM_PER_WHEEL));

@@ -74,6 +74,13 @@ describe(
         const png = await page.locator('#view').screenshot();
         const kind = await page.evaluate(() => window.sourceKind);
         const appRequests = requests.slice();  // before the tile comparison's own fetches
+        // The analysis tools through this source: a line across the study area and the histogram.
+        const analysis = await page.evaluate(async () => {
+          const m = window.cfdtiles.getState().manifest;
+          const a = m.bounds.min.map((v, k) => v + 0.1 * (m.bounds.max[k] - v));
+          const b = m.bounds.max.map((v, k) => v - 0.1 * (v - m.bounds.min[k]));
+          return {line: await window.cfdtiles.sampleLine(a, b, 64), histogram: await window.cfdtiles.histogram(16)};
+        });
         // Every tile of the dataset, decoded from this page's source the way the worker does.
         const tiles = await page.evaluate(async (keys) => {
           const out = {};
@@ -81,7 +88,7 @@ describe(
           return out;
         }, tileKeys);
         await page.close();
-        return {png, stats, requests: appRequests, errors, kind, tiles};
+        return {png, stats, requests: appRequests, errors, kind, tiles, analysis};
       }
 
       it('loads the same tiles and draws the same list, the static one with Range requests only', async () => {
@@ -105,7 +112,10 @@ describe(
         for (const r of packReqs) assert.match(r.range ?? '', /^bytes=\d+-\d+$/);
         const packLog = nginx.log().filter((l) => l.includes('"GET /datasets/town/tiles.pack '));
         assert.ok(packLog.length >= packReqs.length);
-        for (const l of packLog) assert.match(l, /" 206 /, 'nginx answers every pack request with 206');
+        // 206, or 304 where the browser revalidates a range it holds (nginx's default headers
+        // leave the pack revalidatable).
+        for (const l of packLog) assert.match(l, /" (206|304) /, `nginx answers every pack request with 206: ${l}`);
+        assert.ok(packLog.some((l) => /" 206 /.test(l)));
       });
 
       it('decodes every tile of the dataset to the same values through both sources', () => {
@@ -123,6 +133,14 @@ describe(
           assert.deepEqual(b.data, a.data, `${k}: decoded values`);
         }
         assert.equal(Object.keys(runs.static.tiles).length, tileKeys.length);
+      });
+
+      it('samples a line and counts the histogram the same through both sources', () => {
+        const {server: a, static: b} = runs;
+        assert.ok(a.analysis.line.values.filter(Number.isFinite).length > 32, 'the line meets the data');
+        assert.deepEqual(b.analysis.line, a.analysis.line);
+        assert.ok(a.analysis.histogram.counts.reduce((x, y) => x + y, 0) > 0);
+        assert.deepEqual(b.analysis.histogram, a.analysis.histogram);
       });
 
       it('renders the same image', async () => {
