@@ -112,7 +112,7 @@ async function picture(ds, variant, mode, camera) {
   await page.waitForFunction(() => window.cfdtiles, null, {timeout: 60000});
   const s = await page.evaluate(() => window.cfdtiles.ready());
   await page.addStyleTag({content: '#overlay, #panel { display: none !important; }'});
-  const png = await page.screenshot();
+  const png = await page.screenshot({timeout: 600000});
   await page.close();
   if (errors.length) throw new Error(`${ds} ${strategy} ${mode}: ${errors[0]}`);
   return {png, img: decodePng(png), stats: s, seconds: (Date.now() - started) / 1000};
