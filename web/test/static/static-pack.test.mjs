@@ -23,10 +23,19 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
   let index;
   let pack;
   let manifest;
+  let series;  // a dataset of 3 times, beside the other
 
   before(async () => {
     ds = await makeDataset(
         {name: 'town', synth: ['--cells', '20,16,10', '--buildings', '2'], regionSize: 50, maxLod: 2});
+    series = await makeDataset({
+      name: 'series',
+      synth: ['--cells', '20,16,10', '--times', '3'],
+      regionSize: 50,
+      maxLod: 2,
+      build: ['--times', 'all'],
+    });
+    fs.renameSync(series.dir, path.join(ds.root, 'series'));
     nginx =
         await startNginx('static-pack.conf', {'/srv/cfdtiles/web': WEB_DIR, '/srv/cfdtiles/datasets/': `${ds.root}/`});
     base = `${nginx.url}datasets/town/`;
@@ -39,6 +48,7 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
   after(async () => {
     if (nginx) await nginx.close();
     if (ds) ds.cleanup();
+    if (series) series.cleanup();
   });
 
   it('parses tiles.idx like PackReader: one entry per region x quantity x lod, frames inside the pack', () => {
@@ -146,6 +156,33 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
     const glb = await fetch(src.geometryUrl('town', manifest));
     assert.equal(glb.status, 200);
     assert.equal(glb.headers.get('content-type'), 'model/gltf-binary');
+  });
+
+  it('a dataset of several times: each time\'s tile from its own index entry', async () => {
+    const dir = path.join(ds.root, 'series');
+    const m = JSON.parse(fs.readFileSync(path.join(dir, 'manifest.json'), 'utf8'));
+    const idx = parseIndex(fs.readFileSync(path.join(dir, 'tiles.idx')));
+    const seriesPack = fs.readFileSync(path.join(dir, 'tiles.pack'));
+    assert.deepEqual(m.times, ['1', '2', '3']);
+    const src = createStaticSource(`${nginx.url}datasets/series/`);
+    assert.deepEqual(await src.loadManifest('series'), m);
+    const r = m.regions[1];
+    const frames = new Set();
+    for (const [t, name] of m.times.entries()) {
+      const e = idx.entries.find((x) => x.time === t && x.region === r.id && x.quantity === 0 && x.lod === 2);
+      const req = src.tileRequest('series', {region: r.id, quantity: m.quantities[0].name, lod: 2, time: name});
+      assert.deepEqual(req.range, [e.offset, e.offset + e.stored - 1], `time ${name}`);
+      assert.equal(req.meta.min, e.min);
+      const res = await fetch(req.url, {headers: {Range: `bytes=${req.range[0]}-${req.range[1]}`}});
+      const body = Buffer.from(await res.arrayBuffer());
+      assert.ok(body.equals(seriesPack.subarray(e.offset, e.offset + e.stored)));
+      frames.add(body.toString('base64'));
+    }
+    assert.equal(frames.size, 3, 'three times, three different frames');
+    // No time: the first; a time the dataset does not have: the request the worker reports as bad.
+    assert.deepEqual(src.tileRequest('series', {region: r.id, quantity: m.quantities[0].name, lod: 2}).range,
+                     src.tileRequest('series', {region: r.id, quantity: m.quantities[0].name, lod: 2, time: '1'}).range);
+    assert.match(src.tileRequest('series', {region: r.id, quantity: m.quantities[0].name, lod: 2, time: '9'}).url, /#missing/);
   });
 
   it('names the file and the problem when the dataset is missing or damaged', async () => {
