@@ -167,6 +167,7 @@ export class ViewPyramids {
     this.camera = camera;
     this.margins = [2 * prefetchMargin + 0.1, prefetchMargin, 0];  // keep, prefetch, view
     this.planes = this.margins.map((m) => flatPlanes(camera, m));
+    [this.px, this.py, this.pz] = camera.position;
     this.exact = null;  // built on first use
   }
 
@@ -187,7 +188,7 @@ export class ViewPyramids {
    * the keep-alive one, VISIBLE when it lies wholly inside the view, else -1 (test each region).
    */
   blockLevel(B, b) {
-    const [px, py, pz] = this.camera.position;
+    const {px, py, pz} = this;
     if (!boxPasses(this.planes[0], B, b, px, py, pz)) return OUT;
     const P = this.planes[2];
     for (let k = 0; k < 15; k += 3) {
@@ -205,10 +206,9 @@ export class ViewPyramids {
 
   /** OUT, KEEP, PREFETCH or VISIBLE for region i of prepared regions R; d = its centre distance. */
   classify(R, i, d) {
-    const [px, py, pz] = this.camera.position;
     let level = OUT;
     for (let k = 0; k < 3; ++k) {
-      if (!boxPasses(this.planes[k], R, i, px, py, pz)) break;
+      if (!boxPasses(this.planes[k], R, i, this.px, this.py, this.pz)) break;
       level = k + 1;
     }
     if (level === OUT || d >= EXACT_RANGE * R.ext[i]) return level;
