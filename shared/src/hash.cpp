@@ -46,6 +46,8 @@ uint64_t merge(uint64_t acc, uint64_t v) {
 Xxh64::Xxh64(uint64_t seed) : seed_(seed), acc_{seed + kP1 + kP2, seed + kP2, seed, seed - kP1} {}
 
 void Xxh64::update(std::span<const uint8_t> data) {
+  // An empty span may carry a null pointer, which memcpy must never see.
+  if (data.empty()) return;
   const uint8_t* p = data.data();
   const uint8_t* const end = p + data.size();
   total_ += data.size();
