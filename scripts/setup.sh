@@ -30,7 +30,9 @@ command -v npm >/dev/null || pkgs+=(npm)
 # What the test suite also drives: a real browser, nginx and curl on loopback, clang for fuzzers.
 if [ "$test_deps" = 1 ]; then
   # openfoam: its checkMesh validates the generated cases (tests skip that check without it).
-  pkgs+=(chromium curl nginx-light wrk clang libclang-rt-14-dev python3 procps openfoam)
+  # python3-numpy, -zstandard, -pytest: the Python client (python/) and its tests.
+  pkgs+=(chromium curl nginx-light wrk clang libclang-rt-14-dev python3 procps openfoam
+         python3-numpy python3-zstandard python3-pytest)
 fi
 
 missing=()

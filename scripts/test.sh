@@ -16,6 +16,9 @@ if [ -f web/package.json ]; then
   (cd web && CFDTILES_BIN_DIR="$PWD/../build/bin" npm test)
 fi
 
+echo "== Python client tests (pytest; Debian's python3, which has numpy and zstandard)"
+(cd python && CFDTILES_BIN_DIR="$PWD/../build/bin" /usr/bin/python3 -m pytest -q -p no:cacheprovider tests)
+
 echo "== the README's main command, end to end (scripts/demo.sh --check)"
 bash scripts/demo.sh --check
 

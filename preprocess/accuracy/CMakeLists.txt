@@ -6,6 +6,7 @@ add_library(cfdtiles_accuracy STATIC
   src/tile_cache.cpp
   src/sampler.cpp
   src/evaluate.cpp
+  src/point_sampler.cpp
   src/svg_plot.cpp
   src/report.cpp)
 target_include_directories(cfdtiles_accuracy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,144 @@
+"""The binary parts of a dataset (docs/dataset-format.md): tiles.pack and tiles.idx headers,
+the 64-byte index entries, and a stored frame decoded to the array `?format=raw` sends.
+
+Decoders of untrusted bytes raise DatasetError saying which check failed."""
+import struct
+from typing import NamedTuple
+
+import numpy as np
+import zstandard
+
+from .errors import DatasetError
+from .xxh64 import xxh64
+
+PACK_MAGIC = b"CFDTPACK"
+INDEX_MAGIC = b"CFDTIDX1"
+VERSION = 1
+HEADER_BYTES = 64
+ENTRY_BYTES = 64
+SHUFFLED = 1
+MAX_LOD = 9
+# The largest tile the format allows: (2^9 + 2)^3 voxels of a float32 3-vector.
+MAX_RAW_BYTES = 514**3 * 3 * 4
+
+# id -> (name, stored dtype); the order of the format's encoding table.
+ENCODINGS = {0: ("f32", "<f4"), 1: ("f16", "<f2"), 2: ("q16", "<u2"), 3: ("q8", "u1"), 4: ("u8", "u1")}
+ENCODING_IDS = {name: i for i, (name, _) in ENCODINGS.items()}
+_QUANTISED_STEPS = {"q16": 65535.0, "q8": 255.0}
+
+
+def itemsize(encoding):
+    """Bytes of one stored element of an encoding id."""
+    return np.dtype(ENCODINGS[encoding][1]).itemsize
+
+
+class Entry(NamedTuple):
+    region: int
+    quantity: int
+    lod: int
+    encoding: int
+    time: int
+    flags: int
+    offset: int
+    stored: int
+    raw: int
+    hash: int
+    min: float
+    max: float
+
+    def key(self):
+        return (self.time, self.region, self.quantity, self.lod)
+
+
+_ENTRY = struct.Struct("<IHBBIIQQQQdd")
+_PACK_HEADER = struct.Struct("<8sIIQQ32s")
+_INDEX_HEADER = struct.Struct("<8sIIQQQ24s")
+assert _ENTRY.size == ENTRY_BYTES and _PACK_HEADER.size == HEADER_BYTES and _INDEX_HEADER.size == HEADER_BYTES
+
+
+def parse_pack_header(data, what):
+    """(tile count, file size) of a tiles.pack header."""
+    if len(data) < HEADER_BYTES:
+        raise DatasetError(f"{what}: {len(data)} bytes, shorter than the 64-byte header")
+    magic, version, reserved0, tiles, size, reserved = _PACK_HEADER.unpack_from(data)
+    if magic != PACK_MAGIC:
+        raise DatasetError(f"{what}: not a cfdtiles pack (magic {magic!r})")
+    if version != VERSION:
+        raise DatasetError(f"{what}: format version {version}, this reader knows {VERSION}")
+    if reserved0 or any(reserved):
+        raise DatasetError(f"{what}: reserved header bytes are not 0")
+    if size == 0:
+        raise DatasetError(f"{what}: unfinished (the header has no file size: an interrupted build)")
+    return tiles, size
+
+
+def parse_index_header(data, what):
+    """(entry count, pack size, entries hash) of a tiles.idx header."""
+    if len(data) < HEADER_BYTES:
+        raise DatasetError(f"{what}: {len(data)} bytes, shorter than the 64-byte header")
+    magic, version, entry_size, count, pack_size, entries_hash, reserved = _INDEX_HEADER.unpack_from(data)
+    if magic != INDEX_MAGIC:
+        raise DatasetError(f"{what}: not a cfdtiles index (magic {magic!r})")
+    if version != VERSION:
+        raise DatasetError(f"{what}: format version {version}, this reader knows {VERSION}")
+    if entry_size != ENTRY_BYTES:
+        raise DatasetError(f"{what}: entry size {entry_size}, expected {ENTRY_BYTES}")
+    if any(reserved):
+        raise DatasetError(f"{what}: reserved header bytes are not 0")
+    return count, pack_size, entries_hash
+
+
+def parse_entry(data, offset, what, pack_size):
+    """One index entry, checked on its own (encoding, lod, flags, frame inside the pack, sizes)."""
+    e = Entry(*_ENTRY.unpack_from(data, offset))
+    if e.encoding not in ENCODINGS:
+        raise DatasetError(f"{what}: entry {e.key()} has unknown encoding {e.encoding}")
+    if e.lod > MAX_LOD:
+        raise DatasetError(f"{what}: entry {e.key()} has lod {e.lod} > {MAX_LOD}")
+    if e.flags & ~SHUFFLED:
+        raise DatasetError(f"{what}: entry {e.key()} has unknown flag bits {e.flags:#x}")
+    if e.stored == 0 or e.offset < HEADER_BYTES or e.offset + e.stored > pack_size:
+        raise DatasetError(f"{what}: entry {e.key()} frame [{e.offset}, +{e.stored}) is not inside the pack")
+    if e.raw % itemsize(e.encoding) or e.raw > MAX_RAW_BYTES:
+        raise DatasetError(f"{what}: entry {e.key()} raw size {e.raw} is not a tile of its encoding")
+    if not (e.min <= e.max):
+        raise DatasetError(f"{what}: entry {e.key()} has min {e.min} > max {e.max}")
+    return e
+
+
+def decode_frame(frame, encoding, shuffled, tmin, tmax, raw_size, what, expected_hash=None):
+    """The stored zstd frame as a flat array: float32 for values, uint8 for `_flags` (u8)."""
+    if expected_hash is not None and xxh64(frame) != expected_hash:
+        raise DatasetError(f"{what}: the stored bytes do not match their checksum (XXH64)")
+    name, stored = ENCODINGS[encoding]
+    try:
+        content = zstandard.frame_content_size(bytes(frame[:18]))
+        if content < 0:
+            raise DatasetError(f"{what}: the zstd frame does not record its content size")
+        if content != raw_size:
+            raise DatasetError(f"{what}: the frame holds {content} bytes, the index says {raw_size}")
+        d = zstandard.ZstdDecompressor().decompressobj()
+        raw = d.decompress(frame)
+        if d.unused_data:
+            raise DatasetError(f"{what}: {len(d.unused_data)} bytes after the zstd frame")
+    except zstandard.ZstdError as err:
+        raise DatasetError(f"{what}: not a zstd frame ({err})") from None
+    if len(raw) != raw_size:
+        raise DatasetError(f"{what}: zstd output is {len(raw)} bytes, expected {raw_size}")
+    dt = np.dtype(stored)
+    if shuffled:
+        # Planes of byte 0 of every element, then byte 1, ...: back to whole elements.
+        planes = np.frombuffer(raw, np.uint8).reshape(dt.itemsize, -1)
+        raw = np.ascontiguousarray(planes.T).tobytes()
+    values = np.frombuffer(raw, dt)
+    if name == "f32":
+        return values.astype("<f4", copy=True)
+    if name == "f16":
+        return values.astype("<f4")
+    if name in _QUANTISED_STEPS:
+        if not (np.isfinite(tmin) and np.isfinite(tmax) and tmin <= tmax):
+            raise DatasetError(f"{what}: a quantised tile needs a finite range, got [{tmin}, {tmax}]")
+        step = (tmax - tmin) / _QUANTISED_STEPS[name]
+        # In double, then rounded once to float32, as the C++ decoder does.
+        return (tmin + values.astype(np.float64) * step).astype("<f4")
+    return values.astype(np.uint8, copy=True)
