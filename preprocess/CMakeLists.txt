@@ -2,8 +2,6 @@
 # preprocess/build : cfdtiles_build, binner → LoD builder → encoder → pack writer, GLB writer
 # preprocess/cli   : the cfdtiles-preprocess executable, one cmd_<name>.cpp per subcommand
 foreach(dir foam build accuracy)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
 add_subdirectory(cli)

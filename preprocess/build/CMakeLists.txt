@@ -25,14 +25,9 @@ set(build_core_sources
   src/series_stats.cpp
   src/append_base.cpp
   src/build_pipeline.cpp
-  src/tile_text.cpp)
-if(TARGET cfdtiles_foam)
-  list(APPEND build_core_sources src/foam_source.cpp src/time_plan.cpp)
-endif()
+  src/tile_text.cpp
+  src/foam_source.cpp
+  src/time_plan.cpp)
 add_library(cfdtiles_build STATIC ${build_core_sources})
 target_include_directories(cfdtiles_build PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cfdtiles_build PUBLIC cfdtiles_shared Threads::Threads PRIVATE cfdtiles_warnings)
-if(TARGET cfdtiles_foam)
-  target_link_libraries(cfdtiles_build PUBLIC cfdtiles_foam)
-  target_compile_definitions(cfdtiles_build PUBLIC CFDTILES_HAVE_FOAM=1)
-endif()
+target_link_libraries(cfdtiles_build PUBLIC cfdtiles_shared cfdtiles_foam Threads::Threads PRIVATE cfdtiles_warnings)

@@ -14,10 +14,7 @@ target_link_libraries(cfdtiles_accuracy_testing PUBLIC nlohmann_json::nlohmann_j
 target_compile_definitions(cfdtiles_accuracy_testing PRIVATE CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 
 # The binaries the extreme tests run must be built first.
-set(accuracy_tools cfdtiles-preprocess)
-if(TARGET cfdtiles-synth)
-  list(APPEND accuracy_tools cfdtiles-synth)
-endif()
+set(accuracy_tools cfdtiles-preprocess cfdtiles-synth)
 
 foreach(t test_accuracy_extremes test_accuracy_values test_accuracy_accumulation test_accuracy_flag_aware)
   cfdtiles_add_gtest(${t} ${t}.cpp)

@@ -8,16 +8,14 @@ target_include_directories(build_core_test PRIVATE ${PROJECT_SOURCE_DIR}/preproc
 cfdtiles_add_gtest(build_pipeline_test pipeline_test.cpp pipeline_errors_test.cpp golden_test.cpp series_test.cpp)
 target_link_libraries(build_pipeline_test PRIVATE cfdtiles_build)
 
-if(TARGET cfdtiles_foam AND TARGET cfdtiles-synth)
-  cfdtiles_add_gtest(build_cli_test cli_test.cpp)
-  target_link_libraries(build_cli_test PRIVATE cfdtiles_build)
-  add_dependencies(build_cli_test cfdtiles-preprocess cfdtiles-synth)
-  cfdtiles_add_gtest(build_translation_test translation_cli_test.cpp)
-  target_link_libraries(build_translation_test PRIVATE cfdtiles_build)
-  add_dependencies(build_translation_test cfdtiles-preprocess cfdtiles-synth)
-  # A transient result made by Debian's icoFoam in the test (skipped without OpenFOAM),
-  # built and served; the reference comes from OpenFOAM's own cell centres.
-  cfdtiles_add_gtest(build_transient_test transient_cli_test.cpp cavity_case.cpp tile_reference.cpp)
-  target_link_libraries(build_transient_test PRIVATE cfdtiles_build cfdtiles_server_testkit)
-  add_dependencies(build_transient_test cfdtiles-preprocess cfdtiles-serve)
-endif()
+cfdtiles_add_gtest(build_cli_test cli_test.cpp)
+target_link_libraries(build_cli_test PRIVATE cfdtiles_build)
+add_dependencies(build_cli_test cfdtiles-preprocess cfdtiles-synth)
+cfdtiles_add_gtest(build_translation_test translation_cli_test.cpp)
+target_link_libraries(build_translation_test PRIVATE cfdtiles_build)
+add_dependencies(build_translation_test cfdtiles-preprocess cfdtiles-synth)
+# A transient result made by Debian's icoFoam in the test (skipped without OpenFOAM),
+# built and served; the reference comes from OpenFOAM's own cell centres.
+cfdtiles_add_gtest(build_transient_test transient_cli_test.cpp cavity_case.cpp tile_reference.cpp)
+target_link_libraries(build_transient_test PRIVATE cfdtiles_build cfdtiles_server_testkit)
+add_dependencies(build_transient_test cfdtiles-preprocess cfdtiles-serve)

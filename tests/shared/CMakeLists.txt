@@ -17,6 +17,4 @@ target_link_libraries(shared_manifest_test PRIVATE cfdtiles_shared)
 # Runs the built cfdtiles-preprocess (skips itself when the binary is absent).
 cfdtiles_add_gtest(shared_plan_cli_test plan_cli_test.cpp)
 target_link_libraries(shared_plan_cli_test PRIVATE nlohmann_json::nlohmann_json)
-if(TARGET cfdtiles-preprocess)
-  add_dependencies(shared_plan_cli_test cfdtiles-preprocess)
-endif()
+add_dependencies(shared_plan_cli_test cfdtiles-preprocess)
