@@ -4,6 +4,7 @@
 # Beast listener and sessions.
 add_library(cfdtiles_server STATIC
   src/catalog.cpp
+  src/catalog_watch.cpp
   src/config.cpp
   src/handler.cpp
   src/handler_api.cpp

@@ -120,7 +120,9 @@ std::shared_ptr<const std::vector<uint8_t>> to_bytes(const std::string& s) {
 }  // namespace
 
 std::unique_ptr<Dataset> Catalog::load_dataset(const DatasetSpec& spec, std::string& error) {
+  static std::atomic<uint64_t> next_uid{1};
   auto d = std::make_unique<Dataset>();
+  d->uid = next_uid.fetch_add(1);
   d->name = spec.name;
   d->dir = spec.dir;
   std::error_code ec;
@@ -186,15 +188,31 @@ std::unique_ptr<Dataset> Catalog::load_dataset(const DatasetSpec& spec, std::str
 }
 
 std::optional<Catalog> Catalog::load(const std::vector<DatasetSpec>& specs, std::string& error) {
-  Catalog c;
-  nlohmann::json list = nlohmann::json::array();
+  std::vector<std::shared_ptr<const Dataset>> ok;
   for (const DatasetSpec& spec : specs) {
-    if (c.find(spec.name) >= 0) {
-      error = "--data " + spec.dir.string() + ": dataset name '" + spec.name + "' used twice (use --data name=DIR)";
-      return std::nullopt;
-    }
+    for (const auto& d : ok)
+      if (d->name == spec.name) {
+        error = "--data " + spec.dir.string() + ": dataset name '" + spec.name + "' used twice (use --data name=DIR)";
+        return std::nullopt;
+      }
     auto d = load_dataset(spec, error);
     if (!d) return std::nullopt;
+    ok.push_back(std::move(d));
+  }
+  return assemble(std::move(ok), {});
+}
+
+Catalog Catalog::assemble(std::vector<std::shared_ptr<const Dataset>> ok, std::vector<UnavailableDataset> bad) {
+  Catalog c;
+  c.datasets_ = std::move(ok);
+  c.unavailable_ = std::move(bad);
+  c.make_list();
+  return c;
+}
+
+void Catalog::make_list() {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& d : datasets_) {
     const Manifest& m = d->manifest;
     nlohmann::json q = nlohmann::json::array();
     for (const Quantity& qu : m.quantities)
@@ -204,6 +222,7 @@ std::optional<Catalog> Catalog::load(const std::vector<DatasetSpec>& specs, std:
                    {"encoding", std::string(encoding_name(qu.encoding))},
                    {"units", qu.units}});
     list.push_back({{"name", d->name},
+                    {"status", "ok"},
                     {"url", "/api/datasets/" + d->name},
                     {"cells", m.source_cells},
                     {"time", m.source_time},
@@ -216,17 +235,44 @@ std::optional<Catalog> Catalog::load(const std::vector<DatasetSpec>& specs, std:
                     {"tiles", m.index_entries},
                     {"pack_bytes", m.pack_bytes},
                     {"geometry", d->geometry.has_value()}});
-    c.datasets_.push_back(std::move(d));
   }
-  c.list_json_ = to_bytes(list.dump(2) + "\n");
-  c.list_etag_ = quoted_etag(xxh64(*c.list_json_));
-  return c;
+  for (const auto& u : unavailable_)
+    list.push_back({{"name", u.name}, {"status", "unavailable"}, {"url", "/api/datasets/" + u.name}, {"error", u.error}});
+  list_json_ = to_bytes(list.dump(2) + "\n");
+  list_etag_ = quoted_etag(xxh64(*list_json_));
 }
 
 int Catalog::find(std::string_view name) const {
   for (size_t i = 0; i < datasets_.size(); ++i)
     if (datasets_[i]->name == name) return static_cast<int>(i);
   return -1;
+}
+
+const UnavailableDataset* Catalog::find_unavailable(std::string_view name) const {
+  for (const auto& u : unavailable_)
+    if (u.name == name) return &u;
+  return nullptr;
+}
+
+std::string Catalog::prometheus_text() const {
+  std::string up = "# HELP cfdtiles_dataset_up Whether the dataset is served (0: unavailable).\n"
+                   "# TYPE cfdtiles_dataset_up gauge\n";
+  std::string req = "# HELP cfdtiles_dataset_requests_total Responses about the dataset.\n"
+                    "# TYPE cfdtiles_dataset_requests_total counter\n";
+  std::string bytes = "# HELP cfdtiles_dataset_response_bytes_total Body bytes sent about the dataset.\n"
+                      "# TYPE cfdtiles_dataset_response_bytes_total counter\n";
+  std::string err = "# HELP cfdtiles_dataset_server_errors_total 5xx responses about the dataset.\n"
+                    "# TYPE cfdtiles_dataset_server_errors_total counter\n";
+  auto add = [&](const std::string& name, bool ok, const DatasetCounters& c) {
+    const std::string label = "{dataset=\"" + name + "\"} ";
+    up += "cfdtiles_dataset_up" + label + (ok ? "1\n" : "0\n");
+    req += "cfdtiles_dataset_requests_total" + label + std::to_string(c.requests.load()) + "\n";
+    bytes += "cfdtiles_dataset_response_bytes_total" + label + std::to_string(c.bytes.load()) + "\n";
+    err += "cfdtiles_dataset_server_errors_total" + label + std::to_string(c.server_errors.load()) + "\n";
+  };
+  for (const auto& d : datasets_) add(d->name, true, *d->counters);
+  for (const auto& u : unavailable_) add(u.name, false, *u.counters);
+  return up + req + bytes + err;
 }
 
 }  // namespace cfdtiles::server

@@ -42,9 +42,14 @@ std::optional<uint64_t> parse_size(std::string_view s) {
 }
 
 std::string usage() {
-  return "usage: cfdtiles-serve --data DIR [--data NAME=DIR ...] [options]\n"
+  return "usage: cfdtiles-serve (--data DIR | --data NAME=DIR | --data-root DIR)... [options]\n"
          "Serves preprocessed cfdtiles datasets (and the web client) over HTTP.\n"
          "  --data DIR|NAME=DIR     dataset directory (named after the directory, or NAME); repeatable\n"
+         "  --data-root DIR         every subdirectory holding a manifest.json is a dataset named after it\n"
+         "                          (hidden ones and *.tmp-* skipped); watched: datasets published,\n"
+         "                          rebuilt or removed there are served or dropped within 2 s; repeatable\n"
+         "A dataset that is damaged or unreadable is listed as unavailable and answers 503; the\n"
+         "others are served. Datasets given with --data are watched too (rebuilt with --force).\n"
          "  --bind ADDR             address to listen on (default 127.0.0.1)\n"
          "  --port N                TCP port (default 8080; 0 picks a free one)\n"
          "  --threads N             I/O threads (default: hardware threads)\n"
@@ -88,6 +93,9 @@ std::optional<Config> parse_args(const std::vector<std::string>& args, std::stri
       auto spec = parse_dataset_spec(v, error);
       if (!spec) return std::nullopt;
       c.datasets.push_back(std::move(*spec));
+    } else if (a == "--data-root") {
+      if (v.empty()) return bad("expected a directory");
+      c.data_roots.push_back(v);
     } else if (a == "--bind") {
       c.bind = v;
     } else if (a == "--port") {
@@ -127,10 +135,17 @@ std::optional<Config> parse_args(const std::vector<std::string>& args, std::stri
       return std::nullopt;
     }
   }
-  if (c.datasets.empty()) {
-    error = "at least one --data DIR is needed (see --help)";
+  if (c.datasets.empty() && c.data_roots.empty()) {
+    error = "at least one --data DIR or --data-root DIR is needed (see --help)";
     return std::nullopt;
   }
+  for (size_t i = 0; i < c.datasets.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (c.datasets[i].name == c.datasets[j].name) {
+        error = "--data " + c.datasets[i].dir.string() + ": dataset name '" + c.datasets[i].name +
+                "' used twice (use --data name=DIR)";
+        return std::nullopt;
+      }
   return c;
 }
 

@@ -146,10 +146,16 @@ Reply route(const Request& req, const Context& ctx) {
                        false);
   if (method == http::verb::options) return options_reply(req);
   if (seg->size() >= 1 && (*seg)[0] == "api") return detail::handle_api(req, *seg, t.query, ctx);
-  if (seg->size() == 1 && (*seg)[0] == "healthz")
-    return text_reply(req, Route::healthz, "ok\n", "text/plain; charset=utf-8");
+  if (seg->size() == 1 && (*seg)[0] == "healthz") {
+    // The server is healthy while it serves: unavailable datasets are named, the status stays 200
+    // so that one bad dataset does not take the healthy ones out of a load balancer.
+    std::string text = "ok\n";
+    for (const auto& u : ctx.catalog.unavailable()) text += "unavailable: " + u.name + ": " + u.error + "\n";
+    return text_reply(req, Route::healthz, std::move(text), "text/plain; charset=utf-8");
+  }
   if (seg->size() == 1 && (*seg)[0] == "metrics")
-    return text_reply(req, Route::metrics, ctx.metrics.prometheus_text(ctx.cache.prometheus_text()),
+    return text_reply(req, Route::metrics,
+                      ctx.metrics.prometheus_text(ctx.cache.prometheus_text() + ctx.catalog.prometheus_text()),
                       "text/plain; version=0.0.4; charset=utf-8");
   return static_reply(req, t.path, *seg, ctx);
 }

@@ -69,7 +69,7 @@ std::errc decode_raw(const IndexEntry& e, const std::vector<uint8_t>& frame, std
 
 // The tile's bytes (stored or decoded) from the cache, or read, verified and cached.
 // nullptr + detail on damage.
-SharedBytes tile_bytes(const Context& ctx, uint32_t ds, const Dataset& d, const IndexEntry& e, bool raw,
+SharedBytes tile_bytes(const Context& ctx, uint64_t ds, const Dataset& d, const IndexEntry& e, bool raw,
                        std::string& detail) {
   const CacheKey key{ds, e.key(), raw};
   if (SharedBytes hit = ctx.cache.get(key)) {
@@ -103,7 +103,8 @@ SharedBytes tile_bytes(const Context& ctx, uint32_t ds, const Dataset& d, const 
 }
 
 Reply tile(const Request& req, const std::vector<std::string>& seg, std::string_view query, const Context& ctx,
-           uint32_t ds, const Dataset& d) {
+           const Dataset& d) {
+  const uint64_t ds = d.uid;
   const Manifest& m = d.manifest;
   const auto region = parse_uint(seg[4]);
   if (!region || *region > UINT32_MAX) return bad_request(req, "region must be an integer id, got '" + seg[4] + "'");
@@ -161,6 +162,19 @@ Reply tile(const Request& req, const std::vector<std::string>& seg, std::string_
   return r;
 }
 
+
+Reply dataset_reply(const Request& req, const std::vector<std::string>& seg, std::string_view query,
+                    const Context& ctx, const Dataset& d);
+
+// 503 for every URL of a dataset that is configured but cannot be served.
+Reply unavailable_reply(const Request& req, const UnavailableDataset& u) {
+  Reply r = error_reply(http::status::service_unavailable, "dataset " + u.name + " is unavailable: " + u.error,
+                        req.version(), false);
+  r.res.set(http::field::retry_after, "5");
+  r.counters = u.counters;
+  return r;
+}
+
 }  // namespace
 
 Reply handle_api(const Request& req, const std::vector<std::string>& seg, std::string_view query, const Context& ctx) {
@@ -170,13 +184,25 @@ Reply handle_api(const Request& req, const std::vector<std::string>& seg, std::s
     return entity(req, Route::datasets, "application/json", kRevalidate,
                   ServeBody::value_type::bytes(ctx.catalog.list_json()), ctx.catalog.list_etag(), false);
   const int ds = ctx.catalog.find(seg[2]);
-  if (ds < 0) return not_found(req, "no dataset '" + seg[2] + "'");
+  if (ds < 0) {
+    if (const UnavailableDataset* u = ctx.catalog.find_unavailable(seg[2])) return unavailable_reply(req, *u);
+    return not_found(req, "no dataset '" + seg[2] + "'");
+  }
   const Dataset& d = *ctx.catalog.datasets()[static_cast<size_t>(ds)];
+  Reply r = dataset_reply(req, seg, query, ctx, d);
+  r.counters = d.counters;
+  return r;
+}
+
+namespace {
+
+Reply dataset_reply(const Request& req, const std::vector<std::string>& seg, std::string_view query,
+                    const Context& ctx, const Dataset& d) {
   if (seg.size() == 3)
     return entity(req, Route::manifest, "application/json", kRevalidate, ServeBody::value_type::bytes(d.manifest_bytes),
                   d.manifest_etag, false);
   const std::string& what = seg[3];
-  if (what == "tiles" && seg.size() == 7) return tile(req, seg, query, ctx, static_cast<uint32_t>(ds), d);
+  if (what == "tiles" && seg.size() == 7) return tile(req, seg, query, ctx, d);
   if (seg.size() == 4) {
     if (what == "geometry") {
       if (!d.geometry) return not_found(req, "dataset " + d.name + " has no geometry");
@@ -194,4 +220,5 @@ Reply handle_api(const Request& req, const std::vector<std::string>& seg, std::s
   return not_found(req, "no such dataset resource '" + what + "'");
 }
 
+}  // namespace
 }  // namespace cfdtiles::server::detail

@@ -67,8 +67,8 @@ void Listener::on_accept(beast::error_code ec, tcp::socket socket) {
     return;
   }
   if (shared_.stopping.load()) return;
-  if (static_cast<size_t>(shared_.ctx.metrics.open_connections()) >= shared_.config.max_connections) {
-    shared_.ctx.metrics.connection_rejected();
+  if (static_cast<size_t>(shared_.metrics.open_connections()) >= shared_.config.max_connections) {
+    shared_.metrics.connection_rejected();
     std::make_shared<Session>(std::move(socket), shared_, false)->reject();
   } else {
     std::make_shared<Session>(std::move(socket), shared_, true)->start();

@@ -1,4 +1,5 @@
-// cfdtiles-serve: load and check the datasets, listen, serve until SIGINT/SIGTERM.
+// cfdtiles-serve: load and check the datasets (watched from then on), listen, serve until
+// SIGINT/SIGTERM.
 #include <signal.h>
 
 #include <boost/asio/executor_work_guard.hpp>
@@ -7,11 +8,13 @@
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <thread>
 #include <vector>
 
+#include "cfdtiles/server/catalog_watch.hpp"
 #include "listener.hpp"
 
 namespace srv = cfdtiles::server;
@@ -21,11 +24,20 @@ namespace {
 
 int serve(const srv::Config& cfg) {
   std::string error;
-  auto catalog = srv::Catalog::load(cfg.datasets, error);
-  if (!catalog) {
-    std::cerr << "cfdtiles-serve: refusing to start: " << error << "\n";
-    return 1;
+  // One bad dataset never keeps the others offline: it is listed as unavailable (503), and
+  // the watcher serves it as soon as its files are good.
+  srv::LiveCatalog catalogs(std::make_shared<const srv::Catalog>(srv::Catalog::assemble({}, {})));
+  std::vector<std::filesystem::path> roots(cfg.data_roots.begin(), cfg.data_roots.end());
+  for (const auto& root : roots) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(root, ec)) {
+      std::cerr << "cfdtiles-serve: --data-root " << root.string() << ": not a directory\n";
+      return 1;
+    }
   }
+  srv::CatalogWatcher watcher(cfg.datasets, roots, catalogs,
+                              [](const std::string& line) { std::cerr << "cfdtiles-serve: " << line << "\n"; });
+  watcher.scan();
   std::optional<srv::StaticFiles> web;
   if (!cfg.web.empty()) {
     web = srv::StaticFiles::open(cfg.web, error);
@@ -51,7 +63,7 @@ int serve(const srv::Config& cfg) {
 
   srv::TileCache cache(cfg.cache_bytes);
   srv::Metrics metrics;
-  srv::Shared shared(cfg, srv::Context{*catalog, cache, metrics, web ? &*web : nullptr}, log.get());
+  srv::Shared shared(cfg, catalogs, cache, metrics, web ? &*web : nullptr, log.get());
 
   const int threads = cfg.threads > 0 ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
   // One io_context per thread, each run by that thread alone (concurrency hint 1 lets Asio
@@ -100,10 +112,12 @@ int serve(const srv::Config& cfg) {
   std::printf("listening on http://%s:%u/\n", host.c_str(), static_cast<unsigned>(ep.port()));
   std::fflush(stdout);
 
+  watcher.start();
   std::vector<std::thread> pool;
   for (int i = 1; i < threads; ++i) pool.emplace_back([w = workers[i].get()] { w->run(); });
   ioc.run();
   for (auto& t : pool) t.join();
+  watcher.stop();
   return 0;
 }
 

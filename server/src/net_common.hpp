@@ -39,9 +39,13 @@ class SessionRegistry {
 };
 
 struct Shared {
-  Shared(const Config& c, Context x, AccessLog* l) : config(c), ctx(x), log(l) {}
+  Shared(const Config& c, const LiveCatalog& cat, TileCache& cache, Metrics& m, const StaticFiles* web, AccessLog* l)
+      : config(c), catalogs(cat), cache(cache), metrics(m), web(web), log(l) {}
   const Config& config;
-  Context ctx;
+  const LiveCatalog& catalogs;  // each request takes the current snapshot
+  TileCache& cache;
+  Metrics& metrics;
+  const StaticFiles* web;
   AccessLog* log = nullptr;  // nullptr: no access log
   SessionRegistry registry;
   std::atomic<bool> stopping{false};

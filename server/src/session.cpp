@@ -23,13 +23,13 @@ Session::Session(tcp::socket&& socket, Shared& shared, bool counted)
       buffer_(std::max(kReadBufferLimit, shared.config.max_header_bytes + 4096)),
       shared_(shared),
       counted_(counted) {
-  if (counted_) shared_.ctx.metrics.connection_opened();
+  if (counted_) shared_.metrics.connection_opened();
 }
 
 Session::~Session() {
   if (counted_) {
     shared_.registry.remove(this);
-    shared_.ctx.metrics.connection_closed();
+    shared_.metrics.connection_closed();
   }
 }
 
@@ -98,7 +98,10 @@ void Session::on_read(beast::error_code ec, size_t) {
   const Request& req = parser_->get();
   method_ = std::string(req.method_string());
   target_ = std::string(req.target());
-  Reply reply = handle(req, shared_.ctx);
+  // The snapshot lives as long as this call; what the response still needs (file handles,
+  // bytes) it holds itself, so a dataset replaced meanwhile finishes from its old files.
+  const std::shared_ptr<const Catalog> catalog = shared_.catalogs.current();
+  Reply reply = handle(req, Context{*catalog, shared_.cache, shared_.metrics, shared_.web});
   if (!parser_->is_done()) reply.close = true;  // a body follows that we will not read
   send(std::move(reply));
 }
@@ -118,6 +121,7 @@ constexpr size_t kFileChunk = 64 * 1024;
 
 void Session::send(Reply reply) {
   route_ = reply.route;
+  counters_ = std::move(reply.counters);
   close_after_ = reply.close || shared_.stopping.load();
   if (close_after_) reply.res.keep_alive(false);
   res_.emplace(std::move(reply.res));
@@ -186,7 +190,13 @@ void Session::finish_response() {
   const int status = static_cast<int>(res_->result_int());
   const auto micros =
       std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - started_).count();
-  shared_.ctx.metrics.record(route_, status, body_bytes_, static_cast<double>(micros) * 1e-6);
+  shared_.metrics.record(route_, status, body_bytes_, static_cast<double>(micros) * 1e-6);
+  if (counters_) {
+    counters_->requests.fetch_add(1, std::memory_order_relaxed);
+    counters_->bytes.fetch_add(body_bytes_, std::memory_order_relaxed);
+    if (status >= 500) counters_->server_errors.fetch_add(1, std::memory_order_relaxed);
+    counters_.reset();
+  }
   if (shared_.log)
     shared_.log->write(method_.empty() ? "-" : method_, target_.empty() ? "-" : target_, status, body_bytes_, micros);
   res_.reset();

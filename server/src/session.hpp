@@ -54,6 +54,7 @@ class Session : public std::enable_shared_from_this<Session> {
   uint64_t file_done_ = 0;
   std::unique_ptr<uint8_t[]> chunk_;
   Route route_ = Route::error;
+  std::shared_ptr<DatasetCounters> counters_;  // of the response in flight
   uint64_t body_bytes_ = 0;
   std::chrono::steady_clock::time_point started_;
   std::string method_, target_;  // for the access log

@@ -1,6 +1,7 @@
-// cfdtiles-serve against damaged datasets written by the real builder: refused at start with
-// a message naming the file, or (damage after start) 500 for the damaged tile while the
-// others are served; clients that vanish mid-response do not disturb the others.
+// cfdtiles-serve against damaged datasets written by the real builder: listed as unavailable
+// (503 naming the file) while the healthy ones are served, or (damage after start) 500 for the
+// damaged tile while the others are served; clients that vanish mid-response do not disturb
+// the others.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -59,7 +60,7 @@ void flip_byte(const fs::path& f, uint64_t at) {
   s.write(&c, 1);
 }
 
-TEST_F(ServeFaults, DamagedDatasetRefusedAtStartNamingTheFile) {
+TEST_F(ServeFaults, DamagedDatasetIsUnavailableNamingTheFileWhileTheOthersServe) {
   struct Damage {
     const char* what;
     const char* file;
@@ -76,15 +77,49 @@ TEST_F(ServeFaults, DamagedDatasetRefusedAtStartNamingTheFile) {
       {"manifest truncated", "manifest.json", [](const fs::path& d) { truncate_by(d / "manifest.json", 40); }},
       {"geometry truncated", "geometry.glb", [](const fs::path& d) { truncate_by(d / "geometry.glb", 100); }},
   };
+  const fs::path good = copy("good");
   for (const auto& dmg : damages) {
     SCOPED_TRACE(dmg.what);
     const fs::path d = copy("damaged");
     dmg.apply(d);
-    const auto r = test::run_serve({"--port", "0", "--data", d.string()});
-    EXPECT_NE(r.status, 0);
-    EXPECT_GT(r.status, -1) << "still running with a damaged dataset";
-    EXPECT_LT(r.status, 128) << "crashed: " << r.stderr_text;
-    EXPECT_NE(r.stderr_text.find(dmg.file), std::string::npos) << r.stderr_text;
+    test::ServerProcess server({"--data", "good=" + good.string(), "--data", "bad=" + d.string()});
+    EXPECT_NE(server.stderr_text().find(dmg.file), std::string::npos) << server.stderr_text();
+    auto list = test::http_get(server.port(), "/api/datasets");
+    ASSERT_TRUE(list && list->status == 200);
+    const auto j = nlohmann::json::parse(list->body);
+    ASSERT_EQ(j.size(), 2u);
+    EXPECT_EQ(j[0]["name"], "good");
+    EXPECT_EQ(j[0]["status"], "ok");
+    EXPECT_EQ(j[1]["name"], "bad");
+    EXPECT_EQ(j[1]["status"], "unavailable");
+    EXPECT_NE(j[1]["error"].get<std::string>().find(dmg.file), std::string::npos) << j[1]["error"];
+    for (const char* path : {"/api/datasets/bad", "/api/datasets/bad/tiles/0/p/0", "/api/datasets/bad/geometry"}) {
+      auto r = test::http_get(server.port(), path);
+      ASSERT_TRUE(r);
+      EXPECT_EQ(r->status, 503) << path;
+      EXPECT_EQ(r->header("content-type"), "application/json");
+      EXPECT_NE(r->body.find(dmg.file), std::string::npos) << r->body;
+    }
+    auto ok = test::http_get(server.port(), "/api/datasets/good");
+    ASSERT_TRUE(ok);
+    EXPECT_EQ(ok->status, 200);
+    auto health = test::http_get(server.port(), "/healthz");
+    ASSERT_TRUE(health);
+    EXPECT_EQ(health->status, 200);
+    EXPECT_NE(health->body.find("unavailable: bad: "), std::string::npos) << health->body;
+    // A response is counted once written; the client may read it a moment before that.
+    std::optional<test::HttpResponse> metrics;
+    for (int i = 0; i < 50; ++i) {
+      metrics = test::http_get(server.port(), "/metrics");
+      ASSERT_TRUE(metrics);
+      if (metrics->body.find("cfdtiles_dataset_requests_total{dataset=\"bad\"} 3") != std::string::npos) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    EXPECT_NE(metrics->body.find("cfdtiles_dataset_up{dataset=\"bad\"} 0"), std::string::npos);
+    EXPECT_NE(metrics->body.find("cfdtiles_dataset_up{dataset=\"good\"} 1"), std::string::npos);
+    EXPECT_NE(metrics->body.find("cfdtiles_dataset_requests_total{dataset=\"bad\"} 3"), std::string::npos)
+        << metrics->body;
+    EXPECT_EQ(server.stop(SIGTERM), 0);
   }
 }
 

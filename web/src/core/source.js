@@ -43,11 +43,17 @@ async function getJson(url, what, signal) {
 export function normaliseDatasetList(j) {
   const list = Array.isArray(j) ? j : j && Array.isArray(j.datasets) ? j.datasets : null;
   if (!list) throw new Error('/api/datasets: expected a list of datasets');
-  return list.map((d, k) => {
+  const named = list.map((d, k) => {
     if (typeof d === 'string') return {name: d};
     if (d && typeof d.name === 'string') return d;
     throw new Error(`/api/datasets[${k}]: expected a name`);
   });
+  // A server lists datasets it cannot serve (damaged, being repaired) with their error: they
+  // are not offered, and the console says why.
+  for (const d of named) {
+    if (d.status === 'unavailable') console.warn(`dataset '${d.name}' is unavailable: ${d.error}`);
+  }
+  return named.filter((d) => d.status !== 'unavailable');
 }
 
 export function createServerSource(base = '') {

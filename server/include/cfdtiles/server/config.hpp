@@ -12,6 +12,7 @@ namespace cfdtiles::server {
 
 struct Config {
   std::vector<DatasetSpec> datasets;
+  std::vector<std::string> data_roots;  // --data-root: folders of datasets, watched
   std::string bind = "127.0.0.1";
   uint16_t port = 8080;
   int threads = 0;                      // 0: one per hardware thread

@@ -1,6 +1,6 @@
 #pragma once
 // The request handler: a pure function from a parsed request header to a complete response,
-// given the immutable catalog and the (thread-safe) cache and metrics. No sockets, no
+// given one immutable catalog snapshot and the (thread-safe) cache and metrics. No sockets, no
 // timers: the session code only moves bytes, so everything a client can influence is
 // testable and fuzzable here.
 #include <boost/beast/http/fields.hpp>
@@ -35,6 +35,8 @@ struct Reply {
   // Close the connection after this response: the client asked to, or the request's
   // framing cannot be trusted (body, Transfer-Encoding, bad Content-Length).
   bool close = false;
+  // The dataset the request was about (its counters for /metrics), or nullptr.
+  std::shared_ptr<DatasetCounters> counters;
 };
 
 Reply handle(const Request& req, const Context& ctx);

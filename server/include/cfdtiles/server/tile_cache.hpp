@@ -16,7 +16,7 @@
 namespace cfdtiles::server {
 
 struct CacheKey {
-  uint32_t dataset = 0;  // position in the catalog
+  uint64_t dataset = 0;  // Dataset::uid (unique per load)
   TileKey tile;
   bool raw = false;  // decoded (?format=raw) rather than stored bytes
   bool operator==(const CacheKey&) const = default;
@@ -24,7 +24,7 @@ struct CacheKey {
 
 struct CacheKeyHash {
   size_t operator()(const CacheKey& k) const noexcept {
-    return TileKeyHash{}(k.tile) ^ (size_t{k.dataset} * 0x100000001B3ull) ^ (k.raw ? 0x5bd1e995u : 0u);
+    return TileKeyHash{}(k.tile) ^ (static_cast<size_t>(k.dataset) * 0x100000001B3ull) ^ (k.raw ? 0x5bd1e995u : 0u);
   }
 };
 
