@@ -21,10 +21,10 @@ MAX_LOD = 9
 # The largest tile the format allows: (2^9 + 2)^3 voxels of a float32 3-vector.
 MAX_RAW_BYTES = 514**3 * 3 * 4
 
-# id -> (name, stored dtype); the order of the format's encoding table.
-ENCODINGS = {0: ("f32", "<f4"), 1: ("f16", "<f2"), 2: ("q16", "<u2"), 3: ("q8", "u1"), 4: ("u8", "u1")}
-ENCODING_IDS = {name: i for i, (name, _) in ENCODINGS.items()}
-_QUANTISED_STEPS = {"q16": 65535.0, "q8": 255.0}
+# id -> (name, stored dtype, quantisation levels); the format's encoding table, in id order.
+ENCODINGS = {0: ("f32", "<f4", None), 1: ("f16", "<f2", None), 2: ("q16", "<u2", 65535.0),
+             3: ("q8", "u1", 255.0), 4: ("u8", "u1", None)}
+ENCODING_IDS = {name: i for i, (name, _, _) in ENCODINGS.items()}
 
 
 def itemsize(encoding):
@@ -110,7 +110,7 @@ def decode_frame(frame, encoding, shuffled, tmin, tmax, raw_size, what, expected
     """The stored zstd frame as a flat array: float32 for values, uint8 for `_flags` (u8)."""
     if expected_hash is not None and xxh64(frame) != expected_hash:
         raise DatasetError(f"{what}: the stored bytes do not match their checksum (XXH64)")
-    name, stored = ENCODINGS[encoding]
+    name, stored, levels = ENCODINGS[encoding]
     try:
         content = zstandard.frame_content_size(bytes(frame[:18]))
         if content < 0:
@@ -135,10 +135,10 @@ def decode_frame(frame, encoding, shuffled, tmin, tmax, raw_size, what, expected
         return values.astype("<f4", copy=True)
     if name == "f16":
         return values.astype("<f4")
-    if name in _QUANTISED_STEPS:
+    if levels is not None:
         if not (np.isfinite(tmin) and np.isfinite(tmax) and tmin <= tmax):
             raise DatasetError(f"{what}: a quantised tile needs a finite range, got [{tmin}, {tmax}]")
-        step = (tmax - tmin) / _QUANTISED_STEPS[name]
+        step = (tmax - tmin) / levels
         # In double, then rounded once to float32, as the C++ decoder does.
         return (tmin + values.astype(np.float64) * step).astype("<f4")
     return values.astype(np.uint8, copy=True)

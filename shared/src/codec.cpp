@@ -10,6 +10,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <memory>
 #include <new>
 #include <sstream>
@@ -119,55 +120,45 @@ EncodedTile finish_tile(std::vector<uint8_t> raw, size_t elem, bool shuffle, int
 
 }  // namespace
 
+namespace {
+// The one table of encodings (docs/dataset-format.md "Encodings"): id = position.
+struct EncodingInfo {
+  Encoding id;
+  std::string_view name;
+  size_t element_size;
+  std::string_view dtype;  // of the stored element, as X-Tile-Dtype says it
+};
+constexpr EncodingInfo kEncodings[] = {
+    {Encoding::f32, "f32", 4, "float32"}, {Encoding::f16, "f16", 2, "float16"}, {Encoding::q16, "q16", 2, "uint16"},
+    {Encoding::q8, "q8", 1, "uint8"},     {Encoding::u8, "u8", 1, "uint8"},
+};
+static_assert(std::size(kEncodings) == static_cast<size_t>(Encoding::u8) + 1);
+
+const EncodingInfo* info(Encoding e) {
+  const auto i = static_cast<size_t>(e);
+  return i < std::size(kEncodings) && kEncodings[i].id == e ? &kEncodings[i] : nullptr;
+}
+}  // namespace
+
 std::string_view encoding_name(Encoding e) {
-  switch (e) {
-    case Encoding::f32:
-      return "f32";
-    case Encoding::f16:
-      return "f16";
-    case Encoding::q16:
-      return "q16";
-    case Encoding::q8:
-      return "q8";
-    case Encoding::u8:
-      return "u8";
-  }
-  return "invalid";
+  const EncodingInfo* i = info(e);
+  return i ? i->name : "invalid";
 }
 
 std::optional<Encoding> parse_encoding(std::string_view name) {
-  for (Encoding e : {Encoding::f32, Encoding::f16, Encoding::q16, Encoding::q8, Encoding::u8})
-    if (encoding_name(e) == name) return e;
+  for (const EncodingInfo& i : kEncodings)
+    if (i.name == name) return i.id;
   return std::nullopt;
 }
 
 size_t element_size(Encoding e) {
-  switch (e) {
-    case Encoding::f32:
-      return 4;
-    case Encoding::f16:
-    case Encoding::q16:
-      return 2;
-    case Encoding::q8:
-    case Encoding::u8:
-      return 1;
-  }
-  return 0;
+  const EncodingInfo* i = info(e);
+  return i ? i->element_size : 0;
 }
 
 std::string_view dtype_name(Encoding e) {
-  switch (e) {
-    case Encoding::f32:
-      return "float32";
-    case Encoding::f16:
-      return "float16";
-    case Encoding::q16:
-      return "uint16";
-    case Encoding::q8:
-    case Encoding::u8:
-      return "uint8";
-  }
-  return "invalid";
+  const EncodingInfo* i = info(e);
+  return i ? i->dtype : "invalid";
 }
 
 // Round to nearest even (F. Giesen, "float_to_half_fast3_rtne"): normal results round by

@@ -133,8 +133,7 @@ export function dequantise(bytes, encoding, min, max) {
     case 'q16':
     case 'q8': {
       // max == min: every q is 0 and the value is min (nothing divides by the range).
-      const Q = encoding === 'q16' ? 65535 : 255;
-      const step = max > min ? (max - min) / Q : 0;
+      const step = max > min ? (max - min) / encodingByName(encoding).levels : 0;
       const q = encoding === 'q16' ? view16(bytes, n) : bytes;
       const out = new Float32Array(n);
       for (let i = 0; i < n; ++i) out[i] = min + q[i] * step;
