@@ -89,14 +89,21 @@ bool CatalogWatcher::scan() {
       k = prev->second;
       k.missing_since.reset();
     } else {
+      // The files are opened one by one: a rebuild renamed in meanwhile would give a manifest
+      // of one version and a pack of the other. A load counts only when the files' signature
+      // is the same after it as before; a failure is believed only when it happens twice.
       std::string error;
-      std::unique_ptr<Dataset> d = Catalog::load_dataset(spec, error);
-      if (!d) {
-        // A rebuild swaps directories with two renames: look once more before calling it broken.
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        sig = signature_of(spec.dir);
+      std::unique_ptr<Dataset> d;
+      for (int attempt = 0; attempt < 5; ++attempt) {
+        if (attempt > 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
         d = Catalog::load_dataset(spec, error);
+        const Signature after = signature_of(spec.dir);
+        const bool stable = after == sig;
+        sig = after;
+        if (stable && (d || attempt > 0)) break;
+        d.reset();
       }
+      if (!d && error.empty()) error = spec.dir.string() + ": its files kept changing while it was read";
       std::shared_ptr<DatasetCounters> counters =
           prev == known_.end() ? std::make_shared<DatasetCounters>()
                                : (prev->second.ok ? prev->second.ok->counters : prev->second.bad.counters);

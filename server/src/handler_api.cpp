@@ -53,18 +53,18 @@ std::string number(double v) {
 }
 
 // Stored frame → what ?format=raw sends: float32 values, or the bytes themselves for u8.
-std::errc decode_raw(const IndexEntry& e, const std::vector<uint8_t>& frame, std::vector<uint8_t>& out) {
+DecodeResult decode_raw(const IndexEntry& e, const std::vector<uint8_t>& frame, std::vector<uint8_t>& out) {
   const auto enc = static_cast<Encoding>(e.encoding);
   const bool shuffled = (e.flags & kEntryShuffled) != 0;
   if (enc == Encoding::u8) {
-    if (std::errc ec = zstd_decompress(frame, e.raw_size, out); ec != std::errc{}) return ec;
-    return shuffled ? unshuffle(out, 1) : std::errc{};
+    if (DecodeResult r = zstd_decompress(frame, e.raw_size, out); !r.ok()) return r;
+    return shuffled ? unshuffle(out, 1) : DecodeResult{};
   }
   std::vector<float> values;
-  if (std::errc ec = decode_tile(frame, e.raw_size, enc, shuffled, e.min, e.max, values); ec != std::errc{}) return ec;
+  if (DecodeResult r = decode_tile(frame, e.raw_size, enc, shuffled, e.min, e.max, values); !r.ok()) return r;
   out.resize(values.size() * sizeof(float));
   std::memcpy(out.data(), values.data(), out.size());
-  return std::errc{};
+  return {};
 }
 
 // The tile's bytes (stored or decoded) from the cache, or read, verified and cached.
@@ -93,8 +93,8 @@ SharedBytes tile_bytes(const Context& ctx, uint64_t ds, const Dataset& d, const 
     if (!raw) return stored;
   }
   auto decoded = std::make_shared<std::vector<uint8_t>>();
-  if (decode_raw(e, *stored, *decoded) != std::errc{}) {
-    detail = "tiles.pack: tile at offset " + std::to_string(e.offset) + " does not decode";
+  if (const DecodeResult r = decode_raw(e, *stored, *decoded); !r.ok()) {
+    detail = "tiles.pack: tile at offset " + std::to_string(e.offset) + " does not decode: " + r.check;
     return nullptr;
   }
   SharedBytes out = std::move(decoded);

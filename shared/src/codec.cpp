@@ -1,7 +1,7 @@
 // Tile codecs (docs/dataset-format.md "Encodings"): value encoding → optional byte shuffle →
 // one zstd frame with its content size in the header. The encoders see trusted builder
 // output and throw on impossible input; the decoders see bytes from disk or the network and
-// report problems as std::errc without throwing or reading out of bounds.
+// report problems as a DecodeResult naming the check, without throwing or reading out of bounds.
 #include "cfdtiles/codec.hpp"
 
 #include <zstd.h>
@@ -208,15 +208,16 @@ void shuffle_bytes(std::span<const uint8_t> in, size_t elem_size, std::vector<ui
   }
 }
 
-std::errc unshuffle(std::vector<uint8_t>& bytes, size_t elem_size) {
-  if (elem_size == 0 || bytes.size() % elem_size != 0) return std::errc::invalid_argument;
+DecodeResult unshuffle(std::vector<uint8_t>& bytes, size_t elem_size) {
+  if (elem_size == 0 || bytes.size() % elem_size != 0)
+    return {std::errc::invalid_argument, "shuffled bytes are not a whole number of elements"};
   if (elem_size == 1) return {};
   const size_t n = bytes.size() / elem_size;
   std::vector<uint8_t> out;
   try {
     out.resize(bytes.size());
   } catch (const std::bad_alloc&) {
-    return std::errc::not_enough_memory;
+    return {std::errc::not_enough_memory, "no memory to unshuffle"};
   }
   for (size_t b = 0; b < elem_size; ++b) {
     const uint8_t* plane = bytes.data() + b * n;
@@ -285,45 +286,50 @@ EncodedTile encode_bytes(std::span<const uint8_t> bytes, bool shuffle, int zstd_
   return finish_tile(std::vector<uint8_t>(bytes.begin(), bytes.end()), 1, shuffle, zstd_level, min, max);
 }
 
-std::errc zstd_decompress(std::span<const uint8_t> frame, uint64_t expected_raw_size, std::vector<uint8_t>& out) {
+DecodeResult zstd_decompress(std::span<const uint8_t> frame, uint64_t expected_raw_size, std::vector<uint8_t>& out) {
   // Exactly one frame, nothing after it: the index's stored size must cover the frame.
   const size_t frame_size = ZSTD_findFrameCompressedSize(frame.data(), frame.size());
-  if (ZSTD_isError(frame_size) || frame_size != frame.size()) return std::errc::invalid_argument;
+  if (ZSTD_isError(frame_size)) return {std::errc::invalid_argument, "not a complete zstd frame"};
+  if (frame_size != frame.size()) return {std::errc::invalid_argument, "bytes after the zstd frame"};
   const unsigned long long content = ZSTD_getFrameContentSize(frame.data(), frame.size());
-  if (content == ZSTD_CONTENTSIZE_UNKNOWN || content == ZSTD_CONTENTSIZE_ERROR) return std::errc::invalid_argument;
-  if (content != expected_raw_size) return std::errc::invalid_argument;
-  if (expected_raw_size > kMaxRawTileBytes) return std::errc::value_too_large;
+  if (content == ZSTD_CONTENTSIZE_UNKNOWN || content == ZSTD_CONTENTSIZE_ERROR)
+    return {std::errc::invalid_argument, "zstd frame has no content size"};
+  if (content != expected_raw_size)
+    return {std::errc::invalid_argument, "zstd content size differs from the index's raw size"};
+  if (expected_raw_size > kMaxRawTileBytes) return {std::errc::value_too_large, "raw size past the largest tile"};
   ZSTD_DCtx* d = thread_dctx();
-  if (!d) return std::errc::not_enough_memory;
+  if (!d) return {std::errc::not_enough_memory, "no zstd decompression context"};
   try {
     out.resize(expected_raw_size);
   } catch (const std::bad_alloc&) {
-    return std::errc::not_enough_memory;
+    return {std::errc::not_enough_memory, "no memory for the raw tile"};
   }
   ZSTD_DCtx_reset(d, ZSTD_reset_session_only);
   const size_t n = ZSTD_decompressDCtx(d, out.data(), out.size(), frame.data(), frame.size());
   if (ZSTD_isError(n) || n != expected_raw_size) {
     out.clear();
-    return std::errc::invalid_argument;
+    return {std::errc::invalid_argument, "zstd frame does not decompress"};
   }
   return {};
 }
 
-std::errc decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Encoding e, bool shuffled, double min,
-                      double max, std::vector<float>& out) {
+DecodeResult decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Encoding e, bool shuffled, double min,
+                         double max, std::vector<float>& out) {
   const size_t elem = element_size(e);
-  if (elem == 0 || raw_size % elem != 0) return std::errc::invalid_argument;
+  if (elem == 0) return {std::errc::invalid_argument, "unknown encoding"};
+  if (raw_size % elem != 0) return {std::errc::invalid_argument, "raw size is not a whole number of elements"};
   const bool quantised = e == Encoding::q16 || e == Encoding::q8;
-  if (quantised && !(std::isfinite(min) && std::isfinite(max) && min <= max)) return std::errc::invalid_argument;
+  if (quantised && !(std::isfinite(min) && std::isfinite(max) && min <= max))
+    return {std::errc::invalid_argument, "quantised tile without a finite min <= max"};
   std::vector<uint8_t> raw;
-  if (std::errc ec = zstd_decompress(frame, raw_size, raw); ec != std::errc{}) return ec;
+  if (DecodeResult r = zstd_decompress(frame, raw_size, raw); !r.ok()) return r;
   if (shuffled)
-    if (std::errc ec = unshuffle(raw, elem); ec != std::errc{}) return ec;
+    if (DecodeResult r = unshuffle(raw, elem); !r.ok()) return r;
   const size_t n = raw.size() / elem;
   try {
     out.resize(n);
   } catch (const std::bad_alloc&) {
-    return std::errc::not_enough_memory;
+    return {std::errc::not_enough_memory, "no memory for the values"};
   }
   const uint8_t* p = raw.data();
   switch (e) {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -156,13 +157,18 @@ TEST_F(ServeRoot, RepublishingUnderLoadGivesNoErrorsAndBytesThatMatchTheirEtag) 
   test::ServerProcess server({"--data-root", root_.string(), "--threads", "2", "--cache", "0"});
   std::atomic<bool> done{false};
   std::atomic<int> ok{0}, errors{0}, mismatched{0};
+  std::mutex mu;
+  std::string first_error;
   auto load = [&] {
     while (!done) {
       for (const char* path : {"/api/datasets/wind/tiles/0/p/4", "/api/datasets/wind/tiles/1/U/3",
                                "/api/datasets/wind/index"}) {
         auto r = test::http_get(server.port(), path);
         if (!r || r->status != 200) {
-          ++errors;
+          if (++errors == 1) {
+            std::lock_guard lock(mu);
+            first_error = std::string(path) + ": " + (r ? std::to_string(r->status) + " " + r->body : "no response");
+          }
           continue;
         }
         ++ok;
@@ -186,7 +192,7 @@ TEST_F(ServeRoot, RepublishingUnderLoadGivesNoErrorsAndBytesThatMatchTheirEtag) 
   t1.join();
   t2.join();
   EXPECT_GT(ok.load(), 50);
-  EXPECT_EQ(errors.load(), 0);
+  EXPECT_EQ(errors.load(), 0) << "first: " << first_error;
   EXPECT_EQ(mismatched.load(), 0);
   EXPECT_EQ(server.stop(SIGTERM), 0);
 }

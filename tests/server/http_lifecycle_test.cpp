@@ -1,5 +1,6 @@
 // The server as a process: many concurrent clients, clean shutdown with a response in
-// flight, damaged datasets refused at start, damage after start answered 500, access log.
+// flight, damaged datasets unavailable (503) from the start, damage after start taking the
+// dataset offline without a wrong byte, access log.
 #include <signal.h>
 
 #include <atomic>
@@ -74,7 +75,7 @@ TEST(Lifecycle, SigtermFinishesTheResponseInFlight) {
   EXPECT_THROW(Connection{server.port()}, std::runtime_error);  // no longer accepting
 }
 
-TEST(Lifecycle, DamagedDatasetsAreRefusedAtStart) {
+TEST(Lifecycle, DamagedDatasetsAreUnavailableFromTheStart) {
   TempDir tmp("server-refuse");
   struct Case {
     const char* file;
@@ -91,17 +92,20 @@ TEST(Lifecycle, DamagedDatasetsAreRefusedAtStart) {
     const fs::path dir = tmp.path() / ("ds" + std::to_string(n++));
     write_fixture_dataset(dir);
     c.damage(dir);
-    const RunResult r = run_serve({"--port", "0", "--data", dir.string()});
-    EXPECT_NE(r.status, 0) << c.file;
-    EXPECT_NE(r.stderr_text.find(c.file), std::string::npos) << c.file << ": " << r.stderr_text;
-    EXPECT_EQ(r.stdout_text.find("listening"), std::string::npos);
+    ServerProcess server({"--data", "ds=" + dir.string()});
+    EXPECT_NE(server.stderr_text().find(c.file), std::string::npos) << c.file << ": " << server.stderr_text();
+    auto r = http_get(server.port(), "/api/datasets/ds");
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 503) << c.file;
+    EXPECT_NE(r->body.find(c.file), std::string::npos) << r->body;
+    EXPECT_EQ(server.stop(SIGINT), 0);
   }
   const RunResult usage = run_serve({"--port", "0"});
   EXPECT_EQ(usage.status, 2);
   EXPECT_NE(usage.stderr_text.find("--data"), std::string::npos);
 }
 
-TEST(Lifecycle, PackTruncatedAfterStartGives500ForThatTile) {
+TEST(Lifecycle, PackTruncatedAfterStartNeverSendsWrongBytesAndTakesTheDatasetOffline) {
   TempDir tmp("server-truncate");
   const FixtureDataset data = write_fixture_dataset(tmp.path() / "ds");
   const fs::path log = tmp.path() / "access.log";
@@ -110,21 +114,27 @@ TEST(Lifecycle, PackTruncatedAfterStartGives500ForThatTile) {
   ASSERT_TRUE(before);
   EXPECT_EQ(before->status, 200);
   fs::resize_file(tmp.path() / "ds" / "tiles.pack", 64);
+  // At once: the tile's bytes are not there (500), or the watcher has already seen it (503).
   auto after = http_get(server.port(), "/api/datasets/ds/tiles/3/U/2");
   ASSERT_TRUE(after);
-  EXPECT_EQ(after->status, 500);
+  EXPECT_TRUE(after->status == 500 || after->status == 503) << after->status;
   EXPECT_NE(after->body.find("tiles.pack"), std::string::npos);
-  auto cached = http_get(server.port(), "/api/datasets/ds/tiles/0/p/0");  // from the cache
-  ASSERT_TRUE(cached);
-  EXPECT_EQ(cached->status, 200);
+  // Within 2 s the whole dataset is unavailable, cached tiles included.
+  int status = 0;
+  for (int i = 0; i < 100 && status != 503; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    status = http_get(server.port(), "/api/datasets/ds/tiles/0/p/0")->status;
+  }
+  EXPECT_EQ(status, 503);
   auto health = http_get(server.port(), "/healthz");
   ASSERT_TRUE(health);
   EXPECT_EQ(health->status, 200);
+  EXPECT_NE(health->body.find("unavailable: ds: "), std::string::npos) << health->body;
   EXPECT_EQ(server.stop(SIGINT), 0);
   std::ifstream f(log);
   std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("GET /api/datasets/ds/tiles/3/U/2 500 "), std::string::npos) << text;
-  EXPECT_NE(text.find("GET /healthz 200 3 "), std::string::npos) << text;
+  EXPECT_NE(text.find("GET /api/datasets/ds/tiles/0/p/0 503 "), std::string::npos) << text;
+  EXPECT_NE(text.find("GET /healthz 200 "), std::string::npos) << text;
 }
 
 TEST(Lifecycle, PortInUseIsAnError) {

@@ -270,3 +270,27 @@ TEST(Codec, RefusesBadZstdLevels) {
 }
 
 }  // namespace
+
+TEST(DecodeTile, EachFailureNamesTheCheck) {
+  EncodedTile t = encode_tile(ramp(100, 0.f, 1.f), Encoding::q16, false, 1);
+  std::vector<float> out;
+  EXPECT_STREQ(decode_tile(t.bytes, t.raw_size, static_cast<Encoding>(7), false, 0, 1, out).check, "unknown encoding");
+  EXPECT_STREQ(decode_tile(t.bytes, t.raw_size, Encoding::q16, false, 1.0, 0.0, out).check,
+               "quantised tile without a finite min <= max");
+  EXPECT_STREQ(decode_tile(t.bytes, t.raw_size + 2, Encoding::q16, false, t.min, t.max, out).check,
+               "zstd content size differs from the index's raw size");
+  EXPECT_STREQ(decode_tile(t.bytes, t.raw_size - 1, Encoding::q16, false, t.min, t.max, out).check,
+               "raw size is not a whole number of elements");
+  std::vector<uint8_t> cut(t.bytes.begin(), t.bytes.begin() + static_cast<std::ptrdiff_t>(t.bytes.size() / 2));
+  std::vector<uint8_t> sink;
+  EXPECT_STREQ(zstd_decompress(cut, t.raw_size, sink).check, "not a complete zstd frame");
+  t.bytes.push_back(0);
+  std::vector<uint8_t> raw;
+  EXPECT_STREQ(zstd_decompress(t.bytes, t.raw_size, raw).check, "bytes after the zstd frame");
+  std::vector<uint8_t> odd(3);
+  EXPECT_STREQ(unshuffle(odd, 2).check, "shuffled bytes are not a whole number of elements");
+  t.bytes.pop_back();
+  const DecodeResult good = decode_tile(t.bytes, t.raw_size, Encoding::q16, false, t.min, t.max, out);
+  EXPECT_TRUE(good.ok());
+  EXPECT_STREQ(good.check, "");
+}

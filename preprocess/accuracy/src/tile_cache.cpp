@@ -24,11 +24,9 @@ DecodedTile TileCache::get(const TileKey& key) {
   if (!e) return nullptr;
   if (pack_.read(*e, frame_) != std::errc()) throw std::runtime_error("tiles.pack: short read of " + describe(key));
   auto values = std::make_shared<std::vector<float>>();
-  const std::errc ec = decode_tile(frame_, e->raw_size, static_cast<Encoding>(e->encoding),
-                                   (e->flags & kEntryShuffled) != 0, e->min, e->max, *values);
-  if (ec != std::errc())
-    throw std::runtime_error("tiles.pack: " + describe(key) +
-                             " does not decode: " + std::make_error_code(ec).message());
+  const DecodeResult r = decode_tile(frame_, e->raw_size, static_cast<Encoding>(e->encoding),
+                                     (e->flags & kEntryShuffled) != 0, e->min, e->max, *values);
+  if (!r.ok()) throw std::runtime_error("tiles.pack: " + describe(key) + " does not decode: " + r.check);
   const uint64_t size = values->size() * sizeof(float);
   while (!lru_.empty() && bytes_ + size > cap_) {
     auto victim = slots_.find(lru_.back());

@@ -43,11 +43,16 @@ bool dump_tile(const std::filesystem::path& dataset, int64_t region, const std::
   }
   std::vector<uint8_t> frame;
   std::vector<float> values;
-  if (pack->read(*e, frame) != std::errc() ||
-      decode_tile(frame, e->raw_size, static_cast<Encoding>(e->encoding), (e->flags & kEntryShuffled) != 0, e->min,
-                  e->max, values) != std::errc()) {
-    error = dataset.string() + ": tile " + std::to_string(region) + "/" + quantity + "/" + std::to_string(lod) +
-            " is damaged";
+  const std::string tile = dataset.string() + ": tile " + std::to_string(region) + "/" + quantity + "/" +
+                           std::to_string(lod);
+  if (pack->read(*e, frame) != std::errc()) {
+    error = tile + ": short read of tiles.pack";
+    return false;
+  }
+  if (const DecodeResult r = decode_tile(frame, e->raw_size, static_cast<Encoding>(e->encoding),
+                                         (e->flags & kEntryShuffled) != 0, e->min, e->max, values);
+      !r.ok()) {
+    error = tile + " is damaged: " + r.check;
     return false;
   }
   const auto c = static_cast<size_t>(m->quantities[static_cast<size_t>(q)].components);

@@ -1,8 +1,8 @@
 #pragma once
 // Tile codecs: value encodings (f32, f16, q16, q8, u8), byte shuffle, zstd frames.
 // Encoders run on trusted data and throw std::invalid_argument on impossible input
-// (e.g. f16 of 1e30). Decoders take untrusted bytes and return std::errc, never throw
-// (fast_float style).
+// (e.g. f16 of 1e30). Decoders take untrusted bytes and return a DecodeResult (an std::errc
+// and the check that failed), never throw (fast_float style).
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -33,15 +33,25 @@ EncodedTile encode_tile(std::span<const float> values, Encoding e, bool shuffle,
 EncodedTile encode_bytes(std::span<const uint8_t> bytes, bool shuffle, int zstd_level);
 
 // Decoding of untrusted input --------------------------------------------------------------
+// What a decoder found: ec == std::errc{} on success, else the error and `check`, a static
+// text naming the check that failed ("frame has no content size"). Converts to std::errc.
+struct DecodeResult {
+  std::errc ec{};
+  const char* check = "";
+  constexpr DecodeResult() = default;
+  constexpr DecodeResult(std::errc e, const char* why) : ec(e), check(why) {}
+  constexpr operator std::errc() const { return ec; }  // NOLINT: the std::errc of older callers
+  constexpr bool ok() const { return ec == std::errc{}; }
+};
 // Decompress one zstd frame; fails (std::errc::invalid_argument / value_too_large) if the
 // frame is damaged, has no content size, or the size differs from expected_raw_size.
-std::errc zstd_decompress(std::span<const uint8_t> frame, uint64_t expected_raw_size, std::vector<uint8_t>& out);
+DecodeResult zstd_decompress(std::span<const uint8_t> frame, uint64_t expected_raw_size, std::vector<uint8_t>& out);
 // Undo the byte shuffle in place.
-std::errc unshuffle(std::vector<uint8_t>& bytes, size_t elem_size);
+DecodeResult unshuffle(std::vector<uint8_t>& bytes, size_t elem_size);
 void shuffle_bytes(std::span<const uint8_t> in, size_t elem_size, std::vector<uint8_t>& out);
 // Full decode: frame → float values (dequantised). For u8 each byte becomes a float.
-std::errc decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Encoding e, bool shuffled, double min,
-                      double max, std::vector<float>& out);
+DecodeResult decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Encoding e, bool shuffled, double min,
+                         double max, std::vector<float>& out);
 
 // IEEE half conversions (round to nearest even).
 uint16_t float_to_half(float f);
