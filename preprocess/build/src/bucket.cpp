@@ -28,8 +28,7 @@ BucketWriter::BucketWriter(std::filesystem::path dir, size_t piece, const Partit
     : dir_(std::move(dir)), piece_(piece), parts_(parts), record_(record_size(values)) {
   const auto n = static_cast<size_t>(parts_.parts());
   // At most 1 MiB per partition: that already makes the writes large, and every byte of the
-  // arena is fresh memory the kernel zeroes on first touch (32 MiB of it cost the binner
-  // ~30 ms on a 1 M-cell case with 8 partitions).
+  // arena is fresh memory the kernel zeroes on first touch (docs/performance.md).
   size_t per = std::min(buffer_bytes / std::max<size_t>(1, n), kMaxPartBuffer);
   per = std::max(per - per % record_, record_);
   per_part_capacity_ = per;

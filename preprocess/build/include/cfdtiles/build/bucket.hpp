@@ -65,8 +65,8 @@ class BucketWriter {
   size_t per_part_capacity_;  // bytes
   bool keep_open_;
   // One mapping holds every partition's buffer (part p at p * per_part_capacity_), on huge
-  // pages: tens of MB of small per-part vectors cost thousands of page faults (~10 us each in a
-  // VM) the first time they fill, 30% of the faults of a build.
+  // pages: tens of MB of small per-part vectors cost thousands of page faults the first time
+  // they fill (docs/performance.md, "Figures behind design choices").
   uint8_t* arena_ = nullptr;
   size_t arena_bytes_ = 0;
   std::vector<size_t> fill_;  // bytes used per part
