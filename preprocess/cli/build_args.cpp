@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "cfdtiles/build/append_base.hpp"
+#include "cfdtiles/foam/derive.hpp"
 #include "command.hpp"
 
 namespace cfdtiles::cli {
@@ -55,6 +56,15 @@ void parse_shape(const Args& a, BuildOptions& o, bool required) {
   if (o.zstd_level < 1 || o.zstd_level > 22) throw UsageError("option --zstd-level: must be 1..22");
   o.centres = a.get_or("centres", "openfoam");
   if (o.centres != "openfoam" && o.centres != "vertex") throw UsageError("option --centres: openfoam or vertex");
+  o.weights = a.get_or("weights", "count");
+  if (o.weights != "count" && o.weights != "volume") throw UsageError("option --weights: count or volume");
+  if (o.weights == "volume" && o.centres == "vertex")
+    throw UsageError("--weights volume needs OpenFOAM's cell volumes, which come with --centres openfoam");
+  if (auto g = a.get("grad-scheme")) {
+    if (!foam::parse_grad_scheme(*g))
+      throw UsageError("option --grad-scheme: '" + *g + "' is not \"Gauss linear\" or \"cellLimited Gauss linear K\" (0 <= K <= 1)");
+    o.grad_scheme = *g;
+  }
 }
 
 // --append: every shaping option comes from the dataset; one given on the command line must
@@ -76,6 +86,12 @@ void take_from_dataset(const Args& a, const Manifest& m, BuildOptions& o, TimeRe
                                                   : nlohmann::json::object();
   const std::string centres = opts.is_object() ? opts.value("centres", "openfoam") : "openfoam";
   if (a.get("centres") && o.centres != centres) differs("centres", centres);
+  const std::string weights = opts.is_object() ? opts.value("weights", "count") : "count";
+  if (a.get("weights") && o.weights != weights) differs("weights", weights);
+  std::optional<std::string> grad_scheme;
+  if (opts.is_object() && opts.contains("grad_scheme") && opts["grad_scheme"].is_string())
+    grad_scheme = opts["grad_scheme"].get<std::string>();
+  if (a.get("grad-scheme") && o.grad_scheme != grad_scheme) differs("grad-scheme", grad_scheme.value_or("(the case's)"));
   std::vector<std::string> names;
   for (const Quantity& q : m.quantities)
     if (q.kind != "flags") names.push_back(q.name);
@@ -87,6 +103,9 @@ void take_from_dataset(const Args& a, const Manifest& m, BuildOptions& o, TimeRe
   o.encoding = first.encoding;
   o.shuffle = first.shuffle;
   o.centres = centres;
+  o.weights = weights;
+  o.grad_scheme = grad_scheme;
+  t.grad_scheme = grad_scheme;
   if (!a.get("zstd-level") && opts.is_object() && opts.value("zstd_level", 0) >= 1)
     o.zstd_level = opts.value("zstd_level", 3);
   if (opts.is_object() && opts.value("bounds_given", false)) o.bounds = m.grid.bounds;  // drop cells outside, as before
@@ -124,6 +143,7 @@ BuildCommand parse_build_command(const Args& a) {
   t.selection = one ? *one : many ? *many : "latest";
   t.selection_given = one || many;
   t.fields = a.get_list("fields");
+  t.grad_scheme = o.grad_scheme;
   t.skip_incomplete = a.flag("skip-incomplete-times");
 
   std::error_code ec;

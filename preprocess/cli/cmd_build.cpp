@@ -33,8 +33,15 @@ const char* kUsage =
     "\n"
     "  --region-size M       requested region edge in metres (> 0)\n"
     "  --max-lod L           finest LoD, 0..9\n"
-    "  --fields p,U          fields to build (default: every volScalarField/volVectorField of\n"
-    "                        the first chosen time); every chosen time must have them\n"
+    "  --fields p,U          quantities to build (default: every readable volScalarField and\n"
+    "                        volVectorField of the first chosen time); every chosen time must\n"
+    "                        have the fields they read. Besides fields: components U.x, R.xy,\n"
+    "                        magnitudes mag(U), and derived on the mesh: Q, vorticity, grad(p)\n"
+    "                        (and their components and magnitudes: vorticity.z, mag(grad(p)))\n"
+    "  --grad-scheme S       gradient scheme of every derived quantity instead of the case's\n"
+    "                        gradSchemes: \"Gauss linear\" or \"cellLimited Gauss linear K\"\n"
+    "  --weights W           voxel means by cell count (count, the default) or weighted by the\n"
+    "                        cells' volumes (volume)\n"
     "  --times SELECTION     all | latest (default) | T1,T2,... | FROM:TO (numbers, inclusive;\n"
     "                        \"0.5:\" and \":2\" leave an end open); times without fields are\n"
     "                        left out of all and FROM:TO\n"
@@ -93,6 +100,7 @@ void print_summary(const BuildResult& r, const BuildOptions& o, const TimePlan& 
   std::printf("  input     %s   output %s   reduction %.1f %%\n",
               human_bytes(static_cast<double>(r.input_bytes)).c_str(),
               human_bytes(static_cast<double>(r.output_bytes)).c_str(), r.reduction_percent());
+  if (r.seconds_derive > 0) std::printf("  derive    %s (derived quantities on the mesh)\n", human_seconds(r.seconds_derive).c_str());
   std::printf("  time      read %s  bin %s  lod %s  write %s  geometry %s  total %s  (%scells/s)\n",
               human_seconds(r.seconds_read).c_str(), human_seconds(r.seconds_bin).c_str(),
               human_seconds(r.seconds_lod).c_str(), human_seconds(r.seconds_write).c_str(),
@@ -111,7 +119,7 @@ void print_summary(const BuildResult& r, const BuildOptions& o, const TimePlan& 
 int run(std::span<const std::string> argv) {
   Args a(argv,
          {"region-size", "max-lod", "fields", "time", "times", "memory-budget", "threads", "encoding", "halo",
-          "zstd-level", "bounds", "centres", "temp-dir"},
+          "zstd-level", "bounds", "centres", "temp-dir", "weights", "grad-scheme"},
          {"shuffle", "no-shuffle", "force", "skip-invalid", "skip-incomplete-times", "append", "quiet"});
   BuildCommand cmd = parse_build_command(a);
   const BuildOptions& o = cmd.options;
@@ -127,10 +135,13 @@ int run(std::span<const std::string> argv) {
                   foam::Case::list_text(plan.before_end).c_str());
     return 0;
   }
-  const SourceInfo info = describe_source(c, plan.times, plan.fields, !o.bounds.has_value() && !o.append);
-  FoamCellSource cells(c, plan.times, plan.fields,
+  std::vector<std::string> read;
+  for (const auto& f : plan.quantities->input_fields()) read.push_back(f.first);
+  for (const auto& s : plan.quantities->skipped()) std::printf("  not built %s\n", s.c_str());
+  const SourceInfo info = describe_source(c, plan.times, read, !o.bounds.has_value() && !o.append);
+  FoamCellSource cells(c, plan.times, *plan.quantities,
                        o.centres == "vertex" ? foam::CentreMethod::vertex_average : foam::CentreMethod::openfoam,
-                       o.temp_dir);
+                       o.weights == "volume", o.temp_dir);
   FoamWallSource walls(c);
   const BuildResult r = run_build(cells, &walls, info, o);
   if (r.cancelled) {

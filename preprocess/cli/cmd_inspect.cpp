@@ -1,28 +1,29 @@
 // `cfdtiles-preprocess inspect CASE [--time T] [--json]`: a user's first look at a case —
-// mesh sizes, patches, bounds, the times and which fields each has, and per field of one
-// time its class, dimensions, range and the number of NaN/Inf values. Everything is
-// streamed through cfdtiles_foam.
+// the mesh (a decomposed case's whole mesh), patches, bounds, the times and which fields each
+// has, and per field of one time its class, dimensions, range and the number of NaN/Inf
+// values; fields that cannot be read (values on points or faces, #codeStream) are listed with
+// the reason. Everything is streamed through cfdtiles_foam.
 #include <cmath>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
 
 #include "args.hpp"
 #include "cfdtiles/foam/case.hpp"
+#include "cfdtiles/foam/quantities.hpp"
 #include "command.hpp"
 
 namespace cfdtiles::cli {
 namespace {
 
-// Range of one field over all pieces; vectors by magnitude (and per component).
+// Range of one field over all pieces; anything but a scalar by magnitude (and per component).
 struct FieldStats {
   foam::FieldInfo info;
   double min = std::numeric_limits<double>::infinity();
   double max = -std::numeric_limits<double>::infinity();
-  double cmin[3] = {INFINITY, INFINITY, INFINITY};
-  double cmax[3] = {-INFINITY, -INFINITY, -INFINITY};
+  std::vector<double> cmin, cmax;
   int64_t nan = 0;
   int64_t inf = 0;
   int64_t cells = 0;
@@ -31,7 +32,11 @@ struct FieldStats {
 FieldStats field_stats(const foam::Case& c, const std::string& time, const foam::FieldInfo& info) {
   FieldStats s;
   s.info = info;
+  if (!info.readable()) return s;
   const size_t comps = static_cast<size_t>(info.components);
+  const auto weights = foam::magnitude_weights(foam::value_type_of(info.cls), info.components);
+  s.cmin.assign(comps, INFINITY);
+  s.cmax.assign(comps, -INFINITY);
   std::vector<double> v;
   for (size_t p = 0; p < c.piece_count(); ++p) {
     auto stream = c.piece(p).field(time, info.name);
@@ -52,10 +57,10 @@ FieldStats field_stats(const foam::Case& c, const std::string& time, const foam:
             s.cmin[k] = std::min(s.cmin[k], x);
             s.cmax[k] = std::max(s.cmax[k], x);
           }
-          sq += x * x;
+          sq += weights[k] * (x * x);
         }
         if (!finite) continue;
-        double m = comps == 1 ? v[i] : std::sqrt(sq);
+        double m = comps == 1 && weights[0] == 1 ? v[i] : std::sqrt(sq);
         s.min = std::min(s.min, m);
         s.max = std::max(s.max, m);
       }
@@ -98,59 +103,36 @@ std::string fmt(double x) {
   return buf;
 }
 
-int run_inspect(std::span<const std::string> argv) {
-  Args args(argv, {"time"}, {"json"});
-  if (args.positionals().size() != 1) throw UsageError("expected one CASE directory");
-  foam::Case c = foam::Case::open(args.positionals()[0]);
-  std::string time = c.resolve_time(args.get("time"));
-  foam::MeshInfo m = c.mesh_totals();
-  foam::Bounds b = c.point_bounds();
-  std::vector<FieldStats> stats;
-  for (const auto& f : c.fields(time)) stats.push_back(field_stats(c, time, f));
-  const std::vector<TimeFields> per_time = fields_per_time(c);
-
-  if (args.flag("json")) {
-    nlohmann::json j;
-    j["case"] = c.dir().string();
-    j["decomposed"] = c.decomposed();
-    j["pieces"] = c.piece_count();
-    j["cells"] = m.n_cells;
-    j["points"] = m.n_points;
-    j["faces"] = m.n_faces;
-    j["internal_faces"] = m.n_internal_faces;
-    j["format"] = m.format;
-    j["label_bits"] = m.label_bits;
-    j["scalar_bits"] = m.scalar_bits;
-    j["bounds"] = {{"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}};
-    j["patches"] = nlohmann::json::array();
-    for (const auto& p : m.patches) j["patches"].push_back({{"name", p.name}, {"type", p.type}, {"faces", p.n_faces}});
-    j["times"] = c.times();
-    j["time_fields"] = nlohmann::json::array();
-    for (const auto& tf : per_time)
-      j["time_fields"].push_back({{"time", tf.time}, {"fields", tf.fields}, {"mesh", tf.mesh}});
-    j["time"] = time;
-    j["fields"] = nlohmann::json::array();
-    for (const auto& s : stats) {
-      nlohmann::json f = {{"name", s.info.name},
-                          {"class", s.info.cls},
-                          {"components", s.info.components},
-                          {"dimensions", s.info.dimensions},
-                          {"units", foam::units_from_dimensions(s.info.dimensions)},
-                          {"uniform", s.info.uniform},
-                          {"min", number_or_null(s.min)},
-                          {"max", number_or_null(s.max)},
-                          {"nan", s.nan},
-                          {"inf", s.inf}};
-      if (s.info.components == 3) {
-        f["component_min"] = {number_or_null(s.cmin[0]), number_or_null(s.cmin[1]), number_or_null(s.cmin[2])};
-        f["component_max"] = {number_or_null(s.cmax[0]), number_or_null(s.cmax[1]), number_or_null(s.cmax[2])};
-      }
-      j["fields"].push_back(f);
-    }
-    std::cout << j.dump(2) << "\n";
-    return 0;
+nlohmann::json field_json(const FieldStats& s) {
+  nlohmann::json f = {{"name", s.info.name},
+                      {"class", s.info.cls},
+                      {"components", s.info.components},
+                      {"dimensions", s.info.dimensions},
+                      {"units", foam::units_from_dimensions(s.info.dimensions)},
+                      {"uniform", s.info.uniform},
+                      {"readable", s.info.readable()}};
+  if (!s.info.readable()) {
+    f["unreadable"] = s.info.unreadable;
+    return f;
   }
+  f["min"] = number_or_null(s.min);
+  f["max"] = number_or_null(s.max);
+  f["nan"] = s.nan;
+  f["inf"] = s.inf;
+  if (s.info.components > 1) {
+    f["component_min"] = nlohmann::json::array();
+    f["component_max"] = nlohmann::json::array();
+    for (size_t k = 0; k < s.cmin.size(); ++k) {
+      f["component_min"].push_back(number_or_null(s.cmin[k]));
+      f["component_max"].push_back(number_or_null(s.cmax[k]));
+    }
+  }
+  return f;
+}
 
+void print_text(const foam::Case& c, const foam::Case::WholeMesh& w, const foam::Bounds& b, const std::string& time,
+                const std::vector<FieldStats>& stats, const std::vector<TimeFields>& per_time) {
+  const foam::MeshInfo& m = w.mesh;
   std::cout << "case      " << c.dir().string() << " ("
             << (c.decomposed() ? "decomposed, " + std::to_string(c.piece_count()) + " processors" : "reconstructed")
             << ")\n";
@@ -170,6 +152,10 @@ int run_inspect(std::span<const std::string> argv) {
                   static_cast<long long>(p.n_faces));
     std::cout << line;
   }
+  if (w.processor_patches > 0)
+    std::cout << "  (processor patches: " << w.processor_patches << " between the " << c.piece_count()
+              << " processors, " << w.shared_faces << " faces shared, counted once above; shared points from "
+              << w.shared_points_from << ")\n";
   std::cout << "times     " << c.times().size() << ": " << foam::Case::list_text(c.times()) << "\n";
   // Fields per time; a run of times with the same fields (and no mesh of their own) is one line.
   for (size_t i = 0; i < per_time.size();) {
@@ -185,23 +171,71 @@ int run_inspect(std::span<const std::string> argv) {
               << (per_time[i].mesh ? "  + polyMesh (the mesh changes here: cannot be built)" : "") << "\n";
     i = j;
   }
-  if (time.empty()) return 0;
+  if (time.empty()) return;
   std::cout << "fields at " << time << ": " << stats.size() << "\n";
   for (const auto& s : stats) {
-    char line[512];
+    char line[1024];
     std::string units = foam::units_from_dimensions(s.info.dimensions);
-    std::snprintf(line, sizeof line, "  %-12s %-15s [%s]%s  min %s  max %s%s  NaN %lld  Inf %lld\n",
-                  s.info.name.c_str(), s.info.cls.c_str(), units.c_str(), s.info.uniform ? " uniform" : "",
-                  fmt(s.min).c_str(), fmt(s.max).c_str(), s.info.components == 3 ? " (magnitude)" : "",
-                  static_cast<long long>(s.nan), static_cast<long long>(s.inf));
+    if (!s.info.readable()) {
+      std::snprintf(line, sizeof line, "  %-12s %-15s [%s]  not readable: %s\n", s.info.name.c_str(),
+                    s.info.cls.c_str(), units.c_str(), s.info.unreadable.c_str());
+    } else {
+      std::snprintf(line, sizeof line, "  %-12s %-15s [%s]%s  min %s  max %s%s  NaN %lld  Inf %lld\n",
+                    s.info.name.c_str(), s.info.cls.c_str(), units.c_str(), s.info.uniform ? " uniform" : "",
+                    fmt(s.min).c_str(), fmt(s.max).c_str(), s.info.components > 1 ? " (magnitude)" : "",
+                    static_cast<long long>(s.nan), static_cast<long long>(s.inf));
+    }
     std::cout << line;
   }
+}
+
+int run_inspect(std::span<const std::string> argv) {
+  Args args(argv, {"time"}, {"json"});
+  if (args.positionals().size() != 1) throw UsageError("expected one CASE directory");
+  foam::Case c = foam::Case::open(args.positionals()[0]);
+  std::string time = c.resolve_time(args.get("time"));
+  const foam::Case::WholeMesh w = c.whole_mesh();
+  foam::Bounds b = c.point_bounds();
+  std::vector<FieldStats> stats;
+  for (const auto& f : c.fields(time)) stats.push_back(field_stats(c, time, f));
+  const std::vector<TimeFields> per_time = fields_per_time(c);
+  if (!args.flag("json")) {
+    print_text(c, w, b, time, stats, per_time);
+    return 0;
+  }
+  const foam::MeshInfo& m = w.mesh;
+  nlohmann::json j;
+  j["case"] = c.dir().string();
+  j["decomposed"] = c.decomposed();
+  j["pieces"] = c.piece_count();
+  j["cells"] = m.n_cells;
+  j["points"] = m.n_points;
+  j["faces"] = m.n_faces;
+  j["internal_faces"] = m.n_internal_faces;
+  j["processor_patches"] = w.processor_patches;
+  j["shared_faces"] = w.shared_faces;
+  if (c.decomposed()) j["shared_points_from"] = w.shared_points_from;
+  j["format"] = m.format;
+  j["label_bits"] = m.label_bits;
+  j["scalar_bits"] = m.scalar_bits;
+  j["bounds"] = {{"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}};
+  j["patches"] = nlohmann::json::array();
+  for (const auto& p : m.patches) j["patches"].push_back({{"name", p.name}, {"type", p.type}, {"faces", p.n_faces}});
+  j["times"] = c.times();
+  j["time_fields"] = nlohmann::json::array();
+  for (const auto& tf : per_time)
+    j["time_fields"].push_back({{"time", tf.time}, {"fields", tf.fields}, {"mesh", tf.mesh}});
+  j["time"] = time;
+  j["fields"] = nlohmann::json::array();
+  for (const auto& s : stats) j["fields"].push_back(field_json(s));
+  std::cout << j.dump(2) << "\n";
   return 0;
 }
 
 const Registration reg{"inspect", "print a case's mesh sizes, patches, bounds, times and field ranges",
                        "usage: cfdtiles-preprocess inspect CASE [--time T] [--json]\n"
-                       "  CASE       an OpenFOAM case directory (reconstructed or processorN/ decomposed)\n"
+                       "  CASE       an OpenFOAM case directory (reconstructed or processorN/ decomposed:\n"
+                       "             the whole mesh is reported, shared points and faces once)\n"
                        "  --time T   the time directory to report fields of (default: the latest with fields)\n"
                        "  --json     machine-readable output\n",
                        run_inspect};

@@ -2,14 +2,24 @@
 add_library(cfdtiles_foam STATIC
   src/scanner.cpp
   src/dict.cpp
+  src/dict_directives.cpp
   src/lists.cpp
   src/mesh_files.cpp
   src/point_store.cpp
   src/centres.cpp
   src/centres_ordered.cpp
   src/fields.cpp
+  src/patch_values.cpp
+  src/cell_table.cpp
+  src/grad_scheme.cpp
+  src/grad_pass.cpp
+  src/derivation.cpp
+  src/temp_streams.cpp
+  src/quantities.cpp
+  src/quantity_streams.cpp
   src/piece.cpp
   src/case.cpp
+  src/whole_mesh.cpp
   src/units.cpp)
 target_include_directories(cfdtiles_foam PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

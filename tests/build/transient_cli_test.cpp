@@ -358,7 +358,7 @@ TEST_F(Transient, BadInputIsRefusedNamingTimeFieldAndFolder) {
   const Outcome inspect = run({"cfdtiles-preprocess", "inspect", c.string()}, tmp.path());
   ASSERT_EQ(inspect.status, 0) << inspect.err;
   EXPECT_NE(inspect.out.find("times     4: 0 0.01 0.02 0.03"), std::string::npos) << inspect.out;
-  EXPECT_NE(inspect.out.find("0.02                         p\n"), std::string::npos) << inspect.out;
+  EXPECT_NE(inspect.out.find("0.02                         p phi\n"), std::string::npos) << inspect.out;
   EXPECT_NE(inspect.out.find("(the mesh changes here"), std::string::npos) << inspect.out;
 }
 

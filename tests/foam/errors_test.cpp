@@ -132,9 +132,19 @@ TEST(Errors, BrokenCasesThroughTheCaseApi) {
              "FoamFile { class volTensorField; }\ndimensions [0 0 0 0 0 0 0];\ninternalField uniform 1;");
   Case c = Case::open(d.path());
   expect_error([&] { c.piece(0).field("1", "p"); }, {(d / "1" / "p").string() + ":3", "1 values", "list of 2"});
-  expect_error([&] { c.piece(0).field("1", "T"); }, {(d / "1" / "T").string(), "unknown class 'volTensorField'"});
+  // A tensor field is read as 9 components: `uniform 1` is not one.
+  expect_error([&] { c.piece(0).field("1", "T"); }, {(d / "1" / "T").string(), "uniform internalField of 9 component(s)"});
   expect_error([&] { c.piece(0).field("1", "q"); }, {"no field 'q'", "p"});
-  EXPECT_EQ(c.fields("1").size(), 1u);  // the tensor field is not listed
+  // Listed all the same, with what is wrong; the other fields are read.
+  ASSERT_EQ(c.fields("1").size(), 2u);
+  EXPECT_EQ(c.fields("1")[0].name, "T");
+  EXPECT_NE(c.fields("1")[0].unreadable.find("uniform internalField of 9 component(s)"), std::string::npos);
+  EXPECT_TRUE(c.fields("1")[1].readable());
+  write_file(d / "1" / "T", "FoamFile { class volTensorField; }\ndimensions [0 0 0 0 0 0 0];\ninternalField uniform (1 2 3 4 5 6 7 8 9);");
+  ASSERT_EQ(c.fields("1").size(), 2u);  // every field class is listed
+  EXPECT_EQ(c.fields("1")[0].cls, "volTensorField");
+  EXPECT_EQ(c.fields("1")[0].components, 9);
+  EXPECT_TRUE(c.fields("1")[0].readable());
 }
 
 }  // namespace

@@ -51,6 +51,7 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
   const size_t pieces = source.piece_count();
   const size_t nq = layout.components.size();
   const auto slots = static_cast<size_t>(layout.slots);
+  const auto record_slots = static_cast<size_t>(layout.record_slots());
   const auto regions = static_cast<size_t>(grid.count());
   std::vector<PieceStats> stats(pieces);
   std::atomic<int64_t> cells_done{0};
@@ -65,7 +66,7 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
     st.region_cells.assign(regions, 0);
     st.invalid.assign(nq, 0);
     init_range(layout, st.min, st.max);
-    BucketWriter writer(scratch, piece, parts, layout.slots, plan.bucket_buffer);
+    BucketWriter writer(scratch, piece, parts, layout.record_slots(), plan.bucket_buffer);
     const bool replay = settings.placing == Placing::replay;
     // Read ahead on another thread: the read and the binning overlap (same chunks, same order).
     PrefetchReader reader(replay ? source.open_values(piece, settings.time, plan.reader_budget, plan.reader_threads)
@@ -73,10 +74,11 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
                           plan.chunk_cells);
     std::optional<PlacementWriter> record;
     std::optional<PlacementReader> places;
-    if (settings.placing == Placing::locate_and_record) record.emplace(placement_path(scratch, piece), kPlacementBuffer);
-    if (replay) places.emplace(placement_path(scratch, piece), kPlacementBuffer);
+    if (settings.placing == Placing::locate_and_record)
+      record.emplace(placement_path(scratch, piece), kPlacementBuffer, layout.weighted);
+    if (replay) places.emplace(placement_path(scratch, piece), kPlacementBuffer, layout.weighted);
     CellChunk chunk;
-    std::vector<double> vals(slots);
+    std::vector<double> vals(slots), weighted(record_slots);
     PointBinner binner(grid, settings.max_lod);
     for (;;) {
       throw_if_cancelled();
@@ -93,6 +95,8 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
           throw std::runtime_error("piece " + std::to_string(piece) + ": quantity " + std::to_string(q) + " has " +
                                    std::to_string(chunk.values[q].size()) + " values for " + std::to_string(n) +
                                    " cells");
+      if (layout.weighted && !replay && chunk.weights.size() != n)
+        throw std::runtime_error("piece " + std::to_string(piece) + ": the source gives no cell volumes (--weights volume)");
       const std::span<const Placement> placed = replay ? places->next(n) : std::span<const Placement>();
       for (size_t i = 0; i < n; ++i) {
         bool bad = false;
@@ -118,6 +122,13 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
           at = {static_cast<uint32_t>(region),
                 {static_cast<uint16_t>(vx[0]), static_cast<uint16_t>(vx[1]), static_cast<uint16_t>(vx[2])}};
         }
+        if (layout.weighted && !replay) {
+          at.weight = chunk.weights[i];
+          if (!(at.weight > 0) || !std::isfinite(at.weight))
+            throw std::runtime_error("piece " + std::to_string(piece) + ": cell " + std::to_string(st.read + static_cast<int64_t>(i)) +
+                                     " has volume " + std::to_string(at.weight) +
+                                     "; --weights volume needs positive cell volumes (use --weights count)");
+        }
         if (record) record->add(at);
         if (bad) {
           ++st.skipped;
@@ -127,7 +138,13 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
           ++st.outside;
           continue;
         }
-        writer.add(at.region, at.voxel, vals.data());
+        if (layout.weighted) {
+          for (size_t k = 0; k < slots; ++k) weighted[k] = vals[k] * at.weight;
+          weighted[slots] = at.weight;
+          writer.add(at.region, at.voxel, weighted.data());
+        } else {
+          writer.add(at.region, at.voxel, vals.data());
+        }
         ++st.region_cells[at.region];
         ++st.binned;
         for (size_t q = 0; q < nq; ++q) {

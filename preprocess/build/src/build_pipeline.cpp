@@ -51,6 +51,8 @@ void check_options(const BuildOptions& o, const std::vector<QuantitySpec>& qs) {
   if (o.encoding == Encoding::u8)
     throw std::invalid_argument("--encoding u8 is only for flags; use f32, f16, q16 or q8");
   if (o.memory_budget < (16ull << 20)) throw std::invalid_argument("--memory-budget must be at least 16M");
+  if (o.weights != "count" && o.weights != "volume")
+    throw std::invalid_argument("--weights must be count or volume, got " + o.weights);
   if (qs.empty()) throw std::invalid_argument("no quantities to build");
   int max_components = 1;
   std::set<std::string> names;
@@ -73,6 +75,7 @@ nlohmann::json build_stats(const BuildResult& r, const BuildOptions& o) {
             {"lod", r.seconds_lod},
             {"write", r.seconds_write},
             {"geometry", r.seconds_geometry},
+            {"derive", r.seconds_derive},
             {"total", r.seconds_total}}},
           {"output_bytes", r.output_bytes},
           {"reduction_percent", r.reduction_percent()},
@@ -87,7 +90,12 @@ nlohmann::json build_stats(const BuildResult& r, const BuildOptions& o) {
           // seconds each took from its read to its last tile.
           {"times", {{"built", r.times_built}, {"seconds", r.seconds_per_time}, {"kept", r.times_kept}}},
           // What --append needs to build the next times as these were (the rest is in the manifest).
-          {"options", {{"zstd_level", o.zstd_level}, {"centres", o.centres}, {"bounds_given", o.bounds.has_value()}}}};
+          {"options",
+           {{"zstd_level", o.zstd_level},
+            {"centres", o.centres},
+            {"bounds_given", o.bounds.has_value()},
+            {"weights", o.weights},
+            {"grad_scheme", o.grad_scheme ? nlohmann::json(*o.grad_scheme) : nlohmann::json(nullptr)}}}};
 }
 
 // The dataset being extended must be what this build would make of the source.
@@ -168,6 +176,8 @@ struct Series {
   TileSettings settings;
   std::vector<int64_t> slot_of;  // from the first time (or the extended dataset)
   int64_t nonempty = 0;
+  uint64_t derive_memory = 0;  // what the source's preparation may use (the passes are idle then)
+  unsigned derive_threads = 1;
 };
 
 // Pass 1 (bin), pass 2 (halo parts) and pass 3 (tiles into the pack) of one time.
@@ -176,6 +186,18 @@ void build_time(const CellSource& cells, size_t t, const std::string& name, Seri
   const auto start = clock::now();
   const auto& qs = cells.quantities();
   const size_t times = cells.time_count();
+  {
+    const auto t_derive = clock::now();
+    bool begun = false;
+    cells.prepare_time(t, s.derive_memory, s.derive_threads, *s.scratch, [&](int64_t done, int64_t total) {
+      if (!begun) progress.begin("derive", static_cast<uint64_t>(total), "cells");
+      begun = true;
+      progress.update(static_cast<uint64_t>(done));
+      throw_if_cancelled();
+    });
+    if (begun) progress.end();
+    r.seconds_derive += since(t_derive);
+  }
   BinSettings bs{o.max_lod, o.bounds.has_value(), Placing::locate, t, name};
   if (times > 1) bs.placing = t == 0 ? Placing::locate_and_record : Placing::replay;
   const BinResult bins = bin_cells(cells, *s.grid, *s.layout, *s.parts, *s.plan, bs, *s.scratch, progress);
@@ -255,10 +277,12 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   const Box area = grid.bounds;
   std::vector<int> comps;
   for (const auto& q : qs) comps.push_back(q.components);
-  const ValueLayout layout(comps);
+  if (o.weights == "volume" && !cells.weights())
+    throw std::invalid_argument("--weights volume: the source gives no cell volumes (they come with --centres openfoam)");
+  const ValueLayout layout(comps, o.weights == "volume");
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const MemoryPlan plan =
-      plan_memory(o.memory_budget, threads, cells.piece_count(), grid.count(), o.max_lod, layout.slots, o.halo);
+      plan_memory(o.memory_budget, threads, cells.piece_count(), grid.count(), o.max_lod, layout.record_slots(), o.halo);
   const Partitioning parts{grid.count(), plan.regions_per_part};
 
   BuildResult r;
@@ -293,7 +317,8 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   }
   SeriesStats series = base ? SeriesStats(*base) : SeriesStats(qs.size());
 
-  Series s{&grid, &layout, &parts, &plan, &scratch.path(), {}, {}, 0};
+  Series s{&grid, &layout, &parts, &plan, &scratch.path(), {}, {}, 0, o.memory_budget / 2,
+           static_cast<unsigned>(threads)};
   for (const auto& q : qs) s.settings.names.push_back(q.name);
   s.settings.encoding = o.encoding;
   s.settings.shuffle = o.shuffle;

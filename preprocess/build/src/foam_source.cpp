@@ -7,28 +7,30 @@ namespace cfdtiles::build {
 namespace fs = std::filesystem;
 namespace {
 
-bool buildable(const foam::FieldInfo& f) { return f.cls == "volScalarField" || f.cls == "volVectorField"; }
-
-// A piece's centre stream zipped with its field streams of one time; without centres (the
-// later times of a series) the fields are read in chunks of the same size on their own.
+// A piece's centre stream zipped with its quantities' streams of one time; without centres
+// (the later times of a series) the values are read in chunks of the same size on their own.
 class FoamPieceReader : public PieceReader {
  public:
-  FoamPieceReader(const foam::Piece& piece, const std::string& time, const std::vector<foam::FieldInfo>& fields,
-                  const foam::ReadOptions& ro, bool with_centres)
-      : piece_(piece) {
-    if (with_centres) centres_ = piece.centres(ro);
-    for (const auto& f : fields) {
-      streams_.push_back(piece.field(time, f.name));
-      components_.push_back(f.components);
-    }
-  }
+  FoamPieceReader(const foam::Piece& piece, std::unique_ptr<foam::CentreStream> centres,
+                  std::vector<std::unique_ptr<foam::FieldStream>> streams, std::vector<int> components, bool weights)
+      : piece_(piece),
+        centres_(std::move(centres)),
+        streams_(std::move(streams)),
+        components_(std::move(components)),
+        weights_(weights) {}
 
   bool next(CellChunk& chunk, size_t max_cells) override {
     chunk.values.resize(streams_.size());
+    chunk.weights.clear();
     const int64_t cells = piece_.mesh().n_cells;
     size_t n = 0;
     if (centres_) {
       if (centres_->next(chunk.centres, max_cells)) n = chunk.centres.size();
+      if (weights_ && n > 0) {
+        chunk.weights = centres_->volumes();
+        if (chunk.weights.size() != n)
+          throw foam::FoamError(piece_.root().string() + ": the centre stream gives no cell volumes");
+      }
     } else {
       chunk.centres.clear();
       n = static_cast<size_t>(std::min<int64_t>(static_cast<int64_t>(max_cells), cells - done_));
@@ -60,6 +62,7 @@ class FoamPieceReader : public PieceReader {
   std::unique_ptr<foam::CentreStream> centres_;  // null: values only
   std::vector<std::unique_ptr<foam::FieldStream>> streams_;
   std::vector<int> components_;
+  bool weights_;
   int64_t done_ = 0;  // cells given so far
 };
 
@@ -73,65 +76,60 @@ uint64_t regular_files_bytes(const fs::path& dir) {
 
 }  // namespace
 
-std::vector<foam::FieldInfo> select_fields(const foam::Case& c, const std::string& time,
-                                           const std::vector<std::string>& wanted) {
-  const auto all = c.fields(time);
-  std::vector<foam::FieldInfo> out;
-  if (wanted.empty()) {
-    for (const auto& f : all)
-      if (buildable(f)) out.push_back(f);
-    if (out.empty())
-      throw std::runtime_error(c.dir().string() + ": time " + time + " has no volScalarField or volVectorField");
-    return out;
-  }
-  for (const auto& name : wanted) {
-    auto it = std::find_if(all.begin(), all.end(), [&](const foam::FieldInfo& f) { return f.name == name; });
-    if (it == all.end() || !buildable(*it)) {
-      std::string list;
-      for (const auto& f : all)
-        if (buildable(f)) list += (list.empty() ? "" : ", ") + f.name;
-      throw std::runtime_error(it == all.end() ? "unknown field '" + name + "' at time " + time + " of " +
-                                                     c.dir().string() + "; available: " + list
-                                               : "field '" + name + "' is a " + it->cls +
-                                                     "; only volScalarField and volVectorField can be built; "
-                                                     "available: " +
-                                                     list);
-    }
-    if (std::any_of(out.begin(), out.end(), [&](const foam::FieldInfo& f) { return f.name == name; }))
-      throw std::invalid_argument("field '" + name + "' is listed twice in --fields");
-    out.push_back(*it);
-  }
-  return out;
-}
-
-FoamCellSource::FoamCellSource(const foam::Case& c, std::vector<std::string> times, std::vector<foam::FieldInfo> fields,
-                               foam::CentreMethod centres, fs::path temp_dir)
-    : case_(c), times_(std::move(times)), fields_(std::move(fields)), centres_(centres), temp_dir_(std::move(temp_dir)) {
+FoamCellSource::FoamCellSource(const foam::Case& c, std::vector<std::string> times, foam::Quantities& quantities,
+                               foam::CentreMethod centres, bool weights, fs::path temp_dir)
+    : case_(c),
+      times_(std::move(times)),
+      q_(quantities),
+      centres_(centres),
+      weights_(weights && centres == foam::CentreMethod::openfoam),
+      temp_dir_(std::move(temp_dir)) {
   if (times_.empty()) throw std::invalid_argument("FoamCellSource: no time to read");
-  for (const auto& f : fields_)
-    quantities_.push_back(QuantitySpec{f.name, f.components, f.dimensions, foam::units_from_dimensions(f.dimensions)});
+  for (const auto& d : q_.defs()) quantities_.push_back(QuantitySpec{d.name, d.components, d.dimensions, d.units});
   cells_ = case_.mesh_totals().n_cells;
 }
 
-foam::ReadOptions FoamCellSource::read_options(uint64_t reader_memory, unsigned reader_threads) const {
+void FoamCellSource::prepare_time(size_t time, uint64_t memory, unsigned threads, const fs::path& scratch,
+                                  const std::function<void(int64_t, int64_t)>& progress) const {
+  if (!q_.derives()) return;
+  foam::DeriveOptions opt;
+  opt.memory_budget = memory;
+  opt.threads = threads;
+  opt.temp_dir = temp_dir_.empty() ? scratch : temp_dir_;
+  const int64_t total = q_.derive_work(time == 0);
+  q_.prepare(times_.at(time), opt, [&](int64_t done) { progress(done, total); });
+}
+
+std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t reader_memory,
+                                                        unsigned reader_threads) const {
   foam::ReadOptions ro;
   ro.threads = reader_threads;
   ro.memory_budget = reader_memory;
   ro.temp_dir = temp_dir_;
   ro.centres = centres_;
-  return ro;
+  // The derivation computed OpenFOAM's centres and volumes already: read them back.
+  std::unique_ptr<foam::CentreStream> centres;
+  if (centres_ == foam::CentreMethod::openfoam) centres = q_.derived_centres(piece);
+  if (!centres) centres = case_.piece(piece).centres(ro);
+  return std::make_unique<FoamPieceReader>(case_.piece(piece), std::move(centres), streams(piece, times_.front()),
+                                           components(), weights_);
 }
 
-std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t reader_memory,
-                                                        unsigned reader_threads) const {
-  return std::make_unique<FoamPieceReader>(case_.piece(piece), times_.front(), fields_,
-                                           read_options(reader_memory, reader_threads), true);
+std::unique_ptr<PieceReader> FoamCellSource::open_values(size_t piece, size_t time, uint64_t, unsigned) const {
+  return std::make_unique<FoamPieceReader>(case_.piece(piece), nullptr, streams(piece, times_.at(time)), components(),
+                                           false);
 }
 
-std::unique_ptr<PieceReader> FoamCellSource::open_values(size_t piece, size_t time, uint64_t reader_memory,
-                                                         unsigned reader_threads) const {
-  return std::make_unique<FoamPieceReader>(case_.piece(piece), times_.at(time), fields_,
-                                           read_options(reader_memory, reader_threads), false);
+std::vector<std::unique_ptr<foam::FieldStream>> FoamCellSource::streams(size_t piece, const std::string& time) const {
+  std::vector<std::unique_ptr<foam::FieldStream>> out;
+  for (size_t q = 0; q < q_.defs().size(); ++q) out.push_back(q_.open(piece, time, q));
+  return out;
+}
+
+std::vector<int> FoamCellSource::components() const {
+  std::vector<int> out;
+  for (const auto& d : q_.defs()) out.push_back(d.components);
+  return out;
 }
 
 FoamWallSource::FoamWallSource(const foam::Case& c) : case_(c) {
@@ -160,7 +158,7 @@ void FoamWallSource::for_each_face(const std::function<void(size_t, std::span<co
 }
 
 SourceInfo describe_source(const foam::Case& c, const std::vector<std::string>& times,
-                           const std::vector<foam::FieldInfo>& fields, bool point_bounds) {
+                           const std::vector<std::string>& fields, bool point_bounds) {
   SourceInfo info;
   info.path = fs::absolute(c.dir()).lexically_normal().string();
   info.times = times;
@@ -170,7 +168,7 @@ SourceInfo describe_source(const foam::Case& c, const std::vector<std::string>& 
     info.mesh_bytes += regular_files_bytes(piece.root() / "constant" / "polyMesh");
     for (const auto& time : times)
       for (const auto& f : piece.fields(time)) {
-        if (std::none_of(fields.begin(), fields.end(), [&](const foam::FieldInfo& w) { return w.name == f.name; }))
+        if (std::find(fields.begin(), fields.end(), f.name) == fields.end())
           continue;
         std::error_code ec;
         const uint64_t size = fs::file_size(f.file, ec);

@@ -8,7 +8,7 @@
 
 namespace cfdtiles::build {
 
-ValueLayout::ValueLayout(std::vector<int> comps) : components(std::move(comps)) {
+ValueLayout::ValueLayout(std::vector<int> comps, bool weights) : components(std::move(comps)), weighted(weights) {
   for (int c : components) {
     offset.push_back(slots);
     slots += c;
@@ -72,7 +72,8 @@ void value_range(const float* values, size_t voxels, int components, std::vector
 RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout) {
   const int max_lod = acc.max_lod();
   const int slots = acc.slots();
-  if (slots != layout.slots) throw std::invalid_argument("build_pyramid: value layout does not match accumulator");
+  if (slots != layout.record_slots())
+    throw std::invalid_argument("build_pyramid: value layout does not match accumulator");
   if (acc.cells() == 0) throw std::invalid_argument("build_pyramid: region has no cells");
   const auto nq = layout.components.size();
   RegionPyramid pyr;
@@ -97,13 +98,14 @@ RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout) 
         ++lv.inferred;
         continue;
       }
-      const auto n_cells = static_cast<double>(count[v]);
+      const size_t wslot = v * static_cast<size_t>(slots) + static_cast<size_t>(layout.slots);
+      const double weight = layout.weighted ? sum[wslot] + comp[wslot] : static_cast<double>(count[v]);
       for (size_t q = 0; q < nq; ++q) {
         const int c = layout.components[q];
         for (int k = 0; k < c; ++k) {
           const size_t slot = v * static_cast<size_t>(slots) + static_cast<size_t>(layout.offset[q] + k);
           lv.values[q][v * static_cast<size_t>(c) + static_cast<size_t>(k)] =
-              static_cast<float>((sum[slot] + comp[slot]) / n_cells);
+              static_cast<float>((sum[slot] + comp[slot]) / weight);
         }
       }
     }

@@ -11,9 +11,14 @@ std::filesystem::path placement_path(const std::filesystem::path& dir, size_t pi
   return dir / ("placement-" + std::to_string(piece) + ".bin");
 }
 
-PlacementWriter::PlacementWriter(const std::filesystem::path& file, size_t buffer_bytes)
+namespace {
+size_t record_bytes(bool weighted) { return kPlacementBytes + (weighted ? 8 : 0); }
+}  // namespace
+
+PlacementWriter::PlacementWriter(const std::filesystem::path& file, size_t buffer_bytes, bool weighted)
     : file_(file, ScratchFile::Mode::create),
-      buffer_(std::max(kPlacementBytes, buffer_bytes - buffer_bytes % kPlacementBytes)) {}
+      record_(record_bytes(weighted)),
+      buffer_(std::max(record_, buffer_bytes - buffer_bytes % record_)) {}
 
 void PlacementWriter::add(const Placement& p) {
   if (fill_ == buffer_.size()) {
@@ -23,7 +28,8 @@ void PlacementWriter::add(const Placement& p) {
   uint8_t* out = buffer_.data() + fill_;
   std::memcpy(out, &p.region, 4);
   std::memcpy(out + 4, p.voxel.data(), 6);
-  fill_ += kPlacementBytes;
+  if (record_ > kPlacementBytes) std::memcpy(out + kPlacementBytes, &p.weight, 8);
+  fill_ += record_;
   ++count_;
 }
 
@@ -33,9 +39,10 @@ void PlacementWriter::finish() {
   file_.close();
 }
 
-PlacementReader::PlacementReader(const std::filesystem::path& file, size_t buffer_bytes)
+PlacementReader::PlacementReader(const std::filesystem::path& file, size_t buffer_bytes, bool weighted)
     : file_(file, ScratchFile::Mode::read),
-      buffer_(std::max(kPlacementBytes, buffer_bytes - buffer_bytes % kPlacementBytes)) {}
+      record_(record_bytes(weighted)),
+      buffer_(std::max(record_, buffer_bytes - buffer_bytes % record_)) {}
 
 bool PlacementReader::refill() {
   // Keep a partial record (a read may end inside one), then read after it.
@@ -50,13 +57,14 @@ bool PlacementReader::refill() {
 std::span<const Placement> PlacementReader::next(size_t n) {
   out_.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    if (end_ - begin_ < kPlacementBytes && (!refill() || end_ - begin_ < kPlacementBytes))
+    if (end_ - begin_ < record_ && (!refill() || end_ - begin_ < record_))
       throw std::runtime_error(file_.path().string() + ": ends " + std::to_string(n - i) +
                                " cells early: a later time has more cells than the first");
     const uint8_t* in = buffer_.data() + begin_;
     std::memcpy(&out_[i].region, in, 4);
     std::memcpy(out_[i].voxel.data(), in + 4, 6);
-    begin_ += kPlacementBytes;
+    if (record_ > kPlacementBytes) std::memcpy(&out_[i].weight, in + kPlacementBytes, 8);
+    begin_ += record_;
   }
   return out_;
 }

@@ -22,10 +22,11 @@ std::vector<std::unique_ptr<RegionAccumulator>> accumulate(const RegionPassConte
   std::vector<std::unique_ptr<RegionAccumulator>> acc(static_cast<size_t>(end - first));
   for (int64_t r = first; r < end; ++r)
     if (ctx.bins->region_cells[static_cast<size_t>(r)] > 0)
-      acc[static_cast<size_t>(r - first)] = std::make_unique<RegionAccumulator>(ctx.max_lod, ctx.layout->slots);
+      acc[static_cast<size_t>(r - first)] =
+          std::make_unique<RegionAccumulator>(ctx.max_lod, ctx.layout->record_slots());
   int64_t seen = 0;
-  std::vector<double> vals(static_cast<size_t>(ctx.layout->slots));
-  scan_partition(ctx.scratch, ctx.bins->records, part, ctx.layout->slots, ctx.plan->scan_chunk_bytes,
+  std::vector<double> vals(static_cast<size_t>(ctx.layout->record_slots()));
+  scan_partition(ctx.scratch, ctx.bins->records, part, ctx.layout->record_slots(), ctx.plan->scan_chunk_bytes,
                  [&](const BucketRecord& rec) {
                    std::memcpy(vals.data(), rec.values, 8 * vals.size());
                    acc[rec.region - static_cast<size_t>(first)]->add(rec.voxel, vals.data());

@@ -4,26 +4,27 @@
 #include <set>
 #include <stdexcept>
 
-#include "cfdtiles/build/foam_source.hpp"
 
 namespace cfdtiles::build {
 namespace {
 
 // Why time `t` cannot be built with `fields`, or empty: a field missing in some piece, or of
 // another class than at the first time.
-std::string incomplete(const foam::Case& c, const std::string& t, const std::vector<foam::FieldInfo>& fields) {
+std::string incomplete(const foam::Case& c, const std::string& t,
+                       const std::vector<std::pair<std::string, std::string>>& fields) {
   for (size_t i = 0; i < c.piece_count(); ++i) {
     const foam::Piece& piece = c.piece(i);
     std::error_code ec;
     if (!std::filesystem::is_directory(piece.root() / t, ec))
       return "no time folder " + (piece.root() / t).string();
     const auto there = piece.fields(t);
-    for (const auto& f : fields) {
-      auto it = std::find_if(there.begin(), there.end(), [&](const foam::FieldInfo& g) { return g.name == f.name; });
-      if (it == there.end()) return "no field " + f.name + " in " + (piece.root() / t).string();
-      if (it->cls != f.cls)
-        return "field " + f.name + " is a " + it->cls + " in " + (piece.root() / t).string() + ", a " + f.cls +
+    for (const auto& [name, cls] : fields) {
+      auto it = std::find_if(there.begin(), there.end(), [&](const foam::FieldInfo& g) { return g.name == name; });
+      if (it == there.end()) return "no field " + name + " in " + (piece.root() / t).string();
+      if (it->cls != cls)
+        return "field " + name + " is a " + it->cls + " in " + (piece.root() / t).string() + ", a " + cls +
                " at the first time";
+      if (!it->readable()) return "field " + name + " in " + (piece.root() / t).string() + " cannot be read: " + it->unreadable;
     }
   }
   return {};
@@ -54,9 +55,12 @@ TimePlan plan_times(const foam::Case& c, const TimeRequest& request) {
     chosen = std::move(later);
     if (chosen.empty()) return plan;  // nothing new
   }
-  plan.fields = select_fields(c, chosen.front(), request.fields);
+  foam::QuantityOptions qo;
+  qo.grad_scheme = request.grad_scheme;
+  plan.quantities = std::make_unique<foam::Quantities>(c, chosen.front(), request.fields, qo);
+  const auto inputs = plan.quantities->input_fields();
   for (const auto& t : chosen) {
-    std::string why = incomplete(c, t, plan.fields);
+    std::string why = incomplete(c, t, inputs);
     if (why.empty()) {
       plan.times.push_back(t);
       continue;

@@ -82,6 +82,7 @@ class CentreStreamImpl : public CentreStream {
     return true;
   }
   int64_t first_cell() const override { return out_.handed; }
+  const std::vector<double>& volumes() const override { return out_.chunk_volumes; }
 
  private:
   size_t range_count() const { return faces_ ? faces_->ranges() : point_recs_ ? point_recs_->ranges() : 0; }
@@ -154,17 +155,19 @@ class CentreStreamImpl : public CentreStream {
 
   void finalize_openfoam(size_t r) {
     out_.cells = {};  // the previous range was handed out: not part of this one's peak
+    out_.volumes = {};
     out_.pos = 0;
     out_.first = faces_->begin(r);
     size_t n = static_cast<size_t>(faces_->end(r) - out_.first);
     HugeVector<FaceRec> recs = faces_->take(r);
-    size_for_range(n, out_.cells, scratch_);
-    int64_t empty = centres_from_records({std::span<const FaceRec>(recs)}, 0, n, out_.cells, scratch_);
+    size_for_range(n, out_, scratch_);
+    int64_t empty = centres_from_records({std::span<const FaceRec>(recs)}, 0, n, out_.cells, out_.volumes, scratch_);
     if (empty >= 0) fail_empty_cell(out_.first + empty);
   }
 
   void finalize_vertex_average(size_t r) {
     out_.cells = {};
+    out_.volumes = {};
     out_.pos = 0;
     out_.first = point_recs_->begin(r);
     size_t n = static_cast<size_t>(point_recs_->end(r) - out_.first);
@@ -228,6 +231,7 @@ class FallbackCentreStream : public CentreStream {
     }
   }
   int64_t first_cell() const override { return impl_->first_cell(); }
+  const std::vector<double>& volumes() const override { return impl_->volumes(); }
 
  private:
   std::filesystem::path mesh_dir_;

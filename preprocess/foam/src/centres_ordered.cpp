@@ -60,6 +60,7 @@ class OrderedCentreStream : public CentreStream {
     return true;
   }
   int64_t first_cell() const override { return out_.handed; }
+  const std::vector<double>& volumes() const override { return out_.chunk_volumes; }
 
  private:
   void start() {
@@ -244,14 +245,14 @@ class OrderedCentreStream : public CentreStream {
     size_t n = static_cast<size_t>(std::min(mesh_.n_cells, out_.first + per_range_) - out_.first);
     internal_->take(r, recs_);
     boundary_->take(r, brecs_);
-    size_for_range(n, out_.cells, scratch_);
+    size_for_range(n, out_, scratch_);
     // Cells split between the threads; each scans all the records for its own cells.
     std::atomic<int64_t> empty{-1};
     team_.run(
         n,
         [&](size_t lo, size_t hi) {
           int64_t e = centres_from_records({std::span<const FaceRec>(recs_), std::span<const FaceRec>(brecs_)}, lo, hi,
-                                           out_.cells, scratch_);
+                                           out_.cells, out_.volumes, scratch_);
           int64_t none = -1;
           if (e >= 0) empty.compare_exchange_strong(none, e);
         },

@@ -3,12 +3,11 @@
 #include <iostream>
 
 #include "cfdtiles/foam/case.hpp"
+#include "dict_parse.hpp"
 
 namespace cfdtiles::foam {
 namespace {
 
-constexpr int kMaxIncludeDepth = 16;         // #include inside #include ...
-constexpr int kMaxNesting = 64;              // sub-dictionaries and includes together (bounds the recursion)
 constexpr size_t kMaxValueTokens = 1 << 20;  // a dictionary value this long is not a header
 
 WarningHandler& handler() {
@@ -22,101 +21,70 @@ std::unique_ptr<Dict> copy_dict(const Dict& d, const Dict* parent) {
   for (const auto& e : d.entries) {
     DictEntry c;
     c.key = e.key;
+    c.pattern = e.pattern;
     c.value = e.value;
+    c.unevaluated = e.unevaluated;
     if (e.dict) c.dict = copy_dict(*e.dict, out.get());
     out->entries.push_back(std::move(c));
   }
   return out;
 }
 
-// `$name` or `${name}`; scoped forms (`$:a.b`, `$../x`) are not supported and report so.
+// The variable a `$...` word names: `$name`, `$a.b`, `$:a.b`, or `${name}` (which the tokenizer
+// splits into "$", '{', name, '}').
+std::string variable_name(Scanner& sc, const Token& t) {
+  if (t.text != "$") return t.text.substr(1);
+  if (sc.peek() != '{') sc.fail("a variable name after '$'");
+  sc.next();
+  Token name = sc.next();
+  if (name.kind != Token::word) sc.fail("a variable name in ${...}, found " + name.describe());
+  sc.expect('}', "closing ${...}");
+  return name.text;
+}
+
 const DictEntry& resolve_var(Scanner& sc, const Dict& scope, const Token& t) {
-  std::string name = t.text.substr(1);
-  if (name.size() >= 2 && name.front() == '{' && name.back() == '}') name = name.substr(1, name.size() - 2);
-  const DictEntry* e = scope.lookup(name);
+  const std::string name = variable_name(sc, t);
+  const DictEntry* e = lookup_variable(scope, name);
   if (!e) sc.fail("a definition of variable '$" + name + "' (line " + std::to_string(t.line) + ") before its use");
   return *e;
 }
 
-// Skips a directive's argument: one token, or a balanced (...) / {...} group.
-void skip_argument(Scanner& sc) {
-  Token t = sc.next();
-  if (!t.is('(') && !t.is('{')) return;
-  int depth = 1;
-  while (depth > 0) {
-    Token u = sc.next();
-    if (u.kind == Token::eof) sc.fail("the end of the directive's block");
-    if (u.is('(') || u.is('{')) ++depth;
-    if (u.is(')') || u.is('}')) --depth;
-  }
-}
+bool is_variable(const Token& t) { return t.kind == Token::word && !t.text.empty() && t.text[0] == '$'; }
 
-void skip_verbatim(Scanner& sc) {
-  // `#{ ... #}`: the tokenizer splits "#}" into the word "#" and '}'.
-  Token prev;
-  for (;;) {
-    Token t = sc.next();
-    if (t.kind == Token::eof) sc.fail("'#}' closing the verbatim block");
-    if (t.is('}') && prev.is_word("#")) return;
-    prev = std::move(t);
-  }
-}
+}  // namespace
 
-void include_file(Scanner& sc, Dict& into, const Token& directive, int depth) {
-  Token arg = sc.next();
-  if (arg.kind != Token::string && arg.kind != Token::word) sc.fail("a file name after " + directive.text);
-  std::filesystem::path p(arg.text);
-  if (p.is_relative()) p = sc.path().parent_path() / p;
-  if (!std::filesystem::exists(p)) {
-    if (directive.text == "#includeIfPresent") return;
-    sc.fail("the included file '" + p.string() + "' to exist");
-  }
-  if (depth >= kMaxIncludeDepth) sc.fail("#include nested at most 16 deep (include loop?)");
-  Scanner inc(p, 1 << 16);
-  DictEnd end = parse_entries(inc, into, nullptr, depth + 1);
-  if (end != DictEnd::eof) inc.fail("end of the included file, found a closing bracket");
-}
-
-void handle_directive(Scanner& sc, Dict& into, const Token& t, int depth) {
-  if (t.text == "#include" || t.text == "#includeIfPresent") return include_file(sc, into, t, depth);
-  if (t.text == "#") {
-    Token n = sc.next();
-    if (n.is('{')) return skip_verbatim(sc);
-    sc.push_back(std::move(n));
-    return;
-  }
-  warn(sc.path().string() + ":" + std::to_string(t.line) + ": directive " + t.text +
-       " is not supported by cfdtiles; skipped");
-  skip_argument(sc);
-}
-
-void read_value(Scanner& sc, const Dict& scope, std::vector<Token>& out) {
-  int depth = 0;
+void read_value(Scanner& sc, const Dict& scope, std::vector<Token>& out, std::string& unevaluated) {
+  int nesting = 0;
   for (;;) {
     Token t = sc.next();
     if (t.kind == Token::eof) sc.fail("';' ending the entry");
-    if (depth == 0 && t.is(';')) return;
-    if (t.is('(') || t.is('[') || t.is('{')) ++depth;
+    if (nesting == 0 && t.is(';')) return;
+    if (t.is('(') || t.is('[') || t.is('{')) ++nesting;
     if (t.is(')') || t.is(']') || t.is('}')) {
-      if (--depth < 0) sc.fail("';' ending the entry, found " + t.describe());
+      if (--nesting < 0) sc.fail("';' ending the entry, found " + t.describe());
     }
-    if (t.kind == Token::word && t.text.size() > 1 && t.text[0] == '$') {
+    if (is_variable(t)) {
       const DictEntry& e = resolve_var(sc, scope, t);
       if (e.dict) sc.fail("a variable with a value, '" + t.text + "' is a dictionary");
+      if (!e.unevaluated.empty() && unevaluated.empty()) unevaluated = e.unevaluated;
       out.insert(out.end(), e.value.begin(), e.value.end());
+      if (out.size() > kMaxValueTokens) sc.fail("a dictionary value of fewer than 2^20 tokens");
       continue;
     }
     if (t.kind == Token::word && t.text.size() > 1 && t.text[0] == '#') {
-      warn(sc.path().string() + ":" + std::to_string(t.line) + ": directive " + t.text +
-           " inside a value is not supported by cfdtiles; skipped");
+      if (needs_openfoam(t.text)) {
+        if (unevaluated.empty()) unevaluated = t.text + " at " + sc.path().string() + ":" + std::to_string(t.line);
+      } else {
+        warn(sc.path().string() + ":" + std::to_string(t.line) + ": directive " + t.text +
+             " inside a value is not supported by cfdtiles; skipped");
+      }
+      skip_argument(sc);
       continue;
     }
     out.push_back(std::move(t));
     if (out.size() > kMaxValueTokens) sc.fail("a dictionary value of fewer than 2^20 tokens");
   }
 }
-
-}  // namespace
 
 void warn(const std::string& message) {
   if (handler()) handler()(message);
@@ -133,6 +101,13 @@ const DictEntry* Dict::find(const std::string& key) const {
 const DictEntry* Dict::lookup(const std::string& key) const {
   for (const Dict* d = this; d; d = d->parent)
     if (const DictEntry* e = d->find(key)) return e;
+  return nullptr;
+}
+
+const DictEntry* Dict::match(const std::string& key) const {
+  if (const DictEntry* e = find(key)) return e;
+  for (auto it = entries.rbegin(); it != entries.rend(); ++it)
+    if (it->pattern && pattern_matches(it->key, key)) return &*it;
   return nullptr;
 }
 
@@ -157,7 +132,7 @@ void Dict::set(DictEntry e) {
   entries.push_back(std::move(e));
 }
 
-DictEnd parse_entries(Scanner& sc, Dict& into, const char* stop_key, int depth) {
+DictEnd parse_entries(Scanner& sc, Dict& into, const char* stop_key, int depth, const NonuniformHook* hook) {
   for (;;) {
     Token t = sc.next();
     switch (t.kind) {
@@ -178,7 +153,7 @@ DictEnd parse_entries(Scanner& sc, Dict& into, const char* stop_key, int depth) 
       handle_directive(sc, into, t, depth);
       continue;
     }
-    if (t.kind == Token::word && t.text.size() > 1 && t.text[0] == '$') {
+    if (is_variable(t)) {
       // `$dict` as an entry merges a copy of that dictionary's entries.
       const DictEntry& e = resolve_var(sc, into, t);
       if (!e.dict) sc.fail("a dictionary for the entry '" + t.text + "'");
@@ -190,15 +165,19 @@ DictEnd parse_entries(Scanner& sc, Dict& into, const char* stop_key, int depth) 
     if (stop_key && t.text == stop_key) return DictEnd::stop_key;
     DictEntry entry;
     entry.key = t.text;
+    entry.pattern = t.kind == Token::string;
     if (sc.peek() == '{') {
       sc.next();
       entry.dict = std::make_unique<Dict>();
       entry.dict->parent = &into;
       if (depth >= kMaxNesting) sc.fail("dictionaries nested at most 64 deep");
-      if (parse_entries(sc, *entry.dict, nullptr, depth + 1) != DictEnd::close_brace)
+      if (parse_entries(sc, *entry.dict, nullptr, depth + 1, hook) != DictEnd::close_brace)
         sc.fail("'}' closing the dictionary '" + entry.key + "' (line " + std::to_string(t.line) + ")");
+    } else if (Token v = sc.next(); hook && v.is_word("nonuniform")) {
+      (*hook)(sc, entry);
     } else {
-      read_value(sc, into, entry.value);
+      sc.push_back(std::move(v));
+      read_value(sc, into, entry.value, entry.unevaluated);
     }
     into.set(std::move(entry));
   }

@@ -42,13 +42,18 @@ inline uint64_t record_budget(uint64_t budget, uint64_t point_bytes) {
 // gives out chunks of them until done(), then the stream computes the next range.
 struct RangeOutput {
   HugeVector<glm::dvec3> cells;
+  HugeVector<double> volumes;  // parallel to cells (empty for the vertex average)
   int64_t first = 0;   // cell index of cells[0]
   size_t pos = 0;      // next cell to hand out
   int64_t handed = 0;  // cell index of the first cell of the last chunk handed out
   bool done() const { return pos == cells.size(); }
+  std::vector<double> chunk_volumes;  // the volumes of the last chunk handed out
   void hand_out(std::vector<glm::dvec3>& out, size_t max_cells) {
     size_t n = std::min(std::max<size_t>(1, max_cells), cells.size() - pos);
     out.assign(cells.begin() + static_cast<std::ptrdiff_t>(pos), cells.begin() + static_cast<std::ptrdiff_t>(pos + n));
+    if (volumes.size() == cells.size())
+      chunk_volumes.assign(volumes.begin() + static_cast<std::ptrdiff_t>(pos),
+                           volumes.begin() + static_cast<std::ptrdiff_t>(pos + n));
     handed = first + static_cast<int64_t>(pos);
     pos += n;
   }
@@ -64,9 +69,10 @@ struct CentreScratch {
 // `parts`, in the order given): cEst = mean of the face centres, then the pyramid
 // decomposition about it (geometry.hpp). `out` and the scratch arrays must hold n entries;
 // disjoint [lo, hi) may run on different threads (each cell's sums keep the record order, so
-// the split does not change a bit). Returns the local index of a cell without faces, or -1.
+// the split does not change a bit). The volumes go to `vol` (OpenFOAM's cellVols: the sum of
+// the 3 x pyramid volumes, times 1/3). Returns the local index of a cell without faces, or -1.
 inline int64_t centres_from_records(std::initializer_list<std::span<const FaceRec>> parts, size_t lo, size_t hi,
-                                    HugeVector<glm::dvec3>& out, CentreScratch& s) {
+                                    HugeVector<glm::dvec3>& out, HugeVector<double>& vol, CentreScratch& s) {
   const uint32_t l = static_cast<uint32_t>(lo), h = static_cast<uint32_t>(hi);
   auto mine = [&](uint32_t c) { return c >= l && c < h; };  // kNoCell is never in range
   for (size_t c = lo; c < hi; ++c) {
@@ -94,13 +100,17 @@ inline int64_t centres_from_records(std::initializer_list<std::span<const FaceRe
       if (mine(f.own)) s.sums[f.own].add(f.centre, f.area, out[f.own]);
       if (mine(f.nei)) s.sums[f.nei].add(f.centre, -f.area, out[f.nei]);
     }
-  for (size_t c = lo; c < hi; ++c) out[c] = s.sums[c].centre(out[c]);
+  for (size_t c = lo; c < hi; ++c) {
+    out[c] = s.sums[c].centre(out[c]);
+    vol[c] = s.sums[c].volume3 * (1.0 / 3.0);
+  }
   return -1;
 }
 
-// Sizes `out` and the scratch arrays for a range of n cells.
-inline void size_for_range(size_t n, HugeVector<glm::dvec3>& out, CentreScratch& s) {
-  out.resize(n);
+// Sizes the output and scratch arrays for a range of n cells.
+inline void size_for_range(size_t n, RangeOutput& out, CentreScratch& s) {
+  out.cells.resize(n);
+  out.volumes.resize(n);
   s.count.resize(n);
   s.sums.resize(n);
 }

@@ -11,19 +11,8 @@
 namespace cfdtiles::foam {
 namespace {
 
-int components(Elem e) { return e == Elem::vector ? 3 : 1; }
-
-const char* elem_name(Elem e) {
-  switch (e) {
-    case Elem::label:
-      return "label";
-    case Elem::scalar:
-      return "scalar";
-    case Elem::vector:
-      return "vector";
-  }
-  return "value";
-}
+// Written as `(c0 c1 ...)` in ascii (OpenFOAM's VectorSpace types; a sphericalTensor too).
+bool parenthesised(Elem e) { return e != Elem::label && e != Elem::scalar; }
 
 // True when the byte `bytes` past `start` in the file is `close` (the end of a payload).
 bool closes_at(const std::filesystem::path& path, uint64_t start, uint64_t bytes, char close) {
@@ -33,6 +22,37 @@ bool closes_at(const std::filesystem::path& path, uint64_t start, uint64_t bytes
 }
 
 }  // namespace
+
+int components(Elem e) {
+  switch (e) {
+    case Elem::vector:
+      return 3;
+    case Elem::symm_tensor:
+      return 6;
+    case Elem::tensor:
+      return 9;
+    default:
+      return 1;
+  }
+}
+
+const char* elem_name(Elem e) {
+  switch (e) {
+    case Elem::label:
+      return "label";
+    case Elem::scalar:
+      return "scalar";
+    case Elem::vector:
+      return "vector";
+    case Elem::sph_tensor:
+      return "sphericalTensor";
+    case Elem::symm_tensor:
+      return "symmTensor";
+    case Elem::tensor:
+      return "tensor";
+  }
+  return "value";
+}
 
 int element_bytes(const Format& f, Elem e) { return e == Elem::label ? f.label_bytes : f.scalar_bytes * components(e); }
 
@@ -89,7 +109,7 @@ void ListReader::read_binary(void* dst, size_t bytes) { sc_.read_raw(dst, bytes,
 void ListReader::read_uniform_value() {
   uniform_read_ = true;
   if (fmt_.binary) {
-    unsigned char raw[24];
+    unsigned char raw[72];
     int w = element_bytes(fmt_, elem_);
     read_binary(raw, static_cast<size_t>(w));
     if (elem_ == Elem::label) {
@@ -117,10 +137,10 @@ void ListReader::read_uniform_value() {
     if (!sc_.try_int(ulabel_)) fail_elem(0, "an integer");
     return;
   }
-  if (elem_ == Elem::vector) sc_.expect('(', "opening the uniform vector");
+  if (parenthesised(elem_)) sc_.expect('(', "opening the uniform value");
   for (int k = 0; k < components(elem_); ++k)
     if (!sc_.try_double(uvalue_[k])) fail_elem(0, "a number");
-  if (elem_ == Elem::vector) sc_.expect(')', "closing the uniform vector");
+  if (parenthesised(elem_)) sc_.expect(')', "closing the uniform value");
 }
 
 void ListReader::read_labels(int64_t* out, size_t n, int64_t lo, int64_t hi) {
@@ -183,15 +203,16 @@ void ListReader::read_scalars(double* out, size_t n) {
         out[i] = f;
       }
     }
-  } else if (comps == 1) {
+  } else if (!parenthesised(elem_)) {
     for (size_t i = 0; i < n; ++i)
       if (!sc_.try_double(out[i])) fail_elem(done_ + static_cast<int64_t>(i), "a number");
   } else {
+    const std::string open = std::string("opening a ") + elem_name(elem_), close = std::string("closing a ") + elem_name(elem_);
     for (size_t i = 0; i < n; ++i) {
-      sc_.expect('(', "opening a vector");
+      sc_.expect('(', open.c_str());
       for (int k = 0; k < comps; ++k)
         if (!sc_.try_double(out[i * comps + k])) fail_elem(done_ + static_cast<int64_t>(i), "a number");
-      sc_.expect(')', "closing a vector");
+      sc_.expect(')', close.c_str());
     }
   }
   done_ += static_cast<int64_t>(n);

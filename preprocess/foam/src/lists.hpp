@@ -17,7 +17,12 @@ struct Format {
   int scalar_bytes = 8;
 };
 
-enum class Elem { label, scalar, vector };
+// Element types of the lists the reader knows: labels, and the value types of OpenFOAM fields
+// (components per element: scalar 1, vector 3, sphericalTensor 1, symmTensor 6, tensor 9;
+// written as `(...)` in ascii except scalars and labels).
+enum class Elem { label, scalar, vector, sph_tensor, symm_tensor, tensor };
+int components(Elem e);
+const char* elem_name(Elem e);  // "scalar", "vector", "symmTensor", ...
 
 class ListReader {
  public:
@@ -33,7 +38,7 @@ class ListReader {
 
   // Next n labels, each checked to lie in [lo, hi).
   void read_labels(int64_t* out, size_t n, int64_t lo, int64_t hi);
-  // Next n scalars (Elem::scalar) or n vectors (Elem::vector: 3n doubles).
+  // Next n elements of a value type: n * components(elem) doubles.
   void read_scalars(double* out, size_t n);
   // Moves past the next n elements: binary payloads by length (a seek), text by parsing them.
   void skip(size_t n);
@@ -56,12 +61,12 @@ class ListReader {
   int64_t done_ = 0;
   bool uniform_ = false;
   bool uniform_read_ = false;
-  double uvalue_[3] = {0, 0, 0};
+  double uvalue_[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   int64_t ulabel_ = 0;
   std::vector<unsigned char> scratch_;
 };
 
-// Element width in bytes in a binary payload, for Elem::scalar / vector (per element).
+// Element width in bytes in a binary payload.
 int element_bytes(const Format& f, Elem e);
 
 }  // namespace cfdtiles::foam

@@ -244,6 +244,19 @@ std::vector<Patch> read_boundary(const std::filesystem::path& path) {
       throw FoamError(path.string() + ": patch '" + p.name + "': expected type, nFaces and startFace");
     p.n_faces = static_cast<int64_t>(*nf);
     p.start_face = static_cast<int64_t>(*sf);
+    if (const DictEntry* g = e.dict->find("inGroups"))
+      for (const Token& t : g->value)
+        if ((t.kind == Token::word || t.kind == Token::string) && t.text.rfind("List<", 0) != 0) p.groups.push_back(t.text);
+    // OpenFOAM adds a constraint type to the groups of its patches.
+    static const char* const kConstraints[] = {"empty",     "symmetry",        "symmetryPlane", "wedge",
+                                               "cyclic",    "cyclicAMI",       "cyclicACMI",    "cyclicSlip",
+                                               "processor", "processorCyclic", "nonuniformTransformCyclic", "overset"};
+    const bool constraint = std::find(std::begin(kConstraints), std::end(kConstraints), p.type) != std::end(kConstraints);
+    if (constraint && std::find(p.groups.begin(), p.groups.end(), p.type) == p.groups.end()) p.groups.push_back(p.type);
+    // Processor patches: which pieces they join (checked where they are needed).
+    const auto mine = e.dict->number("myProcNo"), other = e.dict->number("neighbProcNo");
+    if (mine && *mine >= 0 && *mine < 1e9) p.my_processor = static_cast<int>(*mine);
+    if (other && *other >= 0 && *other < 1e9) p.neighbour_processor = static_cast<int>(*other);
     if (p.n_faces < 0 || p.start_face < 0)
       throw FoamError(path.string() + ": patch '" + p.name + "': expected non-negative nFaces and startFace");
     out.push_back(std::move(p));

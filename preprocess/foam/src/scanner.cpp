@@ -217,10 +217,21 @@ Token Scanner::next() {
     }
     return t;
   }
-  // A word or a number: everything up to the next delimiter.
+  // A word or a number: everything up to the next delimiter. A word may hold balanced
+  // parentheses and commas inside them, as OpenFOAM reads keywords like grad(U) and div(phi,U).
+  const bool wordy = !((c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.');
+  int depth = 0;
   for (;;) {
     if (cur_ == end_ && ensure(1) == 0) break;
-    if (is_delim(*cur_)) break;
+    const char d = *cur_;
+    if (wordy && d == '(') {
+      ++depth;
+    } else if (wordy && d == ')') {
+      if (depth == 0) break;
+      --depth;
+    } else if (!(wordy && d == ',' && depth > 0) && is_delim(d)) {
+      break;
+    }
     t.text.push_back(*cur_++);
     if (t.text.size() > kMaxToken) fail("a token shorter than 64 KiB");
   }

@@ -1,6 +1,7 @@
 #pragma once
 // `cfdtiles-preprocess build` without the command line: CellSource (+ wall geometry) in,
-// dataset directory out. Stages: grid + memory plan → for each time of the source: pass 1
+// dataset directory out. Stages: grid + memory plan → for each time of the source: the
+// source's own preparation (derived quantities on the mesh) → pass 1
 // bin (bin_pass; the first time locates the cells, the others reuse where they went) →
 // pass 2 halo parts (region_pass, with --halo 1) → pass 3 tiles into the pack (region_pass)
 // → geometry.glb → manifest.json → rename into place (dataset_writer). The memory a time
@@ -34,6 +35,7 @@ struct BuildResult {
   int64_t triangles = 0;
   // Phases summed over the times.
   double seconds_read = 0, seconds_bin = 0, seconds_lod = 0, seconds_write = 0, seconds_geometry = 0, seconds_total = 0;
+  double seconds_derive = 0;  // derived quantities (CellSource::prepare_time), before each time's read
   int read_threads = 1, lod_threads = 1;
   int64_t regions_per_part = 1;
   uint64_t peak_rss = 0;        // at the end

@@ -3,6 +3,7 @@
 // piece, in chunks. The OpenFOAM adapter (foam_source.hpp) implements it over the streaming
 // reader; tests implement it over cells held in memory. Nothing here holds a whole case.
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <glm/vec3.hpp>
 #include <memory>
@@ -20,11 +21,13 @@ struct QuantitySpec {
 };
 
 // One chunk of consecutive cells of a piece: centres[i] and, for each quantity q,
-// values[q][i*components .. +components). A values-only chunk (CellSource::open_values) has
-// no centres; its size is then that of the values.
+// values[q][i*components .. +components); weights[i] the cell's volume when the source gives
+// them (CellSource::weights()). A values-only chunk (CellSource::open_values) has no centres
+// (nor weights); its size is then that of the values.
 struct CellChunk {
   std::vector<glm::dvec3> centres;
   std::vector<std::vector<double>> values;
+  std::vector<double> weights;
   size_t size() const { return centres.size(); }
 };
 
@@ -45,6 +48,14 @@ class CellSource {
   virtual int64_t cell_count() const = 0;  // all pieces together (for progress)
   virtual size_t piece_count() const = 0;
   virtual size_t time_count() const { return 1; }
+  // Whether open_piece() chunks carry the cells' volumes (CellChunk::weights).
+  virtual bool weights() const { return false; }
+  // Work a time needs before its cells are read (derived quantities: passes over the mesh),
+  // done here; called by the build once per time, before open_piece()/open_values() of that
+  // time. `memory` and `threads` are the build's; progress(done, total) reports it.
+  virtual void prepare_time(size_t /*time*/, uint64_t /*memory*/, unsigned /*threads*/,
+                            const std::filesystem::path& /*scratch*/,
+                            const std::function<void(int64_t, int64_t)>& /*progress*/) const {}
   // Centres and values of the first time. Safe to call from several threads for different
   // pieces. reader_memory: what the reader may spend on its own buffers, reader_threads: the
   // threads it may use for one piece (both from the build's memory plan; the output must not

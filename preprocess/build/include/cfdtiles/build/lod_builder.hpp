@@ -1,5 +1,7 @@
 #pragma once
 // Pass 2 of the build for one region: voxel sums at the finest LoD, then the LoD pyramid.
+// A voxel's value is the mean of its cells: by count (the thesis' rule) or weighted by the
+// cells' volumes (ValueLayout::weighted).
 //
 // Sums are kept per value slot (all components of all quantities side by side) with
 // Neumaier compensation, so a voxel's mean does not depend on the order its cells arrive
@@ -17,12 +19,16 @@ namespace cfdtiles::build {
 inline constexpr uint8_t kFlagInferred = 1;
 inline constexpr uint8_t kFlagClamped = 2;
 
-// Where each quantity's components sit among the value slots of a cell.
+// Where each quantity's components sit among the value slots of a cell. With `weighted`
+// (--weights volume) a cell's record holds its values times its weight and, after them, the
+// weight itself: voxel means are then sum(w v) / sum(w) instead of sum(v) / cells.
 struct ValueLayout {
   std::vector<int> components;  // per quantity: 1 or 3
   std::vector<int> offset;      // per quantity: first slot
-  int slots = 0;
-  explicit ValueLayout(std::vector<int> comps = {});
+  int slots = 0;                // value slots (the quantities' components)
+  bool weighted = false;
+  int record_slots() const { return slots + (weighted ? 1 : 0); }
+  explicit ValueLayout(std::vector<int> comps = {}, bool weighted = false);
 };
 
 class RegionAccumulator;

@@ -36,6 +36,10 @@ struct BuildOptions {
   // are kept as they are). nullopt: a new dataset.
   std::optional<Manifest> append;
   std::string centres = "openfoam";  // recorded in the manifest, so --append can use the same
+  // Voxel means: "count" (every cell alike, the thesis' rule) or "volume" (cells weighted by
+  // their volume; the source must give them). Recorded in the manifest.
+  std::string weights = "count";
+  std::optional<std::string> grad_scheme;  // --grad-scheme, recorded for --append
 };
 
 struct SourceInfo {

@@ -7,6 +7,7 @@
 //   record (10 bytes, little-endian, no header)
 //   0   4   u32 region id (kDropped: the cell is not binned)
 //   4   6   u16 voxel x, y, z at the max LoD
+//   10  8   f64 the cell's weight (its volume), only in a build with --weights volume (18 bytes)
 //
 // The same layout as the head of a bucket record (bucket.hpp).
 #include <array>
@@ -22,6 +23,7 @@ namespace cfdtiles::build {
 struct Placement {
   uint32_t region = 0;
   std::array<uint16_t, 3> voxel{};
+  double weight = 1;  // written and read only by weighted files
 };
 inline constexpr uint32_t kDropped = UINT32_MAX;
 inline constexpr size_t kPlacementBytes = 10;
@@ -30,13 +32,14 @@ std::filesystem::path placement_path(const std::filesystem::path& dir, size_t pi
 
 class PlacementWriter {
  public:
-  PlacementWriter(const std::filesystem::path& file, size_t buffer_bytes);
+  PlacementWriter(const std::filesystem::path& file, size_t buffer_bytes, bool weighted = false);
   void add(const Placement& p);
   void finish();  // flushes and closes
   uint64_t count() const { return count_; }
 
  private:
   ScratchFile file_;
+  size_t record_;
   std::vector<uint8_t> buffer_;
   size_t fill_ = 0;
   uint64_t count_ = 0;
@@ -44,7 +47,7 @@ class PlacementWriter {
 
 class PlacementReader {
  public:
-  PlacementReader(const std::filesystem::path& file, size_t buffer_bytes);
+  PlacementReader(const std::filesystem::path& file, size_t buffer_bytes, bool weighted = false);
   // The next n placements; throws std::runtime_error when the file holds fewer.
   std::span<const Placement> next(size_t n);
   bool at_end();  // every placement has been read
@@ -52,6 +55,7 @@ class PlacementReader {
  private:
   bool refill();
   ScratchFile file_;
+  size_t record_;
   std::vector<uint8_t> buffer_;
   size_t begin_ = 0, end_ = 0;
   std::vector<Placement> out_;

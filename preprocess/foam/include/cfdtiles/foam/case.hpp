@@ -39,6 +39,9 @@ struct Patch {
   std::string type;  // "wall", "patch", "symmetryPlane", "empty", "processor", ...
   int64_t start_face = 0;
   int64_t n_faces = 0;
+  std::vector<std::string> groups;  // inGroups (a constraint type, e.g. "processor", is its own group)
+  int my_processor = -1;            // processor patches: myProcNo and neighbProcNo
+  int neighbour_processor = -1;
 };
 
 struct MeshInfo {
@@ -52,13 +55,19 @@ struct MeshInfo {
   int scalar_bits = 64;
 };
 
+// A field file of a time folder: any OpenFOAM field class, cell values (vol*Field) or not
+// (point*Field, surface*Field).
 struct FieldInfo {
   std::string name;
-  std::string cls;                 // "volScalarField" or "volVectorField"
-  int components = 1;              // 1 or 3
+  std::string cls;                 // as written: volScalarField, volSymmTensorField, pointVectorField, ...
+  int components = 1;              // of its value type: scalar 1, vector 3, symmTensor 6, tensor 9, sphericalTensor 1
   std::vector<double> dimensions;  // 7 SI exponents [kg m s K mol A cd] (may be fractional)
   bool uniform = false;            // internalField uniform ...
   std::filesystem::path file;      // the file it came from (maybe .gz)
+  // Why its cell values cannot be read, or empty: not a cell field ("values on the mesh
+  // points"), or an internalField only OpenFOAM can evaluate (#codeStream, #calc).
+  std::string unreadable;
+  bool readable() const { return unreadable.empty(); }
 };
 
 enum class CentreMethod {
@@ -73,6 +82,9 @@ class CentreStream {
   virtual ~CentreStream() = default;
   virtual bool next(std::vector<glm::dvec3>& out, size_t max_cells) = 0;
   virtual int64_t first_cell() const = 0;
+  // The volumes of the last chunk's cells, as OpenFOAM computes them (the pyramids of the
+  // centre computation; mesh.V()). Empty for CentreMethod::vertex_average.
+  virtual const std::vector<double>& volumes() const = 0;
 };
 
 // Values of one field of one piece, in cell order, components interleaved per cell
@@ -163,6 +175,18 @@ class Case {
 
   // Totals over all pieces (sum of cells etc.; patches merged by name).
   MeshInfo mesh_totals() const;
+  // The mesh the pieces make together: cells summed; a face between two pieces (a processor
+  // patch face on each side) and a point in several pieces counted once; the processor patches
+  // left out of `mesh.patches` and summed up here. The same as mesh_totals() for one piece.
+  struct WholeMesh {
+    MeshInfo mesh;
+    int64_t processor_patches = 0;  // patches of type processor, over all pieces
+    int64_t shared_faces = 0;       // faces between two pieces (each once)
+    // How shared points were found: "pointProcAddressing" (every piece has it: exact) or
+    // "processor patches" (points of the faces between pieces, matched by their coordinates).
+    std::string shared_points_from;
+  };
+  WholeMesh whole_mesh() const;
   Bounds point_bounds() const;
   // Field list of a time (from the first piece; all pieces must agree).
   std::vector<FieldInfo> fields(const std::string& time) const;
