@@ -13,10 +13,14 @@ add_library(cfdtiles_foam STATIC
   src/cell_table.cpp
   src/grad_scheme.cpp
   src/grad_pass.cpp
+  src/grad_rows.cpp
+  src/grad_io.cpp
+  src/grad_table.cpp
+  src/grad_window.cpp
   src/derivation.cpp
-  src/temp_streams.cpp
   src/quantities.cpp
   src/quantity_streams.cpp
+  src/derived_taps.cpp
   src/piece.cpp
   src/case.cpp
   src/whole_mesh.cpp

@@ -92,12 +92,19 @@ FoamCellSource::FoamCellSource(const foam::Case& c, std::vector<std::string> tim
 void FoamCellSource::prepare_time(size_t time, uint64_t memory, unsigned threads, const fs::path& scratch,
                                   const std::function<void(int64_t, int64_t)>& progress) const {
   if (!q_.derives()) return;
+  scratch_ = temp_dir_.empty() ? scratch : temp_dir_;
+  const int64_t total = q_.prepare_work();
+  q_.prepare(times_.at(time), derive_options(memory, threads),
+             [&](int64_t done) { progress(done, total); });
+}
+
+foam::DeriveOptions FoamCellSource::derive_options(uint64_t memory, unsigned threads) const {
   foam::DeriveOptions opt;
   opt.memory_budget = memory;
   opt.threads = threads;
-  opt.temp_dir = temp_dir_.empty() ? scratch : temp_dir_;
-  const int64_t total = q_.derive_work(time == 0);
-  q_.prepare(times_.at(time), opt, [&](int64_t done) { progress(done, total); });
+  opt.temp_dir = scratch_;
+  opt.keep_geometry = times_.size() > 1;
+  return opt;
 }
 
 std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t reader_memory,
@@ -107,22 +114,26 @@ std::unique_ptr<PieceReader> FoamCellSource::open_piece(size_t piece, uint64_t r
   ro.memory_budget = reader_memory;
   ro.temp_dir = temp_dir_;
   ro.centres = centres_;
-  // The derivation computed OpenFOAM's centres and volumes already: read them back.
-  std::unique_ptr<foam::CentreStream> centres;
-  if (centres_ == foam::CentreMethod::openfoam) centres = q_.derived_centres(piece);
-  if (!centres) centres = case_.piece(piece).centres(ro);
-  return std::make_unique<FoamPieceReader>(case_.piece(piece), std::move(centres), streams(piece, times_.front()),
-                                           components(), weights_);
+  // With derived quantities their computation makes OpenFOAM's centres and volumes: they come
+  // from it (the readers share the reader's memory).
+  const foam::DeriveOptions opt = derive_options(reader_memory, reader_threads);
+  auto centres = centres_ == foam::CentreMethod::openfoam ? q_.centres(piece, times_.front(), ro, opt)
+                                                          : case_.piece(piece).centres(ro);
+  return std::make_unique<FoamPieceReader>(case_.piece(piece), std::move(centres),
+                                           streams(piece, times_.front(), opt), components(), weights_);
 }
 
-std::unique_ptr<PieceReader> FoamCellSource::open_values(size_t piece, size_t time, uint64_t, unsigned) const {
-  return std::make_unique<FoamPieceReader>(case_.piece(piece), nullptr, streams(piece, times_.at(time)), components(),
-                                           false);
+std::unique_ptr<PieceReader> FoamCellSource::open_values(size_t piece, size_t time, uint64_t reader_memory,
+                                                         unsigned reader_threads) const {
+  return std::make_unique<FoamPieceReader>(case_.piece(piece), nullptr,
+                                           streams(piece, times_.at(time), derive_options(reader_memory, reader_threads)),
+                                           components(), false);
 }
 
-std::vector<std::unique_ptr<foam::FieldStream>> FoamCellSource::streams(size_t piece, const std::string& time) const {
+std::vector<std::unique_ptr<foam::FieldStream>> FoamCellSource::streams(size_t piece, const std::string& time,
+                                                                        const foam::DeriveOptions& opt) const {
   std::vector<std::unique_ptr<foam::FieldStream>> out;
-  for (size_t q = 0; q < q_.defs().size(); ++q) out.push_back(q_.open(piece, time, q));
+  for (size_t q = 0; q < q_.defs().size(); ++q) out.push_back(q_.open(piece, time, q, opt));
   return out;
 }
 

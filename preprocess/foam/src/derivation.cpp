@@ -8,7 +8,6 @@
 #include "mesh_files.hpp"
 #include "patch_values.hpp"
 #include "point_store.hpp"
-#include "temp_streams.hpp"
 
 namespace cfdtiles::foam {
 namespace {
@@ -46,12 +45,12 @@ struct Derivation::Impl {
     std::vector<double> limiter_k;
   };
   struct PieceState {
-    std::unique_ptr<TempFile> geometry;
+    std::unique_ptr<TempFile> geometry;  // centres and volumes (cells * 4 doubles)
+    bool geometry_complete = false;      // written whole (prepare(), or a first open() read to its end)
     Picks picks;
     std::vector<std::vector<glm::dvec3>> export_centres;                // [patch][face]
     std::vector<std::vector<std::vector<double>>> export_values;        // [input][patch][face * k]
     std::vector<std::pair<size_t, size_t>> partner;                     // [patch]: (piece, patch) across it
-    std::vector<std::unique_ptr<TempFile>> results;                     // [request]
   };
 
   const Case& c;
@@ -59,8 +58,9 @@ struct Derivation::Impl {
   DeriveOptions opt;
   std::vector<Input> inputs;
   std::vector<std::pair<size_t, int>> request_input;  // [request]: (input, limiter index or -1)
-  std::vector<PieceState> pieces;
-  bool first_done = false;
+  mutable std::vector<PieceState> pieces;
+  std::string time;  // the prepared time
+  bool decomposed_done = false;  // every piece's geometry and exports computed
 
   Impl(const Case& cs, std::vector<DeriveRequest> r) : c(cs), requests(std::move(r)) {
     for (const DeriveRequest& q : requests) {
@@ -170,6 +170,7 @@ struct Derivation::Impl {
       first += static_cast<int64_t>(centres.size());
       if (progress) progress(done + first);
     }
+    ps.geometry_complete = true;
     if (first != piece.mesh().n_cells)
       throw FoamError(piece.root().string() + ": " + std::to_string(first) + " centres for " +
                       std::to_string(piece.mesh().n_cells) + " cells");
@@ -221,16 +222,19 @@ struct Derivation::Impl {
                         ": Q and vorticity are made from a velocity (volVectorField)");
   }
 
-  void pass(size_t i, const std::string& time, const std::function<void(int64_t)>& progress, int64_t done) {
+  // The gradient passes of piece i at `time`: their description (the rows' sources, the
+  // inputs with their boundary values, the outputs).
+  GradPass describe(size_t i, const std::string& time, const DeriveOptions& o) const {
     const Piece& piece = c.piece(i);
-    PieceState& ps = pieces[i];
+    const PieceState& ps = pieces[i];
     GradPass gp;
     gp.mesh_dir = piece.root() / "constant" / "polyMesh";
     gp.mesh = &piece.mesh();
-    gp.geometry = ps.geometry.get();
-    gp.memory_budget = opt.memory_budget;
-    gp.threads = opt.threads;
-    gp.temp_dir = opt.temp_dir;
+    gp.geometry = ps.geometry && ps.geometry_complete ? ps.geometry.get() : nullptr;
+    gp.memory_budget = o.memory_budget;
+    gp.threads = o.threads;
+    gp.temp_dir = o.temp_dir;
+    gp.strategy = o.strategy;
     const auto& patches = piece.mesh().patches;
     gp.halo_centres.resize(patches.size());
     for (size_t p = 0; p < patches.size(); ++p)
@@ -243,50 +247,92 @@ struct Derivation::Impl {
       in.patches = read_patch_values(in.file, piece.mesh(), in.components);
       in.limiter_k = inputs[f].limiter_k;
       in.halo_values.resize(patches.size());
-      for (size_t p = 0; p < patches.size(); ++p)
-        if (ps.partner[p].first != SIZE_MAX)
-          in.halo_values[p] = pieces[ps.partner[p].first].export_values[f][ps.partner[p].second];
+      for (size_t p = 0; p < patches.size(); ++p) {
+        if (ps.partner[p].first == SIZE_MAX) continue;
+        in.halo_values[p] = in.patches[p].values.empty()
+                                ? pieces[ps.partner[p].first].export_values.at(f)[ps.partner[p].second]
+                                : std::move(in.patches[p].values);
+      }
       gp.inputs.push_back(std::move(in));
     }
-    ps.results.clear();
-    for (size_t r = 0; r < requests.size(); ++r) {
-      ps.results.push_back(std::make_unique<TempFile>(opt.temp_dir));
-      gp.outputs.push_back(
-          {request_input[r].first, request_input[r].second, requests[r].result, ps.results.back().get()});
-    }
-    const auto cells = static_cast<double>(piece.mesh().n_cells);
-    run_grad_pass(gp, [&](double fraction) {
-      if (progress) progress(done + static_cast<int64_t>(fraction * cells));
-    });
+    for (size_t r = 0; r < requests.size(); ++r)
+      gp.outputs.push_back({request_input[r].first, request_input[r].second, requests[r].result});
+    return gp;
   }
 };
+
+namespace {
+
+// A piece's cells from its gradient passes; the centres from a centre stream (copied to the
+// piece's geometry file when asked) or from that file.
+class Cells : public DerivedCells {
+ public:
+  Cells(const Piece& piece, GradPass pass, const DeriveOptions& o, TempFile* keep) {
+    if (!pass.geometry) {
+      ReadOptions ro;
+      ro.memory_budget = o.memory_budget / 2;
+      ro.threads = o.threads;
+      ro.temp_dir = o.temp_dir;
+      centres_ = piece.centres(ro);
+      pass.centres = centres_.get();
+      pass.keep_geometry = keep;
+      pass.memory_budget = o.memory_budget - ro.memory_budget;
+    }
+    cells_ = std::make_unique<GradCells>(std::move(pass));
+  }
+  bool next() override { return cells_->next(chunk_); }
+  int64_t first_cell() const override { return chunk_.first; }
+  const std::vector<glm::dvec3>& centres() const override { return chunk_.centres; }
+  const std::vector<double>& volumes() const override { return chunk_.volumes; }
+  const std::vector<double>& values(size_t request) const override { return chunk_.values.at(request); }
+
+ private:
+  std::unique_ptr<CentreStream> centres_;
+  std::unique_ptr<GradCells> cells_;
+  GradChunk chunk_;
+};
+
+}  // namespace
 
 Derivation::Derivation(const Case& c, std::vector<DeriveRequest> requests)
     : impl_(std::make_unique<Impl>(c, std::move(requests))) {}
 Derivation::~Derivation() = default;
 
-int64_t Derivation::total_work(bool first) const {
-  const int64_t cells = impl_->c.mesh_totals().n_cells;
-  return first ? 2 * cells : cells;
+int64_t Derivation::prepare_work() const {
+  return impl_->c.decomposed() && !impl_->decomposed_done ? impl_->c.mesh_totals().n_cells : 0;
 }
 
-bool Derivation::computed() const { return impl_->first_done; }
-
-void Derivation::compute(const std::string& time, const DeriveOptions& opt,
+void Derivation::prepare(const std::string& time, const DeriveOptions& opt,
                          const std::function<void(int64_t)>& progress) {
   Impl& d = *impl_;
   d.opt = opt;
   if (d.opt.threads == 0) d.opt.threads = std::max(1u, std::thread::hardware_concurrency());
   d.check_inputs(time);
-  int64_t done = 0;
-  if (!d.first_done)
+  d.time = time;
+  if (!d.c.decomposed()) return;
+  if (!d.decomposed_done) {
+    int64_t done = 0;
     for (size_t i = 0; i < d.pieces.size(); ++i) d.geometry(i, progress, done);
-  d.first_done = true;
-  for (size_t i = 0; i < d.pieces.size(); ++i) d.export_values(i, time);
-  for (size_t i = 0; i < d.pieces.size(); ++i) {
-    d.pass(i, time, progress, done);
-    done += d.c.piece(i).mesh().n_cells;
+    d.decomposed_done = true;
   }
+  for (size_t i = 0; i < d.pieces.size(); ++i) d.export_values(i, time);
+}
+
+std::unique_ptr<DerivedCells> Derivation::open(size_t piece, const std::string& time, const DeriveOptions& opt) const {
+  Impl& d = *impl_;
+  if (d.time != time) throw FoamError("derived quantities of time " + time + " opened before that time was prepared");
+  DeriveOptions o = opt;
+  if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
+  Impl::PieceState& ps = d.pieces.at(piece);
+  TempFile* keep = nullptr;
+  if (!ps.geometry_complete && o.keep_geometry) {
+    ps.geometry = std::make_unique<TempFile>(o.temp_dir);
+    keep = ps.geometry.get();
+  }
+  auto cells = std::make_unique<Cells>(d.c.piece(piece), d.describe(piece, time, o), o, keep);
+  // The copy is complete once this first stream has been read to its end; a later time reads it.
+  if (keep) ps.geometry_complete = true;
+  return cells;
 }
 
 size_t Derivation::request_count() const { return impl_->requests.size(); }
@@ -294,23 +340,6 @@ size_t Derivation::request_count() const { return impl_->requests.size(); }
 int Derivation::components(size_t request) const {
   const auto& [input, limiter] = impl_->request_input.at(request);
   return result_components(impl_->requests[request].result, impl_->inputs[input].k);
-}
-
-std::unique_ptr<FieldStream> Derivation::open(size_t piece, size_t request) const {
-  const Impl::PieceState& ps = impl_->pieces.at(piece);
-  if (ps.results.size() <= request) throw FoamError("derived quantities opened before they were computed");
-  FieldInfo info;
-  info.name = impl_->requests[request].field;
-  info.cls = "derived";
-  info.components = components(request);
-  info.file = impl_->c.piece(piece).root();
-  return open_temp_values(*ps.results[request], impl_->c.piece(piece).mesh().n_cells, std::move(info));
-}
-
-std::unique_ptr<CentreStream> Derivation::open_centres(size_t piece) const {
-  const Impl::PieceState& ps = impl_->pieces.at(piece);
-  if (!ps.geometry) throw FoamError("centres of the derivation opened before its first compute()");
-  return open_temp_centres(*ps.geometry, impl_->c.piece(piece).mesh().n_cells);
 }
 
 }  // namespace cfdtiles::foam

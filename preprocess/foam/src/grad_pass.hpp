@@ -1,17 +1,13 @@
 #pragma once
-// Gauss gradients of one piece's fields and what is made of them (Q, vorticity), in passes
-// over the faces with bounded memory.
-//
-//   fill       one row per cell (centre, volume, each field's value, its gradient sum, the
-//              limiter's state) in a CellTable, in cell order;
-//   gradient   the faces in file order (internal, then boundary in patch order, as OpenFOAM
-//              sums them): face value by linear interpolation (boundary: the patch value), its
-//              flux Sf phi_f added to the owner's sum and taken from the neighbour's, and the
-//              neighbours' min/max for the limiter;
-//   limiter    (cellLimited schemes only) the faces again: each face limits the owner's and
-//              the neighbour's gradient components (minmax);
-//   output     the cells in order: gradient = sum / V (times the limiter), then Q, vorticity or
-//              the gradient itself, appended to the output files.
+// Gauss gradients of one piece's fields and what is made of them (Q, vorticity), with bounded
+// memory. Per cell a row (centre, volume, each field's value, its gradient sum, the limiter's
+// state); per face: the face value by linear interpolation (boundary faces: the patch value),
+// its flux Sf phi_f added to the owner's sum and taken from the neighbour's (internal faces
+// first, then the boundary ones, as OpenFOAM sums them), the neighbours' min/max; with a
+// cellLimited scheme each face then limits its cells' gradient components (minmax); a cell's
+// result is its sum / V (times the limiter) made into Q, vorticity or the gradient itself.
+// Two strategies (grad_strategies.hpp): a window of rows for OpenFOAM's own face order (every
+// mesh OpenFOAM writes) when the window is small, and a table of all rows otherwise.
 // Face geometry and per-face values run on all threads; the sums are then added on one thread in
 // face order, so the result does not depend on the thread count.
 #include <filesystem>
@@ -40,23 +36,59 @@ struct GradOutputSpec {
   size_t input = 0;  // index into GradPass::inputs
   int limiter = -1;  // -1: Gauss linear; otherwise an index into that input's limiter_k
   GradResult result = GradResult::gradient;
-  TempFile* out = nullptr;  // receives cells * result_components doubles, cell order
 };
+
+using GradStrategy = DeriveOptions::Strategy;
 
 struct GradPass {
   std::filesystem::path mesh_dir;
   const MeshInfo* mesh = nullptr;
-  const TempFile* geometry = nullptr;                // cells * 4 doubles: centre, volume
+  // The cells' centres and volumes: a geometry file (cells * 4 doubles: centre, volume), or a
+  // centre stream of OpenFOAM's centres, optionally copied to `keep_geometry` for later times.
+  const TempFile* geometry = nullptr;
+  CentreStream* centres = nullptr;
+  TempFile* keep_geometry = nullptr;
   std::vector<std::vector<glm::dvec3>> halo_centres;  // per mesh patch: processor patches' neighbour cell centres
   std::vector<GradInput> inputs;
   std::vector<GradOutputSpec> outputs;
   uint64_t memory_budget = 256ull << 20;
   unsigned threads = 1;
   std::filesystem::path temp_dir;
+  GradStrategy strategy = GradStrategy::automatic;  // tests force one
 };
 
-// Runs the passes; the output files are appended to (callers give them empty). `progress`, if
-// set, is called with the part of the work done (0 to 1).
-void run_grad_pass(const GradPass& pass, const std::function<void(double)>& progress = {});
+// Cells in order with their centre, volume and each output's values.
+struct GradChunk {
+  int64_t first = 0;
+  std::vector<glm::dvec3> centres;
+  std::vector<double> volumes;
+  std::vector<std::vector<double>> values;  // per output: cells * result_components
+  size_t size() const { return centres.size(); }
+  void clear() {
+    centres.clear();
+    volumes.clear();
+    for (auto& v : values) v.clear();
+  }
+};
+
+class GradStrategyImpl;
+
+// The passes as a stream: next() runs them as far as the next cells need. The window strategy
+// is chosen when the faces are in OpenFOAM's order and its window fits the budget (a scan of the
+// owner and neighbour lists says so before anything is computed), or when asked; otherwise the
+// table.
+class GradCells {
+ public:
+  explicit GradCells(GradPass pass);
+  ~GradCells();
+  bool next(GradChunk& chunk);
+  bool windowed() const { return windowed_; }
+
+ private:
+  GradPass pass_;
+  std::unique_ptr<GradStrategyImpl> impl_;
+  bool windowed_ = false;
+  int64_t written_ = 0;
+};
 
 }  // namespace cfdtiles::foam

@@ -138,8 +138,12 @@ PatchValues rule_for(const std::filesystem::path& file, const Patch& patch, cons
     return pv;
   }
   if (patch.type == "processor") {
+    // OpenFOAM interpolates with the processor patch's stored value, which is the written one
+    // until the boundary conditions are next evaluated (postProcess does not): a solver writes
+    // the neighbour's cell values there, other writers may not.
     pv.rule = PatchValues::neighbour;
     pv.type = "processor";
+    if (d && d->find("value")) pv.values = given_values(file, patch, pv.type, d->find("value"), components, lists);
     return pv;
   }
   static const char* const kRefused[] = {"cyclic",     "cyclicAMI", "cyclicACMI",      "cyclicSlip",

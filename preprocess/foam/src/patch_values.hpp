@@ -5,7 +5,9 @@
 //   symmetry, symmetryPlane, slip     the owner's value less its normal part (scalars: the owner's)
 //   noSlip                            zero
 //   empty patch                       no faces (no contribution)
-//   processor patch                   the neighbour cell's value (from the neighbouring piece)
+//   processor patch                   its written `value` (what OpenFOAM interpolates with after
+//                                     reading; a solver writes the neighbour cells' values), or
+//                                     without one the neighbour cell's value (neighbouring piece)
 //   any other type                    its written `value` (fixedValue, calculated, inletOutlet, ...)
 // Patch dictionaries are matched to patches as OpenFOAM does: the patch name, then a patch group
 // (inGroups; a constraint type is a group), then the last quoted pattern that matches.
@@ -22,7 +24,7 @@ struct PatchValues {
   enum Rule { given, owner, reflect, zero, none, neighbour };
   Rule rule = given;
   std::string type;            // the patch field's type, for messages
-  std::vector<double> values;  // given: n_faces * components
+  std::vector<double> values;  // given (and processor, when written): n_faces * components
 };
 
 // One entry per patch of `mesh`, in its order. FoamError naming the file and the patch when a

@@ -43,6 +43,11 @@ void TempFile::append(const void* data, size_t bytes) {
   }
 }
 
+void TempFile::clear() {
+  if (::ftruncate(fd_, 0) != 0) throw FoamError(std::string("truncating a temp file failed: ") + std::strerror(errno));
+  size_ = 0;
+}
+
 void TempFile::read_at(uint64_t offset, void* dst, size_t bytes) const {
   char* p = static_cast<char*>(dst);
   while (bytes > 0) {

@@ -27,6 +27,7 @@ class TempFile {
   TempFile& operator=(const TempFile&) = delete;
   void append(const void* data, size_t bytes);
   void read_at(uint64_t offset, void* dst, size_t bytes) const;
+  void clear();  // back to empty
   uint64_t size() const { return size_; }
   int fd() const { return fd_; }
 

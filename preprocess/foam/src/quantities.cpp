@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 
+#include "derived_taps.hpp"
 #include "fields.hpp"
 
 namespace cfdtiles::foam {
@@ -246,33 +247,49 @@ std::vector<std::pair<std::string, std::string>> Quantities::input_fields() cons
   return out;
 }
 
-int64_t Quantities::derive_work(bool first) const { return derivation_ ? derivation_->total_work(first) : 0; }
+int64_t Quantities::prepare_work() const { return derivation_ ? derivation_->prepare_work() : 0; }
 
 void Quantities::prepare(const std::string& time, const DeriveOptions& opt,
                          const std::function<void(int64_t)>& progress) {
-  if (!derivation_ || prepared_ == time) return;
+  if (!derivation_) return;
   prepared_.clear();
-  derivation_->compute(time, opt, progress);
+  derivation_->prepare(time, opt, progress);
   prepared_ = time;
 }
 
-std::unique_ptr<FieldStream> Quantities::open(size_t piece, const std::string& time, size_t q) const {
+std::shared_ptr<SharedCells> Quantities::shared(size_t piece, const std::string& time, const DeriveOptions& opt) const {
+  if (prepared_ != time)
+    throw FoamError("derived quantities at time " + time + " opened before that time was prepared");
+  std::lock_guard lock(mu_);
+  auto& slot = shared_[{piece, time}];
+  if (auto s = slot.lock()) return s;
+  auto s = std::make_shared<SharedCells>(derivation_->open(piece, time, opt), requests_.size());
+  slot = s;
+  return s;
+}
+
+std::unique_ptr<FieldStream> Quantities::open(size_t piece, const std::string& time, size_t q,
+                                              const DeriveOptions& opt) const {
   const QuantityDef& d = defs_.at(q);
   std::unique_ptr<FieldStream> in;
   if (d.source == QuantityDef::Source::field) {
     in = case_.piece(piece).field(time, d.field);
   } else {
-    if (prepared_ != time)
-      throw FoamError("derived quantity " + d.name + " at time " + time + " opened before it was computed");
-    in = derivation_->open(piece, d.request);
+    FieldInfo info;
+    info.name = d.name;
+    info.cls = "derived";
+    info.components = d.value_components;
+    info.file = case_.piece(piece).root() / time / d.field;
+    in = derived_values(shared(piece, time, opt), d.request, std::move(info));
   }
   if (d.component < 0 && !d.magnitude) return in;
   return select_components(std::move(in), d);
 }
 
-std::unique_ptr<CentreStream> Quantities::derived_centres(size_t piece) const {
-  if (!derivation_ || !derivation_->computed()) return nullptr;
-  return derivation_->open_centres(piece);
+std::unique_ptr<CentreStream> Quantities::centres(size_t piece, const std::string& time, const ReadOptions& ro,
+                                                  const DeriveOptions& opt) const {
+  if (!derivation_) return case_.piece(piece).centres(ro);
+  return derived_centres(shared(piece, time, opt));
 }
 
 }  // namespace cfdtiles::foam

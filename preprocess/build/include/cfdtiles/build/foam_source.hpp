@@ -15,8 +15,9 @@
 namespace cfdtiles::build {
 
 // The quantities of `times` (numeric order): the first with the cell centres (and, with
-// `weights`, their volumes), the others values only. Derived quantities are computed per time
-// in prepare_time(); their pass also gives the centres, which the first time then reads.
+// `weights`, their volumes), the others values only. Derived quantities are computed while a
+// piece is read (prepare_time() does what must come first: a decomposed case's cells across the
+// processor patches); their computation gives the centres, which the first time then reads.
 class FoamCellSource : public CellSource {
  public:
   FoamCellSource(const foam::Case& c, std::vector<std::string> times, foam::Quantities& quantities,
@@ -33,8 +34,11 @@ class FoamCellSource : public CellSource {
                                            unsigned reader_threads) const override;
 
  private:
-  std::vector<std::unique_ptr<foam::FieldStream>> streams(size_t piece, const std::string& time) const;
+  std::vector<std::unique_ptr<foam::FieldStream>> streams(size_t piece, const std::string& time,
+                                                          const foam::DeriveOptions& opt) const;
   std::vector<int> components() const;
+  foam::DeriveOptions derive_options(uint64_t memory, unsigned threads) const;
+  mutable std::filesystem::path scratch_;  // where the derivation keeps its files (prepare_time)
   const foam::Case& case_;
   std::vector<std::string> times_;
   foam::Quantities& q_;

@@ -5,17 +5,19 @@
 // patch fields (see patch_values.hpp: written values, zeroGradient, symmetry, noSlip, empty,
 // and the neighbouring piece's cells across processor patches).
 //
-// Streamed out of core like the cell centres: each piece's centres and volumes are computed
-// once (the first time), kept in a temp file, and every time then costs a pass over the faces
-// (two with a cellLimited scheme) with the cells' rows in a bounded table (cell_table.hpp).
-// Results go to temp files and are read back as FieldStreams; nothing depends on the thread
-// count.
+// Streamed out of core like the cell centres: a piece's cells come out in order while its
+// centres, volumes and gradients are computed (a pass over the faces behind the centre stream;
+// with a cellLimited scheme the faces are limited behind that), holding the rows of a window of
+// cells for OpenFOAM's face order, or all rows in a bounded table otherwise (grad_pass.hpp).
+// Nothing depends on the thread count.
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <glm/vec3.hpp>
 
 #include "cfdtiles/foam/case.hpp"
 
@@ -45,9 +47,26 @@ struct DeriveRequest {
 };
 
 struct DeriveOptions {
-  uint64_t memory_budget = 256ull << 20;  // peak of the passes' own buffers
+  uint64_t memory_budget = 256ull << 20;  // peak of the passes' own buffers (centre stream included)
   unsigned threads = 0;                   // 0: one per core
   std::filesystem::path temp_dir;         // empty: the system's
+  // More times will be opened: keep each piece's centres and volumes (a temp file, 32 B per
+  // cell) from its first open(), so that the later times do not compute them again.
+  bool keep_geometry = false;
+  // Which of the two gradient strategies (grad_pass.hpp); tests force each.
+  enum class Strategy { automatic, window, table } strategy = Strategy::automatic;
+};
+
+// The cells of a piece in order, with OpenFOAM's centres and volumes and each request's values.
+class DerivedCells {
+ public:
+  virtual ~DerivedCells() = default;
+  // Computes the next cells (as many as the passes finish at a time); false at the end.
+  virtual bool next() = 0;
+  virtual int64_t first_cell() const = 0;
+  virtual const std::vector<glm::dvec3>& centres() const = 0;
+  virtual const std::vector<double>& volumes() const = 0;
+  virtual const std::vector<double>& values(size_t request) const = 0;  // cells * components(request)
 };
 
 class Derivation {
@@ -57,20 +76,18 @@ class Derivation {
   Derivation(const Derivation&) = delete;
   Derivation& operator=(const Derivation&) = delete;
 
-  // Computes every request at `time` (replacing the previous time's results). `progress`, if
-  // set, is called with the cells done so far (of total_work()). The first call's temp_dir
-  // holds the centres kept for the later times.
-  void compute(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress = {});
-  // Cells of work one compute() does (the first also computes the centres).
-  int64_t total_work(bool first) const;
-  bool computed() const;
+  // What open() needs at `time` besides the piece itself: the fields checked, and for a
+  // decomposed case the cells across the processor patches (the first call computes every
+  // piece's centres, kept in temp files in opt.temp_dir; then their values at `time`).
+  // `progress`, if set, is called with the cells done of prepare_work().
+  void prepare(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress = {});
+  int64_t prepare_work() const;  // 0 when prepare() has nothing to compute
+  // The piece's cells at `time` (prepared); the gradient passes run as they are read.
+  // Thread-safe for different pieces.
+  std::unique_ptr<DerivedCells> open(size_t piece, const std::string& time, const DeriveOptions& opt) const;
 
   size_t request_count() const;
   int components(size_t request) const;  // 3 k (gradient of a k-component field), 1 (Q), 3 (vorticity)
-  // Values of the last computed time, cell order.
-  std::unique_ptr<FieldStream> open(size_t piece, size_t request) const;
-  // The piece's centres and volumes (OpenFOAM's), kept from the first compute().
-  std::unique_ptr<CentreStream> open_centres(size_t piece) const;
 
  private:
   struct Impl;

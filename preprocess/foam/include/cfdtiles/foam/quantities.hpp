@@ -18,6 +18,8 @@
 // for vorticity, as OpenFOAM's function objects ask), or one given for all.
 #include <filesystem>
 #include <functional>
+#include <map>
+#include <mutex>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,6 +29,8 @@
 #include "cfdtiles/foam/derive.hpp"
 
 namespace cfdtiles::foam {
+
+class SharedCells;
 
 struct QuantityDef {
   std::string name;  // as asked for (the dataset's quantity name)
@@ -62,22 +66,30 @@ class Quantities {
   // The fields read, each once, with their class at the first time.
   std::vector<std::pair<std::string, std::string>> input_fields() const;
   bool derives() const { return derivation_ != nullptr; }
-  int64_t derive_work(bool first) const;
+  int64_t prepare_work() const;  // cells of work prepare() does (0: none)
 
-  // Computes the derived quantities of `time` (every piece); needed before open() at that time.
+  // What the derived quantities of `time` need before open() (Derivation::prepare).
   void prepare(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress = {});
-  // Values of quantity q in `piece` at `time`, cell order, `components` per cell.
-  std::unique_ptr<FieldStream> open(size_t piece, const std::string& time, size_t q) const;
-  // The derivation's centres and volumes of a piece (after a prepare()); nullptr without one.
-  std::unique_ptr<CentreStream> derived_centres(size_t piece) const;
+  // Values of quantity q in `piece` at `time`, cell order, `components` per cell. The derived
+  // quantities of a piece share one computation (its memory and threads: `opt` of the first
+  // open): open them all, then read them in step. Thread-safe for different pieces.
+  std::unique_ptr<FieldStream> open(size_t piece, const std::string& time, size_t q,
+                                    const DeriveOptions& opt = {}) const;
+  // The piece's centres (and volumes): with derived quantities, those their computation makes
+  // (read in step with them, at `time`); otherwise the piece's own centre stream.
+  std::unique_ptr<CentreStream> centres(size_t piece, const std::string& time, const ReadOptions& ro,
+                                        const DeriveOptions& opt = {}) const;
 
  private:
+  std::shared_ptr<SharedCells> shared(size_t piece, const std::string& time, const DeriveOptions& opt) const;
   const Case& case_;
   std::vector<QuantityDef> defs_;
   std::vector<std::string> skipped_;
   std::vector<DeriveRequest> requests_;
   std::unique_ptr<Derivation> derivation_;
   std::string prepared_;
+  mutable std::mutex mu_;
+  mutable std::map<std::pair<size_t, std::string>, std::weak_ptr<SharedCells>> shared_;
 };
 
 // OpenFOAM's magSqr weights per component of a value type ("symmTensor": the off-diagonals
