@@ -13,3 +13,10 @@ add_executable(bench_times bench_times.cpp)
 target_link_libraries(bench_times PRIVATE nlohmann_json::nlohmann_json cfdtiles_warnings)
 target_compile_definitions(bench_times PRIVATE CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(bench_times cfdtiles-preprocess cfdtiles-synth)
+
+# bench_derived: a generated case built with --fields p,U against p,U,Q,vorticity; prints what
+# the derived quantities add as a fraction of the p,U build.
+add_executable(bench_derived bench_derived.cpp)
+target_link_libraries(bench_derived PRIVATE cfdtiles_warnings)
+target_compile_definitions(bench_derived PRIVATE CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+add_dependencies(bench_derived cfdtiles-preprocess cfdtiles-synth)
