@@ -20,8 +20,10 @@ int result_components(GradResult r, int field_components) {
 namespace {
 
 // The window when the faces are in OpenFOAM's order and the widest span of cells it must hold
-// (twice over with a limiter, which lags a span behind) fits half of what rows may use, with a
-// chunk of faces' reach to spare; the table otherwise, also when all rows fit in memory anyway.
+// (twice over with a limiter, which lags a span behind) fits half of what rows may use (the ring
+// grows by doubling), with a chunk of faces' reach to spare: the owners of one chunk of faces are
+// at most kFaceChunk cells apart, and rows are read 4096 at a time. The table otherwise, also
+// when all rows fit in memory anyway.
 bool use_window(const GradPass& p) {
   if (p.strategy != GradStrategy::automatic) return p.strategy == GradStrategy::window;
   const RowLayout layout(p.inputs);
@@ -29,7 +31,7 @@ bool use_window(const GradPass& p) {
   const uint64_t rows = row_memory(p, point_bytes) / (layout.size * sizeof(double));
   if (static_cast<uint64_t>(p.mesh->n_cells) <= rows) return false;
   const FaceOrder order = scan_face_order(p);
-  const uint64_t need = static_cast<uint64_t>(order.span) * (layout.limited() ? 2 : 1) + 4 * kFaceChunk;
+  const uint64_t need = static_cast<uint64_t>(order.span) * (layout.limited() ? 2 : 1) + kFaceChunk + 4096;
   return order.upper_triangular && need <= rows / 2;
 }
 
