@@ -12,6 +12,7 @@
 
 #include "cfdtiles/accuracy/sampler.hpp"
 #include "cfdtiles/accuracy/tile_cache.hpp"
+#include "cfdtiles/foam/quantities.hpp"
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
 
@@ -38,14 +39,16 @@ double norm(const double* v, int n) {
 }
 
 // Pass 1: ranges and invalid counts of the fields, all pieces.
-void scan_fields(const foam::Case& cs, const std::string& time, std::vector<CaseField>& fields, size_t chunk) {
+void scan_fields(const foam::Case& cs, const foam::Quantities& qs, const std::string& time,
+                 std::vector<CaseField>& fields, size_t chunk) {
   std::vector<double> buf;
-  for (auto& f : fields) {
+  for (size_t fi = 0; fi < fields.size(); ++fi) {
+    CaseField& f = fields[fi];
     const size_t slots = f.components + (f.components > 1 ? 1 : 0);
     f.min.assign(slots, std::numeric_limits<double>::infinity());
     f.max.assign(slots, -std::numeric_limits<double>::infinity());
     for (size_t i = 0; i < cs.piece_count(); ++i) {
-      auto stream = cs.piece(i).field(time, f.name);
+      auto stream = qs.open(i, time, fi);
       while (stream->next(buf, chunk)) {
         for (size_t k = 0; k + f.components <= buf.size(); k += f.components) {
           const double* v = &buf[k];
@@ -138,9 +141,9 @@ void classify_regions(DatasetState& ds) {
   }
 }
 
-// Maps the dataset's quantities onto case fields (adding new ones) and sets up the metrics.
-void bind_quantities(DatasetState& ds, std::vector<CaseField>& fields, const std::vector<foam::FieldInfo>& infos,
-                     const std::string& time) {
+// Maps the dataset's quantities onto case quantities (adding new ones) and sets up the metrics;
+// check_quantities() then resolves them on the case.
+void bind_quantities(DatasetState& ds, std::vector<CaseField>& fields) {
   const Manifest& m = ds.manifest;
   for (size_t qi = 0; qi < m.quantities.size(); ++qi) {
     const Quantity& q = m.quantities[qi];
@@ -148,13 +151,6 @@ void bind_quantities(DatasetState& ds, std::vector<CaseField>& fields, const std
       ds.flags_index = static_cast<int>(qi);
       continue;
     }
-    auto info = std::find_if(infos.begin(), infos.end(), [&](const foam::FieldInfo& f) { return f.name == q.name; });
-    if (info == infos.end())
-      throw std::runtime_error(ds.rep.dir.string() + ": quantity '" + q.name + "' is not a field of the case at time " +
-                               time);
-    if (info->components != q.components)
-      throw std::runtime_error(ds.rep.dir.string() + ": quantity '" + q.name + "' has " + std::to_string(q.components) +
-                               " components, the case field " + std::to_string(info->components));
     auto f = std::find_if(fields.begin(), fields.end(), [&](const CaseField& c) { return c.name == q.name; });
     if (f == fields.end()) {
       fields.push_back(CaseField{q.name, q.components, {}, {}, 0});
@@ -173,6 +169,31 @@ void bind_quantities(DatasetState& ds, std::vector<CaseField>& fields, const std
       ds.rep.metrics.push_back(Metric{q.name, q.name, "vector"});
     }
   }
+}
+
+// The case's quantities of the same names (fields, their components, or derived on the mesh as
+// the build derived them: the dataset's gradient scheme), which must have the dataset's shape.
+std::unique_ptr<foam::Quantities> case_quantities(const foam::Case& cs, const std::string& time,
+                                                  const std::vector<CaseField>& fields, const DatasetState& first) {
+  std::vector<std::string> names;
+  for (const CaseField& f : fields) names.push_back(f.name);
+  foam::QuantityOptions qo;
+  const auto& build = first.manifest.build;
+  const nlohmann::json opts = build.is_object() ? build.value("options", nlohmann::json::object()) : nlohmann::json::object();
+  if (opts.is_object() && opts.contains("grad_scheme") && opts["grad_scheme"].is_string())
+    qo.grad_scheme = opts["grad_scheme"].get<std::string>();
+  std::unique_ptr<foam::Quantities> q;
+  try {
+    q = std::make_unique<foam::Quantities>(cs, time, names, qo);
+  } catch (const foam::FoamError& e) {
+    throw std::runtime_error(first.rep.dir.string() + ": " + e.what());
+  }
+  for (size_t i = 0; i < fields.size(); ++i)
+    if (q->defs()[i].components != fields[i].components)
+      throw std::runtime_error("quantity '" + fields[i].name + "' has " + std::to_string(fields[i].components) +
+                               " components in the dataset, " + std::to_string(q->defs()[i].components) +
+                               " in the case at time " + time);
+  return q;
 }
 
 // Ranges known: set them on the metrics and create the accumulators.
@@ -323,7 +344,6 @@ Report evaluate(const std::filesystem::path& case_dir, const std::vector<std::fi
   report.case_dir = case_dir;
   report.rel_eps = opt.rel_eps;
   report.time = cs.resolve_time(opt.time ? opt.time : std::optional<std::string>(datasets[0]->manifest.source_time));
-  const auto infos = cs.fields(report.time);
 
   std::vector<CaseField> fields;
   for (auto& ds : datasets) {
@@ -337,12 +357,14 @@ Report evaluate(const std::filesystem::path& case_dir, const std::vector<std::fi
     ds->rep.halo = ds->manifest.halo;
     ds->rep.dims = ds->manifest.grid.dims;
     ds->rep.region_size = ds->manifest.grid.requested_size;
-    bind_quantities(*ds, fields, infos, report.time);
+    bind_quantities(*ds, fields);
     ds->rep.has_flags = ds->flags_index >= 0;
     count_bytes(*ds);
     classify_regions(*ds);
   }
-  scan_fields(cs, report.time, fields, opt.chunk_cells);
+  const auto quantities = case_quantities(cs, report.time, fields, *datasets.front());
+  quantities->prepare(report.time, {});
+  scan_fields(cs, *quantities, report.time, fields, opt.chunk_cells);
   for (const auto& f : fields) report.invalid_cells.emplace_back(f.name, f.invalid);
   for (auto& ds : datasets) init_stats(*ds, fields, opt.rel_eps);
 
@@ -355,7 +377,9 @@ Report evaluate(const std::filesystem::path& case_dir, const std::vector<std::fi
     const foam::Piece& piece = cs.piece(pi);
     auto cstream = piece.centres(ropt);
     std::vector<AlignedField> fstreams;
-    for (const auto& f : fields) fstreams.emplace_back(piece.field(report.time, f.name), f.components);
+    // The derived quantities of a piece are computed once, read in step with each other.
+    for (size_t fi = 0; fi < fields.size(); ++fi)
+      fstreams.emplace_back(quantities->open(pi, report.time, fi), fields[fi].components);
     auto mismatch = [&](size_t fi) {
       return std::runtime_error(piece.root().string() + ": field '" + fields[fi].name +
                                 "' has a different cell count than the mesh");

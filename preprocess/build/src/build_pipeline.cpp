@@ -282,7 +282,8 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   const ValueLayout layout(comps, o.weights == "volume");
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const MemoryPlan plan =
-      plan_memory(o.memory_budget, threads, cells.piece_count(), grid.count(), o.max_lod, layout.record_slots(), o.halo);
+      plan_memory(o.memory_budget, threads, cells.piece_count(), grid.count(), o.max_lod, layout.record_slots(), o.halo,
+                  cells.computes());
   const Partitioning parts{grid.count(), plan.regions_per_part};
 
   BuildResult r;

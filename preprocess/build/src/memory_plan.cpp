@@ -21,12 +21,13 @@ constexpr uint64_t kWorkerOverhead = 4ull << 20;
 constexpr uint64_t kMaxBucketBuffers = 32ull << 20;
 }  // namespace
 
-MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo) {
+MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo,
+                       bool computing_readers) {
   MemoryPlan p;
   threads = std::max(1, threads);
   p.read_threads = static_cast<int>(std::clamp<size_t>(pieces, 1, static_cast<size_t>(threads)));
   p.reader_threads = static_cast<unsigned>(std::max(1, threads / p.read_threads));
-  p.reader_budget = budget / 4 / static_cast<uint64_t>(p.read_threads);
+  p.reader_budget = budget / (computing_readers ? 2 : 4) / static_cast<uint64_t>(p.read_threads);
   // Bucket buffers only need to make writes large; more does not speed anything up but would
   // make RSS grow with the case until the budget is reached (the goal is a flat RSS).
   p.bucket_buffer = std::min<uint64_t>(budget / 4, kMaxBucketBuffers) / static_cast<uint64_t>(p.read_threads);

@@ -50,6 +50,9 @@ class CellSource {
   virtual size_t time_count() const { return 1; }
   // Whether open_piece() chunks carry the cells' volumes (CellChunk::weights).
   virtual bool weights() const { return false; }
+  // Whether its readers compute while they read (derived quantities on the mesh): they then get
+  // a larger share of the memory budget (memory_plan.hpp).
+  virtual bool computes() const { return false; }
   // Work a time needs before its cells are read (derived quantities: passes over the mesh),
   // done here; called by the build once per time, before open_piece()/open_values() of that
   // time. `memory` and `threads` are the build's; progress(done, total) reports it.

@@ -27,6 +27,7 @@ class FoamCellSource : public CellSource {
   size_t piece_count() const override { return case_.piece_count(); }
   size_t time_count() const override { return times_.size(); }
   bool weights() const override { return weights_; }
+  bool computes() const override { return q_.derives(); }
   void prepare_time(size_t time, uint64_t memory, unsigned threads, const std::filesystem::path& scratch,
                     const std::function<void(int64_t, int64_t)>& progress) const override;
   std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory, unsigned reader_threads) const override;

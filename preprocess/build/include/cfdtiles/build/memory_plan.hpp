@@ -27,7 +27,11 @@ struct MemoryPlan {
   uint64_t pyramid_cache_bytes = 0;  // pyramids kept from the halo pass for the tile pass
 };
 
-MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo);
+// `computing_readers`: the readers derive quantities as they read and get half of the budget
+// instead of a quarter (pass 1 holds only them and the bucket buffers, at most a quarter; the
+// LoD pass's half and the pyramid cache's quarter come after it).
+MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo,
+                       bool computing_readers = false);
 
 // Peak resident set size of this process so far (getrusage), bytes.
 uint64_t peak_rss_bytes();
