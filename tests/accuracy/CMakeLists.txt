@@ -16,7 +16,8 @@ target_compile_definitions(cfdtiles_accuracy_testing PRIVATE CFDTILES_BIN_DIR="$
 # The binaries the extreme tests run must be built first.
 set(accuracy_tools cfdtiles-preprocess cfdtiles-synth)
 
-foreach(t test_accuracy_extremes test_accuracy_values test_accuracy_accumulation test_accuracy_flag_aware)
+foreach(t test_accuracy_extremes test_accuracy_values test_accuracy_accumulation test_accuracy_flag_aware
+          test_accuracy_derived)
   cfdtiles_add_gtest(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE cfdtiles_accuracy_testing cfdtiles_shared)
   add_dependencies(${t} ${accuracy_tools})

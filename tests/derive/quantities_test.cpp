@@ -200,3 +200,34 @@ TEST(Quantities, DecomposedInspectCountsTheWholeMeshOnce) {
 
 }  // namespace
 }  // namespace cfdtiles::test
+
+namespace cfdtiles::test {
+namespace {
+
+// A time series of derived quantities: the later times reuse the first one's centres and
+// volumes, and must give the tiles a build of that time alone gives.
+TEST(Quantities, DerivedTimeSeriesMatchesSingleTimeBuilds) {
+  TempDir t("quantities");
+  const fs::path dir = synth(t, "--times 3 --format binary");
+  const std::string bin = std::string(CFDTILES_BIN_DIR) + "/cfdtiles-preprocess ";
+  const std::string common = " --region-size 100 --max-lod 2 --weights volume --quiet --fields p,Q,vorticity";
+  const fs::path series = t.path() / "series", single = t.path() / "single";
+  ASSERT_EQ(shell(bin + "build '" + dir.string() + "' '" + series.string() + "' --times all" + common,
+                  t.path() / "series.log"), 0) << slurp(t.path() / "series.log");
+  ASSERT_EQ(shell(bin + "build '" + dir.string() + "' '" + single.string() + "' --time 3" + common,
+                  t.path() / "single.log"), 0) << slurp(t.path() / "single.log");
+  auto dump = [&](const fs::path& ds, const std::string& q, const std::string& time) {
+    const fs::path log = t.path() / "dump.log";
+    EXPECT_EQ(shell(bin + "dump '" + ds.string() + "' --region 0 --quantity " + q + " --lod 2 --time " + time, log), 0)
+        << slurp(log);
+    const std::string text = slurp(log);
+    return text.substr(text.find('\n') + 1);  // the values, without the header (which names the time in a series)
+  };
+  for (const std::string q : {"Q", "vorticity"}) {
+    EXPECT_EQ(dump(series, q, "3"), dump(single, q, "3")) << q;
+    EXPECT_NE(dump(series, q, "1"), dump(series, q, "3")) << q;  // the times differ
+  }
+}
+
+}  // namespace
+}  // namespace cfdtiles::test
