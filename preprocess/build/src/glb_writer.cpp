@@ -9,14 +9,12 @@
 #include <stdexcept>
 
 #include "cfdtiles/build/scratch_file.hpp"
+#include "cfdtiles/glb.hpp"
 
 namespace cfdtiles::build {
 namespace {
 
 constexpr size_t kBufferBytes = 1 << 20;
-constexpr uint32_t kGlbMagic = 0x46546C67;  // "glTF"
-constexpr uint32_t kChunkJson = 0x4E4F534A;
-constexpr uint32_t kChunkBin = 0x004E4942;
 
 // A scratch file with a write buffer.
 struct Spool {
@@ -168,22 +166,11 @@ GlbStats GlbWriter::write(const std::filesystem::path& file) {
               {"bufferViews", views},
               {"accessors", accessors},
               {"extras", {{"origin", {origin_.x, origin_.y, origin_.z}}}}};
-  std::string text = doc.dump();
-  while (text.size() % 4) text.push_back(' ');
-  const uint64_t total = 12 + 8 + text.size() + 8 + bin;  // bin is a multiple of 4 (float32/uint32)
-  if (total > std::numeric_limits<uint32_t>::max())
-    throw std::runtime_error("wall geometry needs " + std::to_string(total) + " bytes, past the 4 GiB GLB limit");
+  // bin is a multiple of 4 (float32/uint32) and > 0: only a writer with triangles writes.
+  const std::string head = glb_prefix(doc.dump(), bin, "wall geometry");
 
   ScratchFile out(file, ScratchFile::Mode::create);
-  auto u32 = [&](uint32_t v) { out.write(std::span(reinterpret_cast<const uint8_t*>(&v), 4)); };
-  u32(kGlbMagic);
-  u32(2);
-  u32(static_cast<uint32_t>(total));
-  u32(static_cast<uint32_t>(text.size()));
-  u32(kChunkJson);
-  out.write(std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
-  u32(static_cast<uint32_t>(bin));
-  u32(kChunkBin);
+  out.write(std::span(reinterpret_cast<const uint8_t*>(head.data()), head.size()));
   std::vector<uint8_t> buf(kBufferBytes);
   auto copy = [&](Spool& s) {
     if (s.bytes == 0) return;
@@ -198,7 +185,7 @@ GlbStats GlbWriter::write(const std::filesystem::path& file) {
   }
   out.fsync();
   out.close();
-  stats.bytes = total;
+  stats.bytes = head.size() + bin;
   return stats;
 }
 
