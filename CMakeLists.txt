@@ -3,6 +3,7 @@ project(cfdtiles VERSION 0.1.0 LANGUAGES CXX)
 
 # Out-of-core visualisation of massive CFD results in a web browser (see README.md).
 # Components, one folder each: shared/ (grid maths, tile key, manifest, codecs, pack),
+# isosurface/ (marching cubes to binary glTF, used by the CLI and the server),
 # preprocess/ (OpenFOAM reader, LoD builder, CLI), tools/synth (case generator),
 # server/ (Boost.Beast tile server), web/ (WebGL2 client), tests/, bench/.
 
@@ -33,6 +34,7 @@ find_package(glm REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 
 add_subdirectory(shared)
+add_subdirectory(isosurface)
 add_subdirectory(preprocess)
 add_subdirectory(tools/synth)
 add_subdirectory(server)

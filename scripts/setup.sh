@@ -31,8 +31,9 @@ command -v npm >/dev/null || pkgs+=(npm)
 if [ "$test_deps" = 1 ]; then
   # openfoam: its checkMesh validates the generated cases (tests skip that check without it).
   # python3-numpy, -zstandard, -pytest: the Python client (python/) and its tests.
+  # python3-vtk9: VTK's vtkFlyingEdges3D, the peer of the iso-surface tests.
   pkgs+=(chromium curl nginx-light wrk clang libclang-rt-14-dev python3 procps openfoam
-         python3-numpy python3-zstandard python3-pytest)
+         python3-numpy python3-zstandard python3-pytest python3-vtk9)
 fi
 
 missing=()

@@ -14,6 +14,6 @@ function(cfdtiles_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-foreach(dir shared foam synth build derive server accuracy faults)
+foreach(dir shared foam synth build derive server accuracy faults isosurface)
   add_subdirectory(${dir})
 endforeach()

@@ -1,5 +1,6 @@
 #include "cfdtiles/isosurface/cube_cases.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <vector>
 
@@ -14,6 +15,13 @@ std::array<int, 2> other_axes(int a) {
 }
 
 int bit(int corner, int axis) { return (corner >> axis) & 1; }
+
+// Whether cube edges a and b lie on one face of the cube (all four corners share a bit).
+bool on_one_face(int a, int b) {
+  const auto ca = edge_corners(a), cb = edge_corners(b);
+  const int all = ca[0] & ca[1] & cb[0] & cb[1], none = ~(ca[0] | ca[1] | cb[0] | cb[1]) & 7;
+  return (all | none) != 0;
+}
 
 int edge_between(int c0, int c1) {
   const int d = c0 ^ c1;
@@ -56,9 +64,21 @@ CubeCase make_case(int high_bits) {
       loop.push_back(e);
       if (next[e] < 0) throw std::logic_error("cube case table: an open contour");
     }
+    // The fan starts where none of its diagonals lies on a cube face: such a diagonal would
+    // be drawn by the neighbour cube too (it sees the same face), and the two pairs of
+    // triangles would share it four times. Every loop of the 256 cases has such a start.
+    const size_t len = loop.size();
+    size_t hub = 0;
+    for (; hub < len; ++hub) {
+      bool inside = true;
+      for (size_t i = 2; i + 1 < len && inside; ++i) inside = !on_one_face(loop[hub], loop[(hub + i) % len]);
+      if (inside) break;
+    }
+    if (hub == len) throw std::logic_error("cube case table: a loop without an inner fan");
+    std::rotate(loop.begin(), loop.begin() + static_cast<std::ptrdiff_t>(hub), loop.end());
     // The segments leave the high corners on their right seen from outside, so the loop
     // turns clockwise seen from the high side: reversed, the fan's front faces them.
-    for (size_t i = 1; i + 1 < loop.size(); ++i) {
+    for (size_t i = 1; i + 1 < len; ++i) {
       if (out.triangles == kMaxCaseTriangles) throw std::logic_error("cube case table: too many triangles");
       out.edges[out.triangles++] = {static_cast<uint8_t>(loop[0]), static_cast<uint8_t>(loop[i + 1]),
                                     static_cast<uint8_t>(loop[i])};
