@@ -60,6 +60,10 @@ std::string usage() {
          "  --timeout SECONDS       request header read / keep-alive idle / write progress timeout (default 10)\n"
          "  --max-header-bytes N    request line + headers limit (default 8192)\n"
          "  --shutdown-grace SECONDS  time in-flight responses get after SIGINT/SIGTERM (default 10)\n"
+         "  --iso-workers N         iso-surface extraction threads, apart from the I/O threads (default 2)\n"
+         "  --iso-queue N           iso-surface requests waiting for a worker before 503 (default 16)\n"
+         "  --iso-max-triangles N   estimated or actual triangles over this get 422 (default 10000000)\n"
+         "  --iso-cache SIZE        cache of finished iso-surface files (default 256M; 0 disables)\n"
          "Prints \"listening on http://HOST:PORT/\" once ready.\n";
 }
 
@@ -130,6 +134,22 @@ std::optional<Config> parse_args(const std::vector<std::string>& args, std::stri
       auto s = parse_seconds(v);
       if (!s) return bad("expected seconds > 0");
       c.shutdown_grace_s = *s;
+    } else if (a == "--iso-workers") {
+      auto n = parse_uint(v);
+      if (!n || *n < 1 || *n > 256) return bad("expected 1-256");
+      c.iso_workers = static_cast<int>(*n);
+    } else if (a == "--iso-queue") {
+      auto n = parse_uint(v);
+      if (!n || *n > 100000) return bad("expected 0-100000");
+      c.iso_queue = static_cast<size_t>(*n);
+    } else if (a == "--iso-max-triangles") {
+      auto n = parse_uint(v);
+      if (!n || *n < 1 || *n > 1'000'000'000) return bad("expected 1-1000000000");
+      c.iso_max_triangles = *n;
+    } else if (a == "--iso-cache") {
+      auto sz = parse_size(v);
+      if (!sz) return bad("expected a size such as 256M or 2G");
+      c.iso_cache_bytes = *sz;
     } else {
       error = "unknown option '" + a + "' (see --help)";
       return std::nullopt;

@@ -184,6 +184,16 @@ Reply handle(const Request& req, const Context& ctx) {
   if (auto refused = check_framing(req)) return std::move(*refused);
   Reply r = route(req, ctx);
   r.close = r.close || !wants_keep_alive(req);
+  if (r.deferred) {
+    r.deferred = [job = std::move(r.deferred), close = r.close, head = req.method() == http::verb::head] {
+      Reply d = job();
+      d.close = d.close || close;
+      decorate(d.res, d.close);
+      if (head) d.res.body().clear();
+      return d;
+    };
+    return r;
+  }
   decorate(r.res, r.close);
   if (req.method() == http::verb::head) r.res.body().clear();  // Content-Length stays
   return r;

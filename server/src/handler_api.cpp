@@ -209,6 +209,7 @@ Reply dataset_reply(const Request& req, const std::vector<std::string>& seg, std
       return entity(req, Route::geometry, "model/gltf-binary", kRevalidate,
                     ServeBody::value_type::file_slice(d.geometry->file, 0, d.geometry->size), d.geometry->etag, true);
     }
+    if (what == "isosurface") return handle_isosurface(req, query, ctx, d);
     if (what == "index")
       return entity(req, Route::index, "application/octet-stream", kRevalidate,
                     ServeBody::value_type::bytes(d.index_bytes), d.index_etag, true);

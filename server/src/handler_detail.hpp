@@ -21,6 +21,10 @@ void finish_entity(const Request& req, Response& res, ServeBody::value_type body
 // True (and `res` set to 304) when If-None-Match matches `etag`: lets callers skip reading.
 bool not_modified(const Request& req, Response& res, const std::string& etag);
 
+// GET /api/datasets/{ds}/isosurface?quantity=&value=&lod=[&time=][&bounds=][&colorBy=]
+// (handler_iso.cpp).
+Reply handle_isosurface(const Request& req, std::string_view query, const Context& ctx, const Dataset& d);
+
 // GET /api/datasets[/...]: segments after "api".
 Reply handle_api(const Request& req, const std::vector<std::string>& seg, std::string_view query, const Context& ctx);
 

@@ -63,7 +63,8 @@ int serve(const srv::Config& cfg) {
 
   srv::TileCache cache(cfg.cache_bytes);
   srv::Metrics metrics;
-  srv::Shared shared(cfg, catalogs, cache, metrics, web ? &*web : nullptr, log.get());
+  srv::IsoService iso(cfg.iso_workers, cfg.iso_queue, cfg.iso_max_triangles, cfg.iso_cache_bytes);
+  srv::Shared shared(cfg, catalogs, cache, metrics, web ? &*web : nullptr, &iso, log.get());
 
   const int threads = cfg.threads > 0 ? cfg.threads : std::max(1u, std::thread::hardware_concurrency());
   // One io_context per thread, each run by that thread alone (concurrency hint 1 lets Asio
@@ -118,6 +119,7 @@ int serve(const srv::Config& cfg) {
   ioc.run();
   for (auto& t : pool) t.join();
   watcher.stop();
+  iso.stop();  // before the io_contexts go: a finished extraction posts its answer to one
   return 0;
 }
 

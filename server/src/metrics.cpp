@@ -18,6 +18,8 @@ std::string_view route_name(Route r) {
       return "index";
     case Route::pack:
       return "pack";
+    case Route::isosurface:
+      return "isosurface";
     case Route::healthz:
       return "healthz";
     case Route::metrics:

@@ -39,13 +39,15 @@ class SessionRegistry {
 };
 
 struct Shared {
-  Shared(const Config& c, const LiveCatalog& cat, TileCache& cache, Metrics& m, const StaticFiles* web, AccessLog* l)
-      : config(c), catalogs(cat), cache(cache), metrics(m), web(web), log(l) {}
+  Shared(const Config& c, const LiveCatalog& cat, TileCache& cache, Metrics& m, const StaticFiles* web, IsoService* iso,
+         AccessLog* l)
+      : config(c), catalogs(cat), cache(cache), metrics(m), web(web), iso(iso), log(l) {}
   const Config& config;
   const LiveCatalog& catalogs;  // each request takes the current snapshot
   TileCache& cache;
   Metrics& metrics;
   const StaticFiles* web;
+  IsoService* iso;  // iso-surface workers
   AccessLog* log = nullptr;  // nullptr: no access log
   SessionRegistry registry;
   std::atomic<bool> stopping{false};

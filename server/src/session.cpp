@@ -101,9 +101,28 @@ void Session::on_read(beast::error_code ec, size_t) {
   // The snapshot lives as long as this call; what the response still needs (file handles,
   // bytes) it holds itself, so a dataset replaced meanwhile finishes from its old files.
   const std::shared_ptr<const Catalog> catalog = shared_.catalogs.current();
-  Reply reply = handle(req, Context{*catalog, shared_.cache, shared_.metrics, shared_.web});
+  Reply reply = handle(req, Context{*catalog, shared_.cache, shared_.metrics, shared_.web, shared_.iso});
   if (!parser_->is_done()) reply.close = true;  // a body follows that we will not read
+  if (reply.deferred) return defer(std::move(reply), catalog);
   send(std::move(reply));
+}
+
+void Session::defer(Reply reply, std::shared_ptr<const Catalog> snapshot) {
+  const bool close = reply.close;
+  // The job reads the dataset of the snapshot the request was checked against: it keeps it.
+  auto job = [self = shared_from_this(), make = std::move(reply.deferred), close, snapshot = std::move(snapshot),
+              counters = reply.counters] {
+    Reply done = make();
+    done.close = done.close || close;
+    done.counters = counters;
+    net::post(self->stream_.get_executor(),
+              [self, done = std::move(done)]() mutable { self->send(std::move(done)); });
+  };
+  if (!shared_.iso || !shared_.iso->submit(std::move(job))) {
+    Reply busy = error_reply(http::status::service_unavailable, "iso-surface workers busy; retry later", 11, close);
+    busy.res.set(http::field::retry_after, "1");
+    send(std::move(busy));
+  }
 }
 
 namespace {

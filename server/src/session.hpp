@@ -28,6 +28,9 @@ class Session : public std::enable_shared_from_this<Session> {
   void do_read();
   void on_read(beast::error_code ec, size_t bytes);
   void send(Reply reply);
+  // Runs reply.deferred on the iso workers (keeping the catalog snapshot it was made from),
+  // then send()s its answer.
+  void defer(Reply reply, std::shared_ptr<const Catalog> snapshot);
   void write_some();
   void on_write(beast::error_code ec, size_t bytes);
   bool next_file_chunk();  // refills segment_ from the file body; false on a short read

@@ -23,6 +23,13 @@ struct Config {
   double timeout_s = 10;           // header read (incl. keep-alive idle) and write progress
   size_t max_header_bytes = 8192;  // request line + headers; over it: 431 (414 for the line)
   double shutdown_grace_s = 10;    // SIGTERM: in-flight responses get this long
+  // Iso-surfaces (/api/datasets/{ds}/isosurface): extraction threads apart from the I/O
+  // threads, requests waiting for one (more get 503), the triangle limit (an estimate or a
+  // surface over it gets 422) and the budget of the cache of finished files.
+  int iso_workers = 2;
+  size_t iso_queue = 16;
+  uint64_t iso_max_triangles = 10'000'000;
+  uint64_t iso_cache_bytes = 256ull << 20;
   bool help = false;
 };
 

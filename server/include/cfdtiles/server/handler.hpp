@@ -6,10 +6,12 @@
 #include <boost/beast/http/fields.hpp>
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/status.hpp>
+#include <functional>
 #include <string_view>
 
 #include "cfdtiles/server/body.hpp"
 #include "cfdtiles/server/catalog.hpp"
+#include "cfdtiles/server/iso_service.hpp"
 #include "cfdtiles/server/metrics.hpp"
 #include "cfdtiles/server/static_files.hpp"
 #include "cfdtiles/server/tile_cache.hpp"
@@ -27,6 +29,7 @@ struct Context {
   TileCache& cache;
   Metrics& metrics;
   const StaticFiles* web = nullptr;  // nullptr without --web
+  IsoService* iso = nullptr;         // nullptr: iso-surfaces are not served
 };
 
 struct Reply {
@@ -37,6 +40,10 @@ struct Reply {
   bool close = false;
   // The dataset the request was about (its counters for /metrics), or nullptr.
   std::shared_ptr<DatasetCounters> counters;
+  // Set when the answer takes long to make (an iso-surface not in the cache): `res` is then
+  // unused and the session runs `deferred` on ctx.iso's workers, off the I/O thread, and
+  // sends what it returns (complete, as handle() would have returned it).
+  std::function<Reply()> deferred;
 };
 
 Reply handle(const Request& req, const Context& ctx);

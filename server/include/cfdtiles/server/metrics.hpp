@@ -16,6 +16,7 @@ enum class Route : uint8_t {
   geometry,
   index,
   pack,
+  isosurface,
   healthz,
   metrics,
   static_file,
@@ -27,8 +28,8 @@ std::string_view route_name(Route r);
 
 class Metrics {
  public:
-  static constexpr std::array<int, 15> kStatuses = {200, 204, 206, 304, 400, 404, 405, 413,
-                                                    414, 416, 431, 500, 503, 505, 0 /* other */};
+  static constexpr std::array<int, 16> kStatuses = {200, 204, 206, 304, 400, 404, 405, 413,
+                                                    414, 416, 422, 431, 500, 503, 505, 0 /* other */};
   static constexpr std::array<double, 14> kBuckets = {0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.01,
                                                       0.025,  0.05,    0.1,    0.25,  0.5,    1.0,   2.5};
 
