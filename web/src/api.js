@@ -211,6 +211,41 @@ export function createApi(st) {
       const q = quantity();
       return st.analysis.histogram(bins, st.params, q.kind === 'vector' ? [0, q.max[3]] : [q.min, q.max]);
     },
+    /**
+     * What "download iso-surface" asks the server for: the current quantity (a vector: its
+     * magnitude), iso value and time, at the LoD most drawn regions have (ties: the finer;
+     * nothing drawn: the coarsest). {url, lod, quantity, value, time}; url null when the
+     * source cannot make iso-surfaces (a static host).
+     */
+    isosurfaceRequest(lod) {
+      const s = need();
+      if (lod === undefined) {
+        const byLod = s.stats().drawnByLod;
+        lod = 0;
+        for (let l = 1; l < byLod.length; l++) if (byLod[l] >= byLod[lod] && byLod[l] > 0) lod = l;
+      }
+      if (!(Number.isInteger(lod) && lod >= 0 && lod <= s.manifest.max_lod))
+        throw new Error(`isosurface: lod in 0..${s.manifest.max_lod}`);
+      const ask = {quantity: st.params.quantity, value: st.params.iso, lod, time: s.times[s.time]};
+      const url = s.source.isosurfaceUrl ? s.source.isosurfaceUrl(s.name, ask) : null;
+      return {...ask, url};
+    },
+    /** The iso-surface of isosurfaceRequest(lod) as a model/gltf-binary Blob (a promise). */
+    async isosurface(lod) {
+      const ask = api.isosurfaceRequest(lod);
+      if (!ask.url) throw new Error('isosurface: this data source (a static host) cannot make iso-surfaces; use cfdtiles-serve');
+      const res = await fetch(ask.url);
+      if (!res.ok) {
+        let detail = res.statusText;
+        try {
+          detail = (await res.json()).detail || detail;
+        } catch {
+          // not JSON: keep the status text
+        }
+        throw new Error(`isosurface: ${res.status} ${detail}`);
+      }
+      return res.blob();
+    },
     /** The picture with its legend as a PNG Blob (a promise). */
     screenshot() {
       need();

@@ -8,6 +8,8 @@
 //                                meta (shape, encoding, shuffle, min, max) is given when the source
 //                                knows it up front; otherwise the worker reads the X-Tile-* headers
 //   geometryUrl(name)         -> URL of the GLB wall patches, or null
+//   isosurfaceUrl(name, ask)  -> URL of an iso-surface as binary glTF; ask: {quantity, value,
+//                                lod, time?, colorBy?}. Only the server source has it.
 //
 // createServerSource() talks to cfdtiles-serve's HTTP API. A static-host source (manifest.json +
 // tiles.idx + Range requests into tiles.pack, docs/dataset-format.md) fits the same shape: its
@@ -73,6 +75,13 @@ export function createServerSource(base = '') {
     },
     geometryUrl(name) {
       return `${ds(name)}/geometry`;
+    },
+    /** The server's iso-surface as binary glTF (cfdtiles-serve makes it; a static host cannot). */
+    isosurfaceUrl(name, {quantity, value, lod, time, colorBy}) {
+      const q = new URLSearchParams({quantity, value: String(value), lod: String(lod)});
+      if (time !== undefined && time !== null) q.set('time', time);
+      if (colorBy) q.set('colorBy', colorBy);
+      return `${ds(name)}/isosurface?${q}`;
     },
   };
 }

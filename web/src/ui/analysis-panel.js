@@ -2,8 +2,10 @@
 // picture) and a results box over the view. Probe: a click reads the value under the cursor.
 // Line: two clicks, then the values along the segment as a plot (distance, value with units, the
 // LoD used along the way) with a CSV download. Histogram: the drawn measured voxels over the
-// quantity's range, the colour range shaded; dragging across it sets the colour range. Everything
-// goes through window.cfdtiles (api), so a script can do the same.
+// quantity's range, the colour range shaded; dragging across it sets the colour range. The
+// picture as PNG, and the server's iso-surface of the current quantity, iso value, time and
+// drawn LoD as binary glTF. Everything goes through window.cfdtiles (api), so a script can do
+// the same.
 
 const SVG = 'http://www.w3.org/2000/svg';
 const W = 320;
@@ -161,6 +163,11 @@ export function createAnalysisUi(api, {root, gui}) {
   }).catch(failed)}, 'histogram').name('histogram');
   folder.add({save: () => api.screenshot().then((b) => download(`${fileStem(api.getState())}.png`, b)).catch(failed)}, 'save')
       .name('save picture (PNG)');
+  folder.add({iso: () => Promise.resolve().then(async () => {
+    const ask = api.isosurfaceRequest();
+    const glb = await api.isosurface(ask.lod);
+    download(`${fileStem(api.getState())}-iso${ask.value}-lod${ask.lod}.glb`, glb);
+  }).catch(failed)}, 'iso').name('download iso-surface (glTF)');
 
   const describe = (hit) => `${hit.quantity} = ${fmt(hit.value)} ${hit.units}\n` +
       `at x ${hit.position[0]}\n   y ${hit.position[1]}\n   z ${hit.position[2]}\n` +

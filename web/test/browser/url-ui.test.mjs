@@ -1,12 +1,14 @@
-// The view in the URL, the saved picture and the analysis tools' page controls, in the real
-// client (headless Chromium, cfdtiles-serve; a cfdtiles-synth case at a UTM offset with 3 times).
+// The view in the URL, the saved picture, the analysis tools' page controls and the iso-surface
+// download, in the real client (headless Chromium, cfdtiles-serve; a cfdtiles-synth case at a UTM offset with 3 times).
 // Skips (with the reason) when the binaries or the browser are missing.
 import assert from 'node:assert/strict';
+import {createRequire} from 'node:module';
 import {after, before, describe, it} from 'node:test';
 
 import {decodePng} from './png.mjs';
 import {launchBrowser, makeDataset, missingPrerequisites, startServer} from './launch.mjs';
 
+const validator = createRequire(import.meta.url)('gltf-validator');
 const why = missingPrerequisites();
 if (why) console.log(`# browser tests skipped: ${why}`);
 
@@ -184,6 +186,38 @@ describe('URL state, picture and analysis controls (headless Chromium)', {skip: 
     // The plot spans 48 .. 312 of 320 px: 35 % and 60 % of the box are these fractions of the range.
     const at = (f) => (f * 320 - 48) / (320 - 56);
     assert.ok(Math.abs(frac(a) - at(0.35)) < 0.02 && Math.abs(frac(b) - at(0.6)) < 0.02, `range ${a} .. ${b}`);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+  it("the iso-surface button downloads the server's glTF of the quantity, iso value, time and drawn LoD", async () => {
+    const {page, errors} = await open(`${server.url}?dataset=utm&quantity=p&mode=iso`);
+    const time = (await page.evaluate(() => window.cfdtiles.getState())).times[1];
+    await page.evaluate((t) => window.cfdtiles.setTime(t), time);
+    await page.evaluate(() => window.cfdtiles.ready());
+    const state = await page.evaluate(() => window.cfdtiles.getState());
+    const {drawnByLod} = await page.evaluate(() => window.cfdtiles.stats());
+    let lod = 0;  // the LoD most drawn regions have, ties the finer
+    drawnByLod.forEach((n, l) => {
+      if (n > 0 && n >= drawnByLod[lod]) lod = l;
+    });
+    const ask = await page.evaluate(() => window.cfdtiles.isosurfaceRequest());
+    assert.deepEqual({quantity: ask.quantity, value: ask.value, lod: ask.lod, time: ask.time},
+                     {quantity: 'p', value: state.params.iso, lod, time});
+    const [download] = await Promise.all([page.waitForEvent('download'), page.evaluate(() => {
+      const c = [...document.querySelectorAll('.lil-controller')].find((e) => e.textContent.trim() === 'download iso-surface (glTF)');
+      c.querySelector('button').click();
+    })]);
+    assert.match(download.suggestedFilename(), /\.glb$/);
+    const bytes = Buffer.concat(await (await download.createReadStream()).toArray());
+    const direct = Buffer.from(await (await fetch(new URL(ask.url, server.url))).arrayBuffer());
+    assert.ok(bytes.equals(direct), 'the bytes the server gives for the request');
+    assert.equal(bytes.toString('latin1', 0, 4), 'glTF');
+    const json = JSON.parse(bytes.toString('utf8', 20, 20 + bytes.readUInt32LE(12)));
+    assert.deepEqual(json.nodes[0].extras, {quantity: 'p', value: state.params.iso, lod, time});
+    assert.ok(json.meshes && json.meshes[0].primitives.length === 1, 'a surface');
+    assert.ok(Math.abs(json.nodes[0].translation[0] - 512345.678) < 1000, 'the origin in the translation');
+    const report = await validator.validateBytes(new Uint8Array(bytes));
+    assert.equal(report.issues.numErrors + report.issues.numWarnings, 0, JSON.stringify(report.issues.messages));
     assert.deepEqual(errors, []);
     await page.close();
   });
