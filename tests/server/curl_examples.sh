@@ -43,6 +43,8 @@ n=$(curl -s "$base/api/datasets/wind/tiles/0/p/2?format=raw" | wc -c)
 curl -sI "$base/api/datasets/wind/tiles/0/U/2" | has '^X-Tile-Shape: 6,6,6,3' || fail "HEAD X-Tile-Shape"
 # A byte range of the geometry (the GLB magic)
 [[ $(curl -s -r 0-3 "$base/api/datasets/wind/geometry") == glTF ]] || fail "Range on geometry"
+# An iso-surface as binary glTF (the GLB magic)
+[[ $(curl -s "$base/api/datasets/wind/isosurface?quantity=p&value=0&lod=2" | head -c 4) == glTF ]] || fail "isosurface"
 # Liveness and Prometheus metrics
 [[ $(curl -s "$base/healthz") == ok ]] || fail "healthz"
 curl -s "$base/metrics" | has '^cfdtiles_requests_total{route="tile",status="200"}' || fail "metrics"
