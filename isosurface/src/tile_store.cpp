@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cfdtiles/codec.hpp"
+#include "cfdtiles/hash.hpp"
 
 namespace cfdtiles::iso {
 
@@ -42,6 +43,10 @@ bool TileStore::fill(int64_t region, std::string& error) {
   std::vector<float> decoded;
   if (pack_.read(*e, frame) != std::errc()) {
     error = "tiles.pack: short read of " + what;
+    return false;
+  }
+  if (xxh64(frame) != e->hash) {  // a frame that decodes can still be damaged
+    error = "tiles.pack: " + what + " does not match its index hash";
     return false;
   }
   const std::errc ec = decode_tile(frame, e->raw_size, static_cast<Encoding>(e->encoding),

@@ -109,6 +109,7 @@ void Session::on_read(beast::error_code ec, size_t) {
 
 void Session::defer(Reply reply, std::shared_ptr<const Catalog> snapshot) {
   const bool close = reply.close;
+  const unsigned version = reply.res.version();
   // The job reads the dataset of the snapshot the request was checked against: it keeps it.
   auto job = [self = shared_from_this(), make = std::move(reply.deferred), close, snapshot = std::move(snapshot),
               counters = reply.counters] {
@@ -119,7 +120,7 @@ void Session::defer(Reply reply, std::shared_ptr<const Catalog> snapshot) {
               [self, done = std::move(done)]() mutable { self->send(std::move(done)); });
   };
   if (!shared_.iso || !shared_.iso->submit(std::move(job))) {
-    Reply busy = error_reply(http::status::service_unavailable, "iso-surface workers busy; retry later", 11, close);
+    Reply busy = error_reply(http::status::service_unavailable, "iso-surface workers busy; retry later", version, close);
     busy.res.set(http::field::retry_after, "1");
     send(std::move(busy));
   }

@@ -173,9 +173,11 @@ TEST(IsoServerLimits, OverTheTriangleLimitIs422AndBusyWorkersAre503) {
   const auto rb = b.read_response(false, 30000), ra = a.read_response(false, 30000);
   ASSERT_TRUE(ra);
   ASSERT_TRUE(rb);
-  EXPECT_EQ(ra->status, 200) << ra->body.substr(0, 200);
-  EXPECT_EQ(rb->status, 503) << rb->body.substr(0, 200);
-  EXPECT_EQ(rb->header("retry-after"), "1");
+  // Whichever the server read first is made; the other is refused.
+  const auto& refused = ra->status == 503 ? *ra : *rb;
+  EXPECT_EQ(std::min(ra->status, rb->status), 200) << ra->body.substr(0, 200) << rb->body.substr(0, 200);
+  EXPECT_EQ(refused.status, 503) << refused.body.substr(0, 200);
+  EXPECT_EQ(refused.header("retry-after"), "1");
 }
 
 }  // namespace

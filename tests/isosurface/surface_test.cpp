@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "cfdtiles/isosurface/iso_glb.hpp"
 #include "iso_testkit.hpp"
@@ -249,6 +250,35 @@ TEST(IsoSeams, SurfaceIsOpenOnlyNextToARegionWithoutData) {
         EXPECT_GE(x, hole.min[a] - h - 1e-4);
         EXPECT_LE(x, hole.max[a] + h + 1e-4);
       }
+}
+
+}  // namespace
+}  // namespace cfdtiles::iso
+
+namespace cfdtiles::iso {
+namespace {
+
+// A tile whose bytes were changed after the build: the extraction stops and names it.
+TEST(IsoDamage, ChangedTileBytesAreReportedNotMeshed) {
+  testing::TempDir tmp;
+  FieldCase c = sphere_case();
+  c.max_lod = 2;
+  testing::build_field(c, tmp.path() / "ds");
+  {
+    std::fstream f(tmp.path() / "ds" / "tiles.pack", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(0, std::ios::end);
+    const auto size = static_cast<std::streamoff>(f.tellg());
+    for (std::streamoff at = 100; at < size; at += 997) {
+      f.seekp(at);
+      f.put('\x5a');
+    }
+  }
+  const auto d = testing::open_dataset(tmp.path() / "ds");
+  ExtractOptions o;
+  const ExtractResult r = extract(d.manifest, d.pack, testing::resolved(d.manifest, "p", kRadius, 2), o);
+  EXPECT_EQ(r.status, ExtractStatus::damaged);
+  EXPECT_NE(r.error.find("tile "), std::string::npos) << r.error;
+  EXPECT_TRUE(r.mesh.indices.empty());
 }
 
 }  // namespace

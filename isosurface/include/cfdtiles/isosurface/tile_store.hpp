@@ -23,7 +23,7 @@ class TileStore {
   // Regions that have a slot but no values yet.
   std::vector<int64_t> unfilled() const;
   // Decodes the region's tile into its slot; false + error naming the tile when it is
-  // missing from the index or does not decode.
+  // missing from the index, fails its index hash or does not decode.
   bool fill(int64_t region, std::string& error);
   // The region's voxels (n^3 floats), nullptr when it has no slot or no values.
   const float* voxels(int64_t region) const;
