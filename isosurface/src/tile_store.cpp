@@ -49,11 +49,15 @@ bool TileStore::fill(int64_t region, std::string& error) {
     error = "tiles.pack: " + what + " does not match its index hash";
     return false;
   }
-  const std::errc ec = decode_tile(frame, e->raw_size, static_cast<Encoding>(e->encoding),
+  const DecodeResult decode = decode_tile(frame, e->raw_size, static_cast<Encoding>(e->encoding),
                                    (e->flags & kEntryShuffled) != 0, e->min, e->max, decoded);
   const int64_t n = int64_t{1} << lod_, edge = tile_edge(lod_, m_.halo);
   const auto c = static_cast<size_t>(components_);
-  if (ec != std::errc() || decoded.size() != static_cast<size_t>(edge * edge * edge) * c) {
+  if (!decode.ok()) {
+    error = "tiles.pack: " + what + " does not decode (" + decode.check + ")";
+    return false;
+  }
+  if (decoded.size() != static_cast<size_t>(edge * edge * edge) * c) {
     error = "tiles.pack: " + what + " does not decode to " + std::to_string(edge) + "^3 x " + std::to_string(c) +
             " values";
     return false;

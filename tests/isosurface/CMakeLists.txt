@@ -9,13 +9,11 @@ target_include_directories(cfdtiles_iso_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 
 cfdtiles_add_gtest(iso_test request_test.cpp surface_test.cpp vtk_test.cpp)
 target_link_libraries(iso_test PRIVATE cfdtiles_iso_testkit)
-if(TARGET cfdtiles-preprocess)
-  cfdtiles_add_gtest(iso_cli_test cli_test.cpp)
-  target_link_libraries(iso_cli_test PRIVATE cfdtiles_iso_testkit)
-  add_dependencies(iso_cli_test cfdtiles-preprocess)
-endif()
-if(TARGET cfdtiles-serve AND TARGET cfdtiles-preprocess)
-  cfdtiles_add_gtest(iso_server_test server_test.cpp)
-  target_link_libraries(iso_server_test PRIVATE cfdtiles_iso_testkit cfdtiles_server_testkit)
-  add_dependencies(iso_server_test cfdtiles-serve cfdtiles-preprocess)
-endif()
+
+cfdtiles_add_gtest(iso_cli_test cli_test.cpp)
+target_link_libraries(iso_cli_test PRIVATE cfdtiles_iso_testkit)
+add_dependencies(iso_cli_test cfdtiles-preprocess)
+
+cfdtiles_add_gtest(iso_server_test server_test.cpp)
+target_link_libraries(iso_server_test PRIVATE cfdtiles_iso_testkit cfdtiles_server_testkit)
+add_dependencies(iso_server_test cfdtiles-serve cfdtiles-preprocess)
