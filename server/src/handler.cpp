@@ -163,7 +163,7 @@ Reply route(const Request& req, const Context& ctx) {
 }  // namespace
 
 Reply error_reply(http::status status, std::string_view detail, unsigned version, bool close,
-                  std::string_view extra_members) {
+                  const nlohmann::ordered_json& extra) {
   Reply r;
   r.route = Route::error;
   r.close = close;
@@ -171,9 +171,11 @@ Reply error_reply(http::status status, std::string_view detail, unsigned version
   r.res.result(status);
   r.res.set(http::field::content_type, "application/json");
   r.res.set(http::field::cache_control, "no-store");
-  std::string body = "{\"error\": \"" + json_escape(std::string_view(http::obsolete_reason(status))) +
-                     "\", \"detail\": \"" + json_escape(detail) + "\"" +
-                     (extra_members.empty() ? std::string() : ", " + std::string(extra_members)) + "}\n";
+  nlohmann::ordered_json doc = {{"error", std::string(http::obsolete_reason(status))},
+                                {"detail", std::string(detail)}};
+  if (extra.is_object()) doc.update(extra);
+  // Bytes that are not UTF-8 (a request path, a file name) are replaced, never an exception.
+  std::string body = doc.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
   r.res.body() = ServeBody::value_type::text(std::move(body));
   r.res.content_length(r.res.body().size);
   decorate(r.res, close);

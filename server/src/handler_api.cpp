@@ -35,14 +35,11 @@ Reply bad_request(const Request& req, std::string detail) {
 
 // 404 naming the dataset's times, in the detail and as a "times" array.
 Reply time_not_found(const Request& req, const Dataset& d, const std::string& asked) {
-  std::string list, array;
-  for (const std::string& t : d.manifest.times) {
-    list += (list.empty() ? "" : " ") + t;
-    array += (array.empty() ? "\"" : ", \"") + json_escape(t) + "\"";
-  }
+  std::string list;
+  for (const std::string& t : d.manifest.times) list += (list.empty() ? "" : " ") + t;
   return error_reply(http::status::not_found,
                      "dataset " + d.name + " has no time '" + asked + "'; times: " + list, req.version(), false,
-                     "\"times\": [" + array + "]");
+                     {{"times", d.manifest.times}});
 }
 
 // Shortest text that reads back as exactly `v` (and much cheaper than printf's %.17g).

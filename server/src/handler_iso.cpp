@@ -31,7 +31,7 @@ const char* param_name(iso::IsoParam p) {
 // 400 whose detail starts with the parameter's name, also given as "parameter".
 Reply bad_param(const Request& req, std::string_view name, const std::string& why) {
   return error_reply(http::status::bad_request, std::string(name) + ": " + why, req.version(), false,
-                     "\"parameter\": \"" + std::string(name) + "\"");
+                     {{"parameter", std::string(name)}});
 }
 
 Reply too_many(const Request& req, uint64_t triangles, uint64_t limit, bool estimate) {
@@ -39,9 +39,7 @@ Reply too_many(const Request& req, uint64_t triangles, uint64_t limit, bool esti
   return error_reply(http::status::unprocessable_entity,
                      "the surface has " + what + std::to_string(triangles) + " triangles, over the server's limit of " +
                          std::to_string(limit) + "; ask for a coarser lod or smaller bounds",
-                     req.version(), false,
-                     std::string(estimate ? "\"estimate\": " : "\"atLeast\": ") + std::to_string(triangles) +
-                         ", \"limit\": " + std::to_string(limit));
+                     req.version(), false, {{estimate ? "estimate" : "atLeast", triangles}, {"limit", limit}});
 }
 
 // A query value percent-decoded; nullopt when the escape is bad.

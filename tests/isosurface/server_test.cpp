@@ -110,8 +110,8 @@ TEST_F(IsoServer, BadParametersAre400NamingTheParameter) {
     ASSERT_TRUE(r) << query;
     EXPECT_EQ(r->status, 400) << query << " " << r->body;
     EXPECT_EQ(r->header("content-type"), "application/json");
-    EXPECT_NE(r->body.find("\"parameter\": \"" + param + "\""), std::string::npos) << query << " " << r->body;
-    EXPECT_NE(r->body.find("\"detail\": \"" + param + ": "), std::string::npos) << query << " " << r->body;
+    EXPECT_NE(r->body.find("\"parameter\":\"" + param + "\""), std::string::npos) << query << " " << r->body;
+    EXPECT_NE(r->body.find("\"detail\":\"" + param + ": "), std::string::npos) << query << " " << r->body;
   }
   const auto missing = http_get(port(), "/api/datasets/nods/isosurface?quantity=p&value=1&lod=1");
   ASSERT_TRUE(missing);
@@ -163,8 +163,8 @@ TEST(IsoServerLimits, OverTheTriangleLimitIs422AndBusyWorkersAre503) {
   const auto over = http_get(strict.port(), "/api/datasets/ds/isosurface?quantity=p&value=0.1&lod=4");
   ASSERT_TRUE(over);
   EXPECT_EQ(over->status, 422) << over->body;
-  EXPECT_NE(over->body.find("\"estimate\": 32768"), std::string::npos) << over->body;
-  EXPECT_NE(over->body.find("\"limit\": 1000"), std::string::npos) << over->body;
+  EXPECT_NE(over->body.find("\"estimate\":32768"), std::string::npos) << over->body;
+  EXPECT_NE(over->body.find("\"limit\":1000"), std::string::npos) << over->body;
   // Busy: one worker, no queue; a second extraction while the first runs gets 503.
   Connection a(server.port()), b(server.port());
   ASSERT_TRUE(a.send("GET /api/datasets/ds/isosurface?quantity=p&value=0.2&lod=4 HTTP/1.1\r\nHost: x\r\n\r\n"));

@@ -49,7 +49,7 @@ curl -sI "$base/api/datasets/wind/tiles/0/U/2" | has '^X-Tile-Shape: 6,6,6,3' ||
 [[ $(curl -s "$base/healthz") == ok ]] || fail "healthz"
 curl -s "$base/metrics" | has '^cfdtiles_requests_total{route="tile",status="200"}' || fail "metrics"
 # Errors are JSON
-curl -s "$base/api/datasets/wind/tiles/x/p/0" | has '"error": "Bad Request"' || fail "JSON error"
+curl -s "$base/api/datasets/wind/tiles/x/p/0" | has '"error":"Bad Request"' || fail "JSON error"
 # Times: the names in the manifest, a tile of one time, its ETag and X-Tile-Time, a time not there
 curl -s "$base/api/datasets/wind" | python3 -c 'import json,sys; print(json.load(sys.stdin)["times"])' |
   has "\['0', '0.01', '0.02'\]" || fail "manifest times"

@@ -214,6 +214,12 @@ TEST_F(HandlerTest, IdsCheckedAgainstTheManifest) {
   const auto j = nlohmann::json::parse(body_of(e.res));
   EXPECT_EQ(j["error"], "Bad Request");
   EXPECT_NE(j["detail"].get<std::string>().find("region"), std::string::npos);
+  // A name that is not UTF-8 still gives a JSON document (the bad bytes replaced).
+  Reply odd = get("/api/datasets/%ff%fe");
+  EXPECT_EQ(odd.res.result_int(), 404u);
+  const auto k = nlohmann::json::parse(body_of(odd.res));
+  EXPECT_EQ(k["error"], "Not Found");
+  EXPECT_NE(k["detail"].get<std::string>().find("\xEF\xBF\xBD"), std::string::npos) << k["detail"];
 }
 
 // Several times: ?time=NAME picks the time by its manifest name, no time means the first, a

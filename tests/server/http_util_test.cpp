@@ -77,7 +77,6 @@ TEST(ETag, IfNoneMatchLists) {
   EXPECT_EQ(quoted_etag(0xabcull), "\"0000000000000abc\"");
 }
 
-TEST(Json, EscapesEverythingUnsafe) { EXPECT_EQ(json_escape("a\"b\\c\n\x01\xff"), "a\\\"b\\\\c\\n\\u0001\\u00ff"); }
 
 TEST(HttpDate, ImfFixdate) { EXPECT_EQ(http_date(784111777), "Sun, 06 Nov 1994 08:49:37 GMT"); }
 

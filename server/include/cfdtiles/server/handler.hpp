@@ -7,6 +7,7 @@
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/status.hpp>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string_view>
 
 #include "cfdtiles/server/body.hpp"
@@ -48,10 +49,10 @@ struct Reply {
 
 Reply handle(const Request& req, const Context& ctx);
 
-// A JSON error document {"error": <reason phrase>, "detail": ...[, extra_members]}; also
-// used by the session for requests the parser refused (431, 414, 400) before there was a
-// Request. extra_members: more members as JSON text ("\"times\": [...]"), or empty.
+// A JSON error document {"error": <reason phrase>, "detail": ...} plus the members of `extra`
+// (an object, or null for none); also used by the session for requests the parser refused
+// (431, 414, 400) before there was a Request.
 Reply error_reply(boost::beast::http::status status, std::string_view detail, unsigned version, bool close,
-                  std::string_view extra_members = {});
+                  const nlohmann::ordered_json& extra = nullptr);
 
 }  // namespace cfdtiles::server

@@ -47,7 +47,6 @@ std::string hex64(uint64_t v);                                         // 16 low
 std::string quoted_etag(uint64_t hash, std::string_view suffix = {});  // "\"<hex64><suffix>\""
 std::string etag_pair(uint64_t a, uint64_t b);                         // "\"<hex64 a>-<hex64 b>\""
 std::string http_date(std::time_t t);                                  // IMF-fixdate: "Sun, 06 Nov 1994 08:49:37 GMT"
-std::string json_escape(std::string_view s);  // the characters between the quotes of a JSON string
 
 // Parses a non-negative decimal integer that fills all of `s` (std::from_chars: no sign,
 // no spaces, no leading '+', overflow refused).
