@@ -248,10 +248,10 @@ void build_time(const CellSource& cells, size_t t, const std::string& name, Seri
   store.reset();
   remove_buckets(*s.scratch, cells.piece_count(), *s.parts);
   // The heap the time's passes freed stays with the allocator, fragmented: the next time's
-  // passes then take more, up to a steady state (measured +26-35 % of one time's peak).
-  // Handing it back (malloc_trim) costs its page faults again at every time (+45 % CPU per
-  // time on the 1 M-cell bench), so it is done only when the held memory is over half the
-  // budget, where that growth could pass the budget.
+  // passes then take more, up to a steady state. Handing it back (malloc_trim) costs its page
+  // faults again at every time (docs/performance.md, "Figures behind design choices"), so it
+  // is done only when the held memory is over half the budget, where that growth could pass
+  // the budget.
   if (current_rss_bytes() > o.memory_budget / 2) ::malloc_trim(0);
   series.add_time(name, bins.min, bins.max, bins.invalid, std::move(tiles.regions));
   r.tiles += tiles.tiles;

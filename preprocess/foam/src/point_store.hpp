@@ -7,9 +7,8 @@
 // touched since the last drop exceed budget/8 they are all dropped (MADV_DONTNEED), which keeps
 // RSS bounded even for boundary faces, whose points lie all over the file. Pages are counted in
 // aligned 2 MiB blocks: a read fault maps the cached pages around it too, and a recent kernel
-// maps the whole large folio the page lies in (up to 2 MiB, aligned in the file; measured on
-// Linux 6.18: 64 KiB blocks, the fault-around window, let the map reach 67 MiB of RSS against
-// a 16 MiB cap on a 7.9 M-cell case).
+// maps the whole large folio the page lies in (up to 2 MiB, aligned in the file; smaller
+// blocks let the map pass its cap: docs/performance.md, "Figures behind design choices").
 #include <cstdint>
 #include <filesystem>
 #include <glm/vec3.hpp>
