@@ -61,7 +61,7 @@ e1=$(curl -sI "$base/api/datasets/wind/tiles/0/p/2?time=0.01" | tr -d '\r' | sed
 e2=$(curl -sI "$base/api/datasets/wind/tiles/0/p/2?time=0.02" | tr -d '\r' | sed -n 's/^[Ee][Tt]ag: //p')
 [[ -n $e1 && $e1 != "$e2" ]] || fail "ETags of two times: '$e1' '$e2'"
 curl -sI "$base/api/datasets/wind/tiles/0/p/2?time=0.02" | has '^X-Tile-Time: 0.02' || fail "X-Tile-Time"
-curl -s "$base/api/datasets/wind/tiles/0/p/2?time=9" | has '"times": \["0", "0.01", "0.02"\]' || fail "404 times"
+curl -s "$base/api/datasets/wind/tiles/0/p/2?time=9" | has '"times":\["0","0.01","0.02"\]' || fail "404 times"
 
 kill -TERM "$pid"
 wait "$pid" || fail "exit status $? after SIGTERM"
