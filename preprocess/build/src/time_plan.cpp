@@ -18,7 +18,10 @@ std::string incomplete(const foam::Case& c, const std::string& t,
     if (!std::filesystem::is_directory(piece.root() / t, ec))
       return "no time folder " + (piece.root() / t).string();
     const auto there = piece.fields(t);
-    for (const auto& [name, cls] : fields) {
+    for (const auto& field : fields) {
+      // References by name: clang 14 cannot capture a structured binding in a lambda.
+      const std::string& name = field.first;
+      const std::string& cls = field.second;
       auto it = std::find_if(there.begin(), there.end(), [&](const foam::FieldInfo& g) { return g.name == name; });
       if (it == there.end()) return "no field " + name + " in " + (piece.root() / t).string();
       if (it->cls != cls)

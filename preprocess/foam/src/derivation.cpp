@@ -59,7 +59,7 @@ struct Derivation::Impl {
   std::vector<Input> inputs;
   std::vector<std::pair<size_t, int>> request_input;  // [request]: (input, limiter index or -1)
   mutable std::vector<PieceState> pieces;
-  std::string time;  // the prepared time
+  std::string prepared_time;
   bool decomposed_done = false;  // every piece's geometry and exports computed
 
   Impl(const Case& cs, std::vector<DeriveRequest> r) : c(cs), requests(std::move(r)) {
@@ -308,7 +308,7 @@ void Derivation::prepare(const std::string& time, const DeriveOptions& opt,
   d.opt = opt;
   if (d.opt.threads == 0) d.opt.threads = std::max(1u, std::thread::hardware_concurrency());
   d.check_inputs(time);
-  d.time = time;
+  d.prepared_time = time;
   if (!d.c.decomposed()) return;
   if (!d.decomposed_done) {
     int64_t done = 0;
@@ -320,7 +320,7 @@ void Derivation::prepare(const std::string& time, const DeriveOptions& opt,
 
 std::unique_ptr<DerivedCells> Derivation::open(size_t piece, const std::string& time, const DeriveOptions& opt) const {
   Impl& d = *impl_;
-  if (d.time != time) throw FoamError("derived quantities of time " + time + " opened before that time was prepared");
+  if (d.prepared_time != time) throw FoamError("derived quantities of time " + time + " opened before that time was prepared");
   DeriveOptions o = opt;
   if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
   Impl::PieceState& ps = d.pieces.at(piece);
