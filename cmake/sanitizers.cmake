@@ -2,6 +2,11 @@
 if(CFDTILES_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC's manual: -fsanitize=address makes -Wmaybe-uninitialized give false positives (GCC 12
+  # reports them inside libstdc++'s <regex> as soon as it is used); the normal build keeps it.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 if(CFDTILES_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
