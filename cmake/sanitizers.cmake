@@ -2,8 +2,9 @@
 if(CFDTILES_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  # GCC's manual: -fsanitize=address makes -Wmaybe-uninitialized give false positives (GCC 12
-  # reports them inside libstdc++'s <regex> as soon as it is used); the normal build keeps it.
+  # With -fsanitize=address, GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s <regex>
+  # (std::function moved in its automaton), which is not our code nor a real use of an
+  # uninitialised value; the normal build keeps the warning.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
   endif()
