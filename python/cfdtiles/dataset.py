@@ -154,10 +154,9 @@ class Dataset:
         h = self.halo
         n = (1 << lod) + 2 * h
         lo_box, hi_box = self.grid.region_box(np.int64(region))
-        if interpolation == "nearest":
-            v = self.grid.voxel_of(region, lod, p) + h
-            return values[(v[:, 2] * n + v[:, 1]) * n + v[:, 0]].astype(np.float64)
         nearest = self.grid.voxel_of(region, lod, p) + h
+        if interpolation == "nearest":
+            return values[(nearest[:, 2] * n + nearest[:, 1]) * n + nearest[:, 0]].astype(np.float64)
         length = hi_box - lo_box
         flat = ~(length > 0)
         with np.errstate(invalid="ignore", divide="ignore"):

@@ -12,6 +12,7 @@ import urllib.request
 
 from . import format as fmt
 from .errors import DatasetError
+from .xxh64 import xxh64
 
 TIMEOUT_S = 60
 
@@ -67,8 +68,6 @@ class DirectorySource:
             raise DatasetError(f"{idx_path}: does not belong to {pack_path} (pack size or tile count differ)")
         if count != self._dense.count:
             raise DatasetError(f"{idx_path}: {count} entries, the manifest asks for {self._dense.count}")
-        from .xxh64 import xxh64
-
         if xxh64(memoryview(index)[fmt.HEADER_BYTES:]) != entries_hash:
             raise DatasetError(f"{idx_path}: the entries do not match their checksum (XXH64)")
         self._index = index
