@@ -4,6 +4,7 @@
 
 #include "cfdtiles/codec.hpp"
 #include "cfdtiles/hash.hpp"
+#include "cfdtiles/tile_decode.hpp"
 
 namespace cfdtiles::iso {
 
@@ -39,18 +40,9 @@ bool TileStore::fill(int64_t region, std::string& error) {
     error = "tiles.idx: no " + what;
     return false;
   }
-  std::vector<uint8_t> frame;
   std::vector<float> decoded;
-  if (pack_.read(*e, frame) != std::errc()) {
-    error = "tiles.pack: short read of " + what;
-    return false;
-  }
-  if (xxh64(frame) != e->hash) {  // a frame that decodes can still be damaged
-    error = "tiles.pack: " + what + " does not match its index hash";
-    return false;
-  }
-  const DecodeResult decode = decode_tile(frame, e->raw_size, static_cast<Encoding>(e->encoding),
-                                   (e->flags & kEntryShuffled) != 0, e->min, e->max, decoded);
+  // Reads the frame (and a predicted tile's parents and flags), each checked against its hash.
+  const DecodeResult decode = decode_values(pack_, m_, *e, decoded);
   const int64_t n = int64_t{1} << lod_, edge = tile_edge(lod_, m_.halo);
   const auto c = static_cast<size_t>(components_);
   if (!decode.ok()) {

@@ -52,6 +52,7 @@ void parse_shape(const Args& a, BuildOptions& o, bool required) {
     o.encoding = *enc;
   }
   o.shuffle = a.flag("shuffle") && !a.flag("no-shuffle");
+  o.predict = !a.flag("no-predict");
   o.zstd_level = static_cast<int>(a.get_int("zstd-level").value_or(3));
   if (o.zstd_level < 1 || o.zstd_level > 22) throw UsageError("option --zstd-level: must be 1..22");
   o.centres = a.get_or("centres", "openfoam");
@@ -102,6 +103,7 @@ void take_from_dataset(const Args& a, const Manifest& m, BuildOptions& o, TimeRe
   o.halo = m.halo;
   o.encoding = first.encoding;
   o.shuffle = first.shuffle;
+  o.predict = first.predicted;
   o.centres = centres;
   o.weights = weights;
   o.grad_scheme = grad_scheme;

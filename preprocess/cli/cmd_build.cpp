@@ -60,6 +60,9 @@ const char* kUsage =
     "  --shuffle             byte-shuffle values before zstd (off by default: on real\n"
     "                        tiles it made packs ~20% larger, windAroundBuildings f32/q16);\n"
     "  --no-shuffle          the default, stated explicitly\n"
+    "  --no-predict          store every voxel of every tile (format version 1's tiles); by\n"
+    "                        default a tile of LoD >= 1 stores only what its parent tile and\n"
+    "                        flags do not say (lossless; about half the bytes)\n"
     "  --zstd-level K        1..22 (default 3)\n"
     "  --halo 0|1            one-voxel halo copied from neighbouring regions (default 1)\n"
     "  --centres openfoam|vertex  cell centre definition (default openfoam)\n"
@@ -120,7 +123,7 @@ int run(std::span<const std::string> argv) {
   Args a(argv,
          {"region-size", "max-lod", "fields", "time", "times", "memory-budget", "threads", "encoding", "halo",
           "zstd-level", "bounds", "centres", "temp-dir", "weights", "grad-scheme"},
-         {"shuffle", "no-shuffle", "force", "skip-invalid", "skip-incomplete-times", "append", "quiet"});
+         {"shuffle", "no-shuffle", "no-predict", "force", "skip-invalid", "skip-incomplete-times", "append", "quiet"});
   BuildCommand cmd = parse_build_command(a);
   const BuildOptions& o = cmd.options;
 

@@ -44,8 +44,8 @@ class Dataset:
     def __init__(self, source, cache_bytes=256 << 20):
         self._source = source
         m = source.manifest
-        if m.get("format") != "cfdtiles-dataset" or m.get("version") != fmt.VERSION:
-            raise DatasetError(f"{source.what}: not a cfdtiles dataset of version {fmt.VERSION}")
+        if m.get("format") != "cfdtiles-dataset" or m.get("version") not in fmt.VERSIONS:
+            raise DatasetError(f"{source.what}: not a cfdtiles dataset of versions {fmt.VERSIONS}")
         self.manifest = m
         self.times = list(m["times"])
         self.max_lod = int(m["max_lod"])
@@ -57,6 +57,9 @@ class Dataset:
             self._all[q["name"]] = Quantity(q["name"], q["kind"], int(q["components"]), q["encoding"],
                                             q.get("units", ""), q.get("min"), q.get("max"), i)
         self.quantities = OrderedDict((k, v) for k, v in self._all.items() if v.kind != "flags")
+        self._flags_index = len(m["quantities"]) - 1
+        self._names = [q["name"] for q in m["quantities"]]
+        self._elements = OrderedDict()  # the stored elements of recent tiles: predicted tiles' parents
         self.regions = OrderedDict()
         for r in m["regions"]:
             b = r["bounds"]
@@ -102,8 +105,8 @@ class Dataset:
             self._cache.move_to_end(key)
             return hit
         what = f"{self._source.what}: tile (time {self.times[t]}, region {region}, {q.name}, lod {lod})"
-        frame, enc, shuffled, tmin, tmax, raw, digest = self._source.frame(key, self.times[t], q.name)
-        values = fmt.decode_frame(frame, enc, shuffled, tmin, tmax, raw, what, digest)
+        elements, enc, tmin, tmax = self._stored(key, what)
+        values = fmt.dequantise(elements, enc, tmin, tmax, what)
         n = (1 << lod) + 2 * self.halo
         if values.size != n * n * n * q.components:
             raise DatasetError(f"{what}: {values.size} values, a tile of this shape holds {n**3 * q.components}")
@@ -115,6 +118,30 @@ class Dataset:
             _, old = self._cache.popitem(last=False)
             self._cache_bytes -= old.nbytes
         return arr
+
+    def _stored(self, key, what):
+        """(dense stored elements, encoding id, min, max) of a tile; a predicted one is rebuilt from
+        its parent tile and its flags tile (docs/dataset-format.md "Predicted tiles")."""
+        hit = self._elements.get(key)
+        if hit is not None:
+            self._elements.move_to_end(key)
+            return hit
+        t, region, qi, lod = key
+        frame, enc, shuffled, tmin, tmax, raw, digest, predicted = self._source.frame(
+            key, self.times[t], self._names[qi])
+        elements = fmt.decompress(frame, enc, shuffled, raw, what, digest)
+        if predicted:
+            parent, penc, _, _ = self._stored((t, region, qi, lod - 1), what + " (its parent)")
+            flags, _, _, _ = self._stored((t, region, self._flags_index, lod), what + " (its flags)")
+            if penc != enc:
+                raise DatasetError(f"{what}: its parent tile has another encoding")
+            comps = int(self.manifest["quantities"][qi]["components"])
+            elements = fmt.unpredict(elements, flags, parent, lod, self.halo, comps, enc, what)
+        out = (elements, enc, tmin, tmax)
+        self._elements[key] = out
+        while len(self._elements) > 4 * (self.max_lod + 1):
+            self._elements.popitem(last=False)
+        return out
 
     def sample(self, points, quantity, lod=None, time=None, interpolation="linear"):
         """Values of `quantity` at an (n, 3) array of points: float64 (n,) for a scalar, (n, c) for a

@@ -13,10 +13,12 @@ from .xxh64 import xxh64
 
 PACK_MAGIC = b"CFDTPACK"
 INDEX_MAGIC = b"CFDTIDX1"
-VERSION = 1
+VERSIONS = (1, 2)  # 2 added predicted tiles (entry flag PREDICTED)
 HEADER_BYTES = 64
 ENTRY_BYTES = 64
 SHUFFLED = 1
+PREDICTED = 2
+INFERRED, CLAMPED = 1, 2  # `_flags` bits
 MAX_LOD = 9
 # The largest tile the format allows: (2^9 + 2)^3 voxels of a float32 3-vector.
 MAX_RAW_BYTES = 514**3 * 3 * 4
@@ -63,8 +65,8 @@ def parse_pack_header(data, what):
     magic, version, reserved0, tiles, size, reserved = _PACK_HEADER.unpack_from(data)
     if magic != PACK_MAGIC:
         raise DatasetError(f"{what}: not a cfdtiles pack (magic {magic!r})")
-    if version != VERSION:
-        raise DatasetError(f"{what}: format version {version}, this reader knows {VERSION}")
+    if version not in VERSIONS:
+        raise DatasetError(f"{what}: format version {version}, this reader knows {VERSIONS}")
     if reserved0 or any(reserved):
         raise DatasetError(f"{what}: reserved header bytes are not 0")
     if size == 0:
@@ -79,8 +81,8 @@ def parse_index_header(data, what):
     magic, version, entry_size, count, pack_size, entries_hash, reserved = _INDEX_HEADER.unpack_from(data)
     if magic != INDEX_MAGIC:
         raise DatasetError(f"{what}: not a cfdtiles index (magic {magic!r})")
-    if version != VERSION:
-        raise DatasetError(f"{what}: format version {version}, this reader knows {VERSION}")
+    if version not in VERSIONS:
+        raise DatasetError(f"{what}: format version {version}, this reader knows {VERSIONS}")
     if entry_size != ENTRY_BYTES:
         raise DatasetError(f"{what}: entry size {entry_size}, expected {ENTRY_BYTES}")
     if any(reserved):
@@ -95,8 +97,10 @@ def parse_entry(data, offset, what, pack_size):
         raise DatasetError(f"{what}: entry {e.key()} has unknown encoding {e.encoding}")
     if e.lod > MAX_LOD:
         raise DatasetError(f"{what}: entry {e.key()} has lod {e.lod} > {MAX_LOD}")
-    if e.flags & ~SHUFFLED:
+    if e.flags & ~(SHUFFLED | PREDICTED):
         raise DatasetError(f"{what}: entry {e.key()} has unknown flag bits {e.flags:#x}")
+    if e.flags & PREDICTED and (e.lod == 0 or ENCODINGS[e.encoding][0] == "u8"):
+        raise DatasetError(f"{what}: entry {e.key()} is predicted, but only value tiles of LoD >= 1 can be")
     if e.stored == 0 or e.offset < HEADER_BYTES or e.offset + e.stored > pack_size:
         raise DatasetError(f"{what}: entry {e.key()} frame [{e.offset}, +{e.stored}) is not inside the pack")
     if e.raw % itemsize(e.encoding) or e.raw > MAX_RAW_BYTES:
@@ -106,39 +110,84 @@ def parse_entry(data, offset, what, pack_size):
     return e
 
 
-def decode_frame(frame, encoding, shuffled, tmin, tmax, raw_size, what, expected_hash=None):
-    """The stored zstd frame as a flat array: float32 for values, uint8 for `_flags` (u8)."""
+def decompress(frame, encoding, shuffled, raw_size, what, expected_hash=None):
+    """The stored zstd frame's elements (the stored dtype, unshuffled): a tile, or a predicted stream."""
     if expected_hash is not None and xxh64(frame) != expected_hash:
         raise DatasetError(f"{what}: the stored bytes do not match their checksum (XXH64)")
-    name, stored, levels = ENCODINGS[encoding]
     try:
         content = zstandard.frame_content_size(bytes(frame[:18]))
         if content < 0:
             raise DatasetError(f"{what}: the zstd frame does not record its content size")
-        if content != raw_size:
+        if raw_size is not None and content != raw_size:
             raise DatasetError(f"{what}: the frame holds {content} bytes, the index says {raw_size}")
+        if content > MAX_RAW_BYTES:
+            raise DatasetError(f"{what}: the frame holds {content} bytes, more than any tile")
         d = zstandard.ZstdDecompressor().decompressobj()
         raw = d.decompress(frame)
         if d.unused_data:
             raise DatasetError(f"{what}: {len(d.unused_data)} bytes after the zstd frame")
     except zstandard.ZstdError as err:
         raise DatasetError(f"{what}: not a zstd frame ({err})") from None
-    if len(raw) != raw_size:
-        raise DatasetError(f"{what}: zstd output is {len(raw)} bytes, expected {raw_size}")
-    dt = np.dtype(stored)
+    if len(raw) != content:
+        raise DatasetError(f"{what}: zstd output is {len(raw)} bytes, expected {content}")
+    dt = np.dtype(ENCODINGS[encoding][1])
+    if len(raw) % dt.itemsize:
+        raise DatasetError(f"{what}: {len(raw)} bytes are not whole {dt.itemsize}-byte elements")
     if shuffled:
         # Planes of byte 0 of every element, then byte 1, ...: back to whole elements.
         planes = np.frombuffer(raw, np.uint8).reshape(dt.itemsize, -1)
         raw = np.ascontiguousarray(planes.T).tobytes()
-    values = np.frombuffer(raw, dt)
+    return np.frombuffer(raw, dt)
+
+
+def _parents(side, halo):
+    """Per tile index along an axis, its parent voxel's index in the parent tile (floor division)."""
+    return (np.arange(side) - halo) // 2 + halo
+
+
+def unpredict(stream, flags, parent, lod, halo, components, encoding, what):
+    """A predicted tile's dense elements (docs/dataset-format.md "Predicted tiles")."""
+    n = 1 << lod
+    side, pside = n + 2 * halo, n // 2 + 2 * halo
+    dt = np.dtype(ENCODINGS[encoding][1])
+    skip = ENCODINGS[encoding][0] in ("f32", "f16")
+    f = np.asarray(flags, np.uint8).reshape(-1)
+    if f.size != side ** 3:
+        raise DatasetError(f"{what}: its flags tile has {f.size} voxels, the tile {side ** 3}")
+    if parent.size != pside ** 3 * components:
+        raise DatasetError(f"{what}: its parent tile has {parent.size} elements, expected {pside ** 3 * components}")
+    clamped = (f & CLAMPED) != 0
+    from_parent = ~clamped & ((f & INFERRED) != 0) if skip else np.zeros_like(clamped)
+    stored = ~clamped & ~from_parent
+    if stream.size != int(stored.sum()) * components:
+        raise DatasetError(f"{what}: the predicted stream holds {stream.size} elements, its flags say "
+                           f"{int(stored.sum()) * components}")
+    p = _parents(side, halo)
+    pz, py, px = np.meshgrid(p, p, p, indexing="ij")
+    pidx = (px + pside * (py + pside * pz)).reshape(-1)
+    uint = np.dtype(f"<u{dt.itemsize}")
+    par = parent.view(uint).reshape(-1, components)
+    out = np.empty((side ** 3, components), uint)
+    out[from_parent] = par[pidx[from_parent]]
+    out[stored] = stream.view(uint).reshape(-1, components) ^ par[pidx[stored]]
+    c = np.clip(np.arange(side), halo, halo + n - 1)
+    cz, cy, cx = np.meshgrid(c, c, c, indexing="ij")
+    own = (cx + side * (cy + side * cz)).reshape(-1)
+    out[clamped] = out[own[clamped]]
+    return out.reshape(-1).view(dt)
+
+
+def dequantise(elements, encoding, tmin, tmax, what):
+    """Stored elements as values: float32 for values, uint8 for `_flags` (u8)."""
+    name, _, levels = ENCODINGS[encoding]
     if name == "f32":
-        return values.astype("<f4", copy=True)
+        return elements.astype("<f4", copy=True)
     if name == "f16":
-        return values.astype("<f4")
+        return elements.astype("<f4")
     if levels is not None:
         if not (np.isfinite(tmin) and np.isfinite(tmax) and tmin <= tmax):
             raise DatasetError(f"{what}: a quantised tile needs a finite range, got [{tmin}, {tmax}]")
         step = (tmax - tmin) / levels
         # In double, then rounded once to float32, as the C++ decoder does.
-        return (tmin + values.astype(np.float64) * step).astype("<f4")
-    return values.astype(np.uint8, copy=True)
+        return (tmin + elements.astype(np.float64) * step).astype("<f4")
+    return elements.astype(np.uint8, copy=True)

@@ -3,7 +3,8 @@ directly), a cfdtiles server (`/api/datasets/NAME`), or any static HTTP host of 
 directory (Range requests on tiles.idx and tiles.pack, as the web client's static mode).
 
 Each source gives the manifest (parsed JSON) and, for a tile key, the stored frame with what
-decoding needs: (frame bytes, encoding id, shuffled, min, max, raw size, XXH64 or None)."""
+decoding needs: (frame bytes, encoding id, shuffled, min, max, raw size or None, XXH64 or None,
+predicted)."""
 import json
 import os
 import urllib.error
@@ -86,7 +87,7 @@ class DirectorySource:
         data = os.pread(self._pack.fileno(), e.stored, e.offset)
         if len(data) != e.stored:
             raise DatasetError(f"{self.what}: short read of the frame at offset {e.offset}")
-        return data, e.encoding, bool(e.flags & fmt.SHUFFLED), e.min, e.max, e.raw, e.hash
+        return data, e.encoding, bool(e.flags & fmt.SHUFFLED), e.min, e.max, e.raw, e.hash, bool(e.flags & fmt.PREDICTED)
 
     def close(self):
         self._pack.close()
@@ -134,13 +135,15 @@ class ServerSource:
         try:
             encoding = fmt.ENCODING_IDS[h["x-tile-encoding"]]
             shuffled = h["x-tile-shuffle"] == "1"
+            predicted = h.get("x-tile-predicted", "0") == "1"
             tmin, tmax = float(h["x-tile-min"]), float(h["x-tile-max"])
             shape = [int(x) for x in h["x-tile-shape"].split(",")]
             etag = int(h["etag"].strip('"'), 16)
         except (KeyError, ValueError) as err:
             raise DatasetError(f"{url}: missing or bad tile header ({err})") from None
-        raw = shape[0] * shape[1] * shape[2] * shape[3] * fmt.itemsize(encoding)
-        return body, encoding, shuffled, tmin, tmax, raw, etag
+        # A predicted tile's stream has no size the headers give: its flags check it.
+        raw = None if predicted else shape[0] * shape[1] * shape[2] * shape[3] * fmt.itemsize(encoding)
+        return body, encoding, shuffled, tmin, tmax, raw, etag, predicted
 
 
 class StaticSource:
@@ -180,7 +183,7 @@ class StaticSource:
     def frame(self, key, time_name, quantity_name):
         e = self.entry(key)
         data = self._range(self._pack_url, e.offset, e.stored)
-        return data, e.encoding, bool(e.flags & fmt.SHUFFLED), e.min, e.max, e.raw, e.hash
+        return data, e.encoding, bool(e.flags & fmt.SHUFFLED), e.min, e.max, e.raw, e.hash, bool(e.flags & fmt.PREDICTED)
 
 
 def open_source(url_or_dir):

@@ -18,7 +18,7 @@ namespace {
 constexpr std::string_view kAllow = "GET, HEAD, OPTIONS";
 constexpr std::string_view kExpose =
     "ETag, Content-Range, Content-Length, Accept-Ranges, X-Tile-Shape, X-Tile-Dtype, X-Tile-Encoding, "
-    "X-Tile-Shuffle, X-Tile-Min, X-Tile-Max, X-Tile-Format, X-Tile-Time";
+    "X-Tile-Shuffle, X-Tile-Predicted, X-Tile-Min, X-Tile-Max, X-Tile-Format, X-Tile-Time";
 
 // The Date header, rebuilt at most once a second per thread.
 const std::string& date_now() {

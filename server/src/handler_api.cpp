@@ -5,6 +5,7 @@
 
 #include "cfdtiles/grid.hpp"
 #include "cfdtiles/hash.hpp"
+#include "cfdtiles/tile_decode.hpp"
 #include "cfdtiles/server/http_util.hpp"
 #include "handler_detail.hpp"
 
@@ -49,16 +50,19 @@ std::string number(double v) {
   return std::string(buf, r.ptr);
 }
 
-// Stored frame → what ?format=raw sends: float32 values, or the bytes themselves for u8.
-DecodeResult decode_raw(const IndexEntry& e, const std::vector<uint8_t>& frame, std::vector<uint8_t>& out) {
+// Stored frame → what ?format=raw sends: float32 values, or the bytes themselves for u8. A
+// predicted tile is decoded with its parents and flags tiles from the same pack.
+DecodeResult decode_raw(const Dataset& d, const IndexEntry& e, const std::vector<uint8_t>& frame,
+                        std::vector<uint8_t>& out) {
   const auto enc = static_cast<Encoding>(e.encoding);
   const bool shuffled = (e.flags & kEntryShuffled) != 0;
-  if (enc == Encoding::u8) {
-    if (DecodeResult r = zstd_decompress(frame, e.raw_size, out); !r.ok()) return r;
-    return shuffled ? unshuffle(out, 1) : DecodeResult{};
-  }
+  if (enc == Encoding::u8) return decompress_elements(frame, e.raw_size, 1, shuffled, out);
   std::vector<float> values;
-  if (DecodeResult r = decode_tile(frame, e.raw_size, enc, shuffled, e.min, e.max, values); !r.ok()) return r;
+  if (e.flags & kEntryPredicted) {
+    if (DecodeResult r = decode_values(*d.pack, d.manifest, e, values); !r.ok()) return r;
+  } else if (DecodeResult r = decode_tile(frame, e.raw_size, enc, shuffled, e.min, e.max, values); !r.ok()) {
+    return r;
+  }
   out.resize(values.size() * sizeof(float));
   std::memcpy(out.data(), values.data(), out.size());
   return {};
@@ -90,7 +94,7 @@ SharedBytes tile_bytes(const Context& ctx, uint64_t ds, const Dataset& d, const 
     if (!raw) return stored;
   }
   auto decoded = std::make_shared<std::vector<uint8_t>>();
-  if (const DecodeResult r = decode_raw(e, *stored, *decoded); !r.ok()) {
+  if (const DecodeResult r = decode_raw(d, e, *stored, *decoded); !r.ok()) {
     detail = "tiles.pack: tile at offset " + std::to_string(e.offset) + " does not decode: " + r.check;
     return nullptr;
   }
@@ -146,6 +150,7 @@ Reply tile(const Request& req, const std::vector<std::string>& seg, std::string_
   r.res.set("X-Tile-Dtype", raw ? (enc == Encoding::u8 ? "uint8" : "float32") : dtype_name(enc));
   r.res.set("X-Tile-Encoding", encoding_name(enc));
   r.res.set("X-Tile-Shuffle", raw || !(e->flags & kEntryShuffled) ? "0" : "1");
+  r.res.set("X-Tile-Predicted", raw || !(e->flags & kEntryPredicted) ? "0" : "1");
   r.res.set("X-Tile-Min", number(e->min));
   r.res.set("X-Tile-Max", number(e->max));
   r.res.set("X-Tile-Format", raw ? "raw" : "stored");

@@ -103,7 +103,10 @@ std::vector<uint8_t> quantise(std::span<const float> values, double min, double 
   return raw;
 }
 
-EncodedTile finish_tile(std::vector<uint8_t> raw, size_t elem, bool shuffle, int zstd_level, double min, double max) {
+}  // namespace
+
+EncodedTile compress_elements(std::vector<uint8_t> raw, size_t elem, bool shuffle, int zstd_level, double min,
+                              double max) {
   EncodedTile t;
   t.raw_size = raw.size();
   t.min = min;
@@ -117,8 +120,6 @@ EncodedTile finish_tile(std::vector<uint8_t> raw, size_t elem, bool shuffle, int
   t.bytes = zstd_compress(raw, zstd_level);
   return t;
 }
-
-}  // namespace
 
 namespace {
 // The one table of encodings (docs/dataset-format.md "Encodings"): id = position.
@@ -227,7 +228,7 @@ DecodeResult unshuffle(std::vector<uint8_t>& bytes, size_t elem_size) {
   return {};
 }
 
-EncodedTile encode_tile(std::span<const float> values, Encoding e, bool shuffle, int zstd_level) {
+ElementTile encode_elements(std::span<const float> values, Encoding e) {
   if (element_size(e) == 0) throw std::invalid_argument("unknown encoding id " + std::to_string(int(e)));
   check_finite(values, e);
   double min = 0, max = 0;
@@ -236,7 +237,6 @@ EncodedTile encode_tile(std::span<const float> values, Encoding e, bool shuffle,
     min = *lo;
     max = *hi;
   }
-  const size_t elem = element_size(e);
   std::vector<uint8_t> raw;
   switch (e) {
     case Encoding::f32:
@@ -273,7 +273,12 @@ EncodedTile encode_tile(std::span<const float> values, Encoding e, bool shuffle,
       }
       break;
   }
-  return finish_tile(std::move(raw), elem, shuffle, zstd_level, min, max);
+  return ElementTile{std::move(raw), min, max};
+}
+
+EncodedTile encode_tile(std::span<const float> values, Encoding e, bool shuffle, int zstd_level) {
+  ElementTile t = encode_elements(values, e);
+  return compress_elements(std::move(t.bytes), element_size(e), shuffle, zstd_level, t.min, t.max);
 }
 
 EncodedTile encode_bytes(std::span<const uint8_t> bytes, bool shuffle, int zstd_level) {
@@ -283,7 +288,7 @@ EncodedTile encode_bytes(std::span<const uint8_t> bytes, bool shuffle, int zstd_
     min = *lo;
     max = *hi;
   }
-  return finish_tile(std::vector<uint8_t>(bytes.begin(), bytes.end()), 1, shuffle, zstd_level, min, max);
+  return compress_elements(std::vector<uint8_t>(bytes.begin(), bytes.end()), 1, shuffle, zstd_level, min, max);
 }
 
 DecodeResult zstd_decompress(std::span<const uint8_t> frame, uint64_t expected_raw_size, std::vector<uint8_t>& out) {
@@ -313,18 +318,23 @@ DecodeResult zstd_decompress(std::span<const uint8_t> frame, uint64_t expected_r
   return {};
 }
 
-DecodeResult decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Encoding e, bool shuffled, double min,
-                         double max, std::vector<float>& out) {
-  const size_t elem = element_size(e);
+DecodeResult decompress_elements(std::span<const uint8_t> frame, uint64_t raw_size, size_t elem, bool shuffled,
+                                 std::vector<uint8_t>& out) {
   if (elem == 0) return {std::errc::invalid_argument, "unknown encoding"};
   if (raw_size % elem != 0) return {std::errc::invalid_argument, "raw size is not a whole number of elements"};
+  if (DecodeResult r = zstd_decompress(frame, raw_size, out); !r.ok()) return r;
+  if (shuffled)
+    if (DecodeResult r = unshuffle(out, elem); !r.ok()) return r;
+  return {};
+}
+
+DecodeResult dequantise(std::span<const uint8_t> raw, Encoding e, double min, double max, std::vector<float>& out) {
+  const size_t elem = element_size(e);
+  if (elem == 0) return {std::errc::invalid_argument, "unknown encoding"};
+  if (raw.size() % elem != 0) return {std::errc::invalid_argument, "elements are not a whole number"};
   const bool quantised = e == Encoding::q16 || e == Encoding::q8;
   if (quantised && !(std::isfinite(min) && std::isfinite(max) && min <= max))
     return {std::errc::invalid_argument, "quantised tile without a finite min <= max"};
-  std::vector<uint8_t> raw;
-  if (DecodeResult r = zstd_decompress(frame, raw_size, raw); !r.ok()) return r;
-  if (shuffled)
-    if (DecodeResult r = unshuffle(raw, elem); !r.ok()) return r;
   const size_t n = raw.size() / elem;
   try {
     out.resize(n);
@@ -354,6 +364,16 @@ DecodeResult decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Enco
       break;
   }
   return {};
+}
+
+DecodeResult decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Encoding e, bool shuffled, double min,
+                         double max, std::vector<float>& out) {
+  const bool quantised = e == Encoding::q16 || e == Encoding::q8;
+  if (quantised && !(std::isfinite(min) && std::isfinite(max) && min <= max))
+    return {std::errc::invalid_argument, "quantised tile without a finite min <= max"};
+  std::vector<uint8_t> raw;
+  if (DecodeResult r = decompress_elements(frame, raw_size, element_size(e), shuffled, raw); !r.ok()) return r;
+  return dequantise(raw, e, min, max, out);
 }
 
 }  // namespace cfdtiles

@@ -27,6 +27,7 @@ json quantity_json(const Quantity& q) {
             {"encoding", std::string(encoding_name(q.encoding))},
             {"shuffle", q.shuffle}};
   if (q.kind == "flags") return j;
+  j["predicted"] = q.predicted;
   j["dimensions"] = q.dimensions;
   j["units"] = q.units;
   j["min"] = stat_json(q, q.min);

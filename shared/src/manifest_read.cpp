@@ -215,6 +215,8 @@ bool read_quantity(Checker& c, const json& j, const std::string& path, size_t ti
   if (q.components != want)
     return c.fail(join(path, "components"), "a " + q.kind + " has " + std::to_string(want) + " components");
   if (q.encoding == Encoding::u8) return c.fail(join(path, "encoding"), "u8 is for _flags only");
+  if (const auto it = j.find("predicted"); it != j.end() && !c.boolean(*it, join(path, "predicted"), q.predicted))
+    return false;
   CFD_MEMBER(dims, j, path, "dimensions");
   CFD_MEMBER(units, j, path, "units");
   CFD_MEMBER(mn, j, path, "min");
@@ -407,9 +409,9 @@ std::optional<Manifest> manifest_from_json(const json& j, std::string& error) {
   const json* version = c.member(j, "", "version");
   int64_t v = 0;
   if (!version || !c.integer(*version, "version", v)) return done();
-  if (v != kManifestVersion) {
-    c.fail("version",
-           std::to_string(v) + " is not supported (this build reads version " + std::to_string(kManifestVersion) + ")");
+  if (v < kOldestManifestVersion || v > kManifestVersion) {
+    c.fail("version", std::to_string(v) + " is not supported (this build reads versions " +
+                          std::to_string(kOldestManifestVersion) + " to " + std::to_string(kManifestVersion) + ")");
     return done();
   }
   if (!read_source(c, j, m) || !read_grid(c, j, m) || !read_files(c, j, m) || !read_quantities(c, j, m) ||

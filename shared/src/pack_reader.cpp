@@ -56,15 +56,17 @@ PackReader::~PackReader() {
 namespace {
 
 // Every check on one entry that does not need its neighbours; empty when the entry is sound.
-std::string check_entry(const IndexEntry& e, size_t i, uint64_t pack_size) {
+std::string check_entry(const IndexEntry& e, size_t i, uint64_t pack_size, uint32_t version) {
   std::ostringstream s;
   const size_t elem = element_size(static_cast<Encoding>(e.encoding));
   if (elem == 0) {
     s << describe(e, i) << ": unknown encoding id " << int(e.encoding);
   } else if (e.lod > kMaxLod) {
     s << describe(e, i) << ": lod past the cap of " << kMaxLod;
-  } else if ((e.flags & ~kEntryShuffled) != 0) {
+  } else if ((e.flags & ~(version >= 2 ? kEntryShuffled | kEntryPredicted : kEntryShuffled)) != 0) {
     s << describe(e, i) << ": unknown flag bits 0x" << std::hex << e.flags;
+  } else if ((e.flags & kEntryPredicted) && (e.lod == 0 || static_cast<Encoding>(e.encoding) == Encoding::u8)) {
+    s << describe(e, i) << ": predicted, but only value tiles of LoD >= 1 can be";
   } else if (e.stored_size == 0 || e.offset < kHeaderSize || e.offset > pack_size ||
              e.stored_size > pack_size - e.offset) {
     s << describe(e, i) << ": bytes [" << e.offset << ", +" << e.stored_size << ") lie outside the tile area [64, "
@@ -103,9 +105,10 @@ bool read_index(const std::filesystem::path& dir, std::string& error, Fd& pack, 
   if (pack_size < kHeaderSize || !pread_all(pack.fd, &ph, sizeof ph, 0))
     return fail(pack_path, "file is " + std::to_string(pack_size) + " bytes, shorter than its 64-byte header");
   if (std::memcmp(ph.magic, kPackMagic, 8) != 0) return fail(pack_path, "not a cfdtiles pack (bad magic)");
-  if (ph.version != kPackVersion)
-    return fail(pack_path, "format version " + std::to_string(ph.version) + ", this build reads version " +
-                               std::to_string(kPackVersion));
+  if (ph.version < kOldestPackVersion || ph.version > kPackVersion)
+    return fail(pack_path, "format version " + std::to_string(ph.version) + ", this build reads versions " +
+                               std::to_string(kOldestPackVersion) + " to " + std::to_string(kPackVersion) +
+                               (ph.version > kPackVersion ? " (a newer cfdtiles wrote it)" : ""));
   if (!all_zero(ph.reserved0) || !all_zero(ph.reserved)) return fail(pack_path, "reserved header bytes are not 0");
   if (ph.file_size != pack_size)
     return fail(pack_path, "header says " + std::to_string(ph.file_size) + " bytes but the file has " +
@@ -120,9 +123,9 @@ bool read_index(const std::filesystem::path& dir, std::string& error, Fd& pack, 
   if (idx_size < kHeaderSize || !pread_all(idx.fd, &ih, sizeof ih, 0))
     return fail(index_path, "file is " + std::to_string(idx_size) + " bytes, shorter than its 64-byte header");
   if (std::memcmp(ih.magic, kIndexMagic, 8) != 0) return fail(index_path, "not a cfdtiles index (bad magic)");
-  if (ih.version != kPackVersion)
-    return fail(index_path, "format version " + std::to_string(ih.version) + ", this build reads version " +
-                                std::to_string(kPackVersion));
+  if (ih.version != ph.version)
+    return fail(index_path, "format version " + std::to_string(ih.version) + ", but tiles.pack has version " +
+                                std::to_string(ph.version));
   if (ih.entry_size != sizeof(IndexEntry))
     return fail(index_path,
                 "entry size " + std::to_string(ih.entry_size) + ", expected " + std::to_string(sizeof(IndexEntry)));
@@ -167,7 +170,7 @@ bool read_index(const std::filesystem::path& dir, std::string& error, Fd& pack, 
     for (size_t k = 0; k < es.size(); ++k) {
       const IndexEntry& e = es[k];
       const size_t i = static_cast<size_t>(first + k);
-      if (std::string problem = check_entry(e, i, pack_size); !problem.empty()) return fail(index_path, problem);
+      if (std::string problem = check_entry(e, i, pack_size, ih.version); !problem.empty()) return fail(index_path, problem);
       const TileKey cur = e.key();
       if (prev && *prev == cur) return fail(index_path, describe(e, i) + ": duplicate of entry " + std::to_string(i - 1));
       if (prev && cur < *prev)

@@ -4,7 +4,7 @@
 //   +--------------------------------+ 0         +--------------------------------+ 0
 //   | PackHeader (64 B)              |           | IndexHeader (64 B)             |
 //   |   magic "CFDTPACK"   8         |           |   magic "CFDTIDX1"   8         |
-//   |   version (1)        4         |           |   version (1)        4         |
+//   |   version (2)        4         |           |   version (2)        4         |
 //   |   reserved           4         |           |   entry_size (64)    4         |
 //   |   tile_count         8  <------+-- equal --+-  entry_count        8         |
 //   |   file_size          8  <------+-- equal --+-  pack_size          8         |
@@ -22,6 +22,7 @@
 //                                                +--------------------------------+
 //                                                  sorted by (time, region, quantity, lod),
 //                                                  no duplicates; 64 + 64*entry_count bytes
+//                                                  entry flags: 1 = byte-shuffled, 2 = predicted (tile_predict.hpp)
 //
 // The pack is written front to back while tiles arrive (several builder threads at once).
 // The index is written sorted: with Order::any all at once at finish(); with
@@ -214,7 +215,9 @@ IndexEntry PackWriter::add(const TileKey& key, Encoding e, const EncodedTile& ti
   entry.lod = key.lod;
   entry.encoding = static_cast<uint8_t>(e);
   entry.time = key.time;
-  entry.flags = tile.shuffled ? kEntryShuffled : 0u;
+  if (tile.predicted && (key.lod == 0 || e == Encoding::u8))
+    throw std::invalid_argument("pack: only value tiles of LoD >= 1 can be predicted");
+  entry.flags = (tile.shuffled ? kEntryShuffled : 0u) | (tile.predicted ? kEntryPredicted : 0u);
   entry.stored_size = tile.bytes.size();
   entry.raw_size = tile.raw_size;
   entry.hash = xxh64(tile.bytes);

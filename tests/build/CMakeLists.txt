@@ -5,7 +5,8 @@ cfdtiles_add_gtest(build_core_test lod_builder_test.cpp halo_test.cpp bucket_tes
 target_link_libraries(build_core_test PRIVATE cfdtiles_build)
 target_include_directories(build_core_test PRIVATE ${PROJECT_SOURCE_DIR}/preprocess/build/src)
 
-cfdtiles_add_gtest(build_pipeline_test pipeline_test.cpp pipeline_errors_test.cpp golden_test.cpp series_test.cpp)
+cfdtiles_add_gtest(build_pipeline_test pipeline_test.cpp pipeline_errors_test.cpp golden_test.cpp series_test.cpp
+                   predict_test.cpp)
 target_link_libraries(build_pipeline_test PRIVATE cfdtiles_build)
 
 cfdtiles_add_gtest(build_cli_test cli_test.cpp)

@@ -12,6 +12,7 @@
 #include "cfdtiles/build/lod_builder.hpp"
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
+#include "cfdtiles/tile_decode.hpp"
 #include "test_cells.hpp"
 
 namespace cfdtiles::build {
@@ -133,7 +134,6 @@ TEST(Pipeline, PackAndManifestRoundTripAndMatchTheCells) {
   EXPECT_EQ(m->quantities[0].max[0], pmax);
   ASSERT_EQ(m->quantities[1].min.size(), 4u);
 
-  std::vector<uint8_t> frame;
   std::vector<float> vals;
   for (const Region& reg : m->regions) {
     const auto& s = sums.at(reg.id);
@@ -143,10 +143,8 @@ TEST(Pipeline, PackAndManifestRoundTripAndMatchTheCells) {
         const IndexEntry* e = pack->find(TileKey{0, uint32_t(reg.id), q, uint8_t(lod)});
         ASSERT_NE(e, nullptr);
         EXPECT_EQ(e->stored_size, reg.tiles[q].bytes[static_cast<size_t>(lod)]);
-        ASSERT_EQ(pack->read(*e, frame), std::errc());
-        ASSERT_EQ(
-            decode_tile(frame, e->raw_size, Encoding(e->encoding), e->flags & kEntryShuffled, e->min, e->max, vals),
-            std::errc());
+        EXPECT_EQ((e->flags & kEntryPredicted) != 0, lod > 0 && q < 2);
+        ASSERT_TRUE(decode_values(*pack, *m, *e, vals).ok());
         const size_t c = q == 1 ? 3 : 1;
         const int64_t N = tile_edge(lod, 1);
         ASSERT_EQ(vals.size(), static_cast<size_t>(N * N * N) * c);
@@ -185,6 +183,8 @@ TEST(Pipeline, LossyEncodingsStayWithinTheirStep) {
   std::string error;
   auto exact = PackReader::open(tmp.path() / "f32", error);
   ASSERT_TRUE(exact) << error;
+  const auto me = read_manifest_file((tmp.path() / "f32" / "manifest.json").string(), error);
+  ASSERT_TRUE(me) << error;
   for (Encoding e : {Encoding::f16, Encoding::q16, Encoding::q8}) {
     auto o = options(tmp.path() / std::string(encoding_name(e)), 2);
     o.encoding = e;
@@ -192,8 +192,9 @@ TEST(Pipeline, LossyEncodingsStayWithinTheirStep) {
     run_build(src, nullptr, info, o);
     auto lossy = PackReader::open(o.out, error);
     ASSERT_TRUE(lossy) << error;
+    const auto ml = read_manifest_file((o.out / "manifest.json").string(), error);
+    ASSERT_TRUE(ml) << error;
     ASSERT_EQ(lossy->entries().size(), exact->entries().size());
-    std::vector<uint8_t> fa, fb;
     std::vector<float> a, b;
     for (size_t i = 0; i < exact->entries().size(); ++i) {
       const IndexEntry& ea = exact->entries()[i];
@@ -205,10 +206,8 @@ TEST(Pipeline, LossyEncodingsStayWithinTheirStep) {
       }
       EXPECT_EQ(eb.encoding, uint8_t(e));
       EXPECT_EQ((eb.flags & kEntryShuffled) != 0, o.shuffle);
-      ASSERT_EQ(exact->read(ea, fa), std::errc());
-      ASSERT_EQ(lossy->read(eb, fb), std::errc());
-      ASSERT_EQ(decode_tile(fa, ea.raw_size, Encoding(ea.encoding), ea.flags & 1, ea.min, ea.max, a), std::errc());
-      ASSERT_EQ(decode_tile(fb, eb.raw_size, Encoding(eb.encoding), eb.flags & 1, eb.min, eb.max, b), std::errc());
+      ASSERT_TRUE(decode_values(*exact, *me, ea, a).ok());
+      ASSERT_TRUE(decode_values(*lossy, *ml, eb, b).ok());
       ASSERT_EQ(a.size(), b.size());
       const double range = ea.max - ea.min;
       const double step = e == Encoding::q8 ? range / 255 : e == Encoding::q16 ? range / 65535 : 0;

@@ -17,6 +17,7 @@
 #include "cfdtiles/foam/case.hpp"
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
+#include "cfdtiles/tile_decode.hpp"
 #include "http_client.hpp"
 #include "run_program.hpp"
 #include "server_process.hpp"
@@ -138,9 +139,7 @@ void expect_tiles_match_reference(const fs::path& dir, const fs::path& case_dir)
           std::vector<uint8_t> frame;
           std::vector<float> got;
           ASSERT_EQ(pack->read(*e, frame), std::errc());
-          ASSERT_EQ(decode_tile(frame, e->raw_size, Encoding(e->encoding), e->flags & kEntryShuffled, e->min, e->max,
-                                got),
-                    std::errc());
+          ASSERT_TRUE(decode_values(*pack, m, *e, got).ok());
           ++tiles;
           if (m.quantities[q].kind == "flags") {
             const auto want = ref.flags(r.id, lod);

@@ -12,6 +12,7 @@
 #include "cfdtiles/codec.hpp"
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
+#include "cfdtiles/tile_decode.hpp"
 #include "http_client.hpp"
 #include "server_process.hpp"
 #include "temp_dir.hpp"
@@ -81,8 +82,7 @@ TEST(EndToEnd, PreprocessedCaseServedByteForByte) {
       EXPECT_EQ(raw->body, std::string(bytes.begin(), bytes.end())) << url;
     } else {
       std::vector<float> values;
-      ASSERT_EQ(decode_tile(frame, e.raw_size, enc, (e.flags & kEntryShuffled) != 0, e.min, e.max, values),
-                std::errc{});
+      ASSERT_TRUE(decode_values(*pack, *manifest, e, values).ok());
       ASSERT_EQ(raw->body.size(), values.size() * 4) << url;
       EXPECT_EQ(std::memcmp(raw->body.data(), values.data(), raw->body.size()), 0) << url;
     }

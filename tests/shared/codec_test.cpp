@@ -1,10 +1,12 @@
 // Codecs: round trips per encoding with their error bounds, shuffle, half conversions, and
 // damaged zstd frames that must come back as std::errc without a crash.
 #include "cfdtiles/codec.hpp"
+#include "cfdtiles/tile_predict.hpp"
 
 #include <gtest/gtest.h>
 #include <zstd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -293,4 +295,62 @@ TEST(DecodeTile, EachFailureNamesTheCheck) {
   const DecodeResult good = decode_tile(t.bytes, t.raw_size, Encoding::q16, false, t.min, t.max, out);
   EXPECT_TRUE(good.ok());
   EXPECT_STREQ(good.check, "");
+}
+
+// Predicted streams of untrusted bytes: a wrong size, flags or parent is refused by name.
+TEST(TilePredict, RoundTripAndRefusals) {
+  PredictLayout t;
+  t.n = 2;
+  t.halo = 1;
+  t.components = 1;
+  t.elem = 4;
+  const size_t N3 = t.voxels(), P3 = static_cast<size_t>(t.parent_side() * t.parent_side() * t.parent_side());
+  std::vector<uint8_t> flags(N3, 0), parent(P3 * 4), dense(N3 * 4);
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<uint8_t>(i * 7 + 1);
+  // Voxel 21 (interior) inferred: its parent's value; every face voxel of the x = 0 side clamped.
+  for (size_t v = 0; v < N3; ++v) {
+    const size_t i = v % 4, j = (v / 4) % 4, k = v / 16;
+    const auto up = [](size_t a) { return a == 0 ? size_t{0} : (a - 1) / 2 + 1; };
+    const size_t p = up(i) + 3 * (up(j) + 3 * up(k));
+    for (int b = 0; b < 4; ++b) dense[v * 4 + b] = static_cast<uint8_t>(v * 13 + b);
+    if (v == 21) {
+      flags[v] = 1;
+      std::memcpy(&dense[v * 4], &parent[p * 4], 4);
+    }
+  }
+  for (size_t v = 0; v < N3; ++v)
+    if (v % 4 == 0) {
+      flags[v] |= 2;
+      const auto c = [](size_t a) { return std::clamp<size_t>(a, 1, 2); };
+      const size_t src = c(v % 4) + 4 * (c((v / 4) % 4) + 4 * c(v / 16));
+      std::memcpy(&dense[v * 4], &dense[src * 4], 4);
+    }
+  const std::vector<uint8_t> stream = predict_elements(dense, flags, parent, t);
+  EXPECT_EQ(stream.size(), (N3 - N3 / 4 - 1) * 4);
+  std::vector<uint8_t> back;
+  ASSERT_TRUE(unpredict_elements(stream, flags, parent, t, back).ok());
+  EXPECT_EQ(back, dense);
+  auto refused = [&](std::span<const uint8_t> s, std::span<const uint8_t> f, std::span<const uint8_t> p) {
+    std::vector<uint8_t> out;
+    const DecodeResult r = unpredict_elements(s, f, p, t, out);
+    return r.ok() ? std::string() : std::string(r.check);
+  };
+  EXPECT_EQ(refused(std::span(stream).first(stream.size() - 4), flags, parent),
+            "predicted stream size differs from its flags' stored voxels");
+  EXPECT_EQ(refused(stream, std::span(flags).first(10), parent), "flags tile size differs from the tile's");
+  EXPECT_EQ(refused(stream, flags, std::span(parent).first(8)), "parent tile size differs from the layout's");
+  // q16/q8 store inferred voxels too: one element more in the stream.
+  t.skip_inferred = false;
+  t.elem = 2;
+  std::vector<uint8_t> d16(N3 * 2), p16(P3 * 2);
+  for (size_t v = 0; v < N3; ++v) d16[v * 2] = static_cast<uint8_t>(v);
+  for (size_t v = 0; v < N3; ++v)
+    if (v % 4 == 0) {
+      const auto c = [](size_t a) { return std::clamp<size_t>(a, 1, 2); };
+      d16[v * 2] = d16[(c(v % 4) + 4 * (c((v / 4) % 4) + 4 * c(v / 16))) * 2];
+    }
+  const auto s16 = predict_elements(d16, flags, p16, t);
+  EXPECT_EQ(s16.size(), (N3 - N3 / 4) * 2);
+  ASSERT_TRUE(unpredict_elements(s16, flags, p16, t, back).ok());
+  EXPECT_EQ(back, d16);
 }

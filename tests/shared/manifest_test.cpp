@@ -205,7 +205,7 @@ TEST(Manifest, ErrorsNameThePropertyPath) {
                "regions[1].tiles.p.bytes: expected 3 entries (max_lod+1), got 2");
   EXPECT_ERROR([](json& j) { j.erase("grid"); }, "grid: missing");
   EXPECT_ERROR([](json& j) { j["format"] = "other"; }, "format:");
-  EXPECT_ERROR([](json& j) { j["version"] = 2; }, "version: 2 is not supported");
+  EXPECT_ERROR([](json& j) { j["version"] = 3; }, "version: 3 is not supported");
   EXPECT_ERROR([](json& j) { j["source"]["cells"] = "many"; }, "source.cells: expected an integer, got string");
   EXPECT_ERROR([](json& j) { j["source"]["input_bytes"] = -4; }, "source.input_bytes: -4 is negative");
   EXPECT_ERROR([](json& j) { j["bounds"]["min"][1] = 5.0; }, "bounds.min: greater than max on axis y");

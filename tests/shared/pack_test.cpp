@@ -179,7 +179,7 @@ TEST(Pack, DamagedFilesAreRefusedWithMessages) {
       {"pack shorter than header", [](const fs::path& d) { fs::resize_file(d / "tiles.pack", 20); }, "tiles.pack",
        "shorter than its 64-byte header"},
       {"pack magic", [&](const fs::path& d) { patch_u32(d / "tiles.pack", 0, 0x4b4e554a); }, "tiles.pack", "bad magic"},
-      {"pack version", [&](const fs::path& d) { patch_u32(d / "tiles.pack", 8, 2); }, "tiles.pack", "version 2"},
+      {"pack version", [&](const fs::path& d) { patch_u32(d / "tiles.pack", 8, 3); }, "tiles.pack", "version 3"},
       {"index magic", [&](const fs::path& d) { patch_u32(d / "tiles.idx", 4, 0); }, "tiles.idx", "bad magic"},
       {"index version", [&](const fs::path& d) { patch_u32(d / "tiles.idx", 8, 7); }, "tiles.idx", "version 7"},
       {"entry size", [&](const fs::path& d) { patch_u32(d / "tiles.idx", 12, 32); }, "tiles.idx", "entry size 32"},

@@ -100,7 +100,7 @@ std::unique_ptr<DatasetState> open_dataset(const std::filesystem::path& dir, uin
   ds->manifest = std::move(*m);
   ds->pack = PackReader::open(dir, err);
   if (!ds->pack) throw std::runtime_error(dir.string() + ": " + err);
-  ds->cache = std::make_unique<TileCache>(*ds->pack, cache_bytes);
+  ds->cache = std::make_unique<TileCache>(*ds->pack, ds->manifest, cache_bytes);
   ds->rep.dir = dir;
   return ds;
 }

@@ -22,7 +22,7 @@ PointSampler::PointSampler(const std::filesystem::path& dir, uint64_t cache_byte
   manifest_ = std::move(*m);
   pack_ = PackReader::open(dir, err);
   if (!pack_) throw std::runtime_error(dir.string() + ": " + err);
-  cache_ = std::make_unique<TileCache>(*pack_, cache_bytes);
+  cache_ = std::make_unique<TileCache>(*pack_, manifest_, cache_bytes);
 }
 
 DecodedTile PointSampler::tile(uint32_t time, int64_t region, int quantity, int lod, size_t values) {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cfdtiles/codec.hpp"
+#include "cfdtiles/tile_decode.hpp"
 
 namespace cfdtiles::accuracy {
 namespace {
@@ -22,10 +23,8 @@ DecodedTile TileCache::get(const TileKey& key) {
   ++misses_;
   const IndexEntry* e = pack_.find(key);
   if (!e) return nullptr;
-  if (pack_.read(*e, frame_) != std::errc()) throw std::runtime_error("tiles.pack: short read of " + describe(key));
   auto values = std::make_shared<std::vector<float>>();
-  const DecodeResult r = decode_tile(frame_, e->raw_size, static_cast<Encoding>(e->encoding),
-                                     (e->flags & kEntryShuffled) != 0, e->min, e->max, *values);
+  const DecodeResult r = decode_values(pack_, manifest_, *e, *values);
   if (!r.ok()) throw std::runtime_error("tiles.pack: " + describe(key) + " does not decode: " + r.check);
   const uint64_t size = values->size() * sizeof(float);
   while (!lru_.empty() && bytes_ + size > cap_) {

@@ -152,6 +152,7 @@ std::vector<Quantity> manifest_quantities(const std::vector<QuantitySpec>& qs, c
     mq.components = q.components;
     mq.encoding = o.encoding;
     mq.shuffle = o.shuffle;
+    mq.predicted = o.predict;
     mq.dimensions = q.dimensions;
     mq.units = q.units;
     out.push_back(std::move(mq));
@@ -323,6 +324,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   for (const auto& q : qs) s.settings.names.push_back(q.name);
   s.settings.encoding = o.encoding;
   s.settings.shuffle = o.shuffle;
+  s.settings.predict = o.predict;
   s.settings.zstd_level = o.zstd_level;
   s.settings.halo = o.halo;
   if (base) {

@@ -5,6 +5,7 @@
 
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
+#include "cfdtiles/tile_decode.hpp"
 
 namespace cfdtiles::build {
 
@@ -41,17 +42,10 @@ bool dump_tile(const std::filesystem::path& dataset, int64_t region, const std::
     error = dataset.string() + ": region " + std::to_string(region) + " has no tiles (empty region)";
     return false;
   }
-  std::vector<uint8_t> frame;
   std::vector<float> values;
   const std::string tile = dataset.string() + ": tile " + std::to_string(region) + "/" + quantity + "/" +
                            std::to_string(lod);
-  if (pack->read(*e, frame) != std::errc()) {
-    error = tile + ": short read of tiles.pack";
-    return false;
-  }
-  if (const DecodeResult r = decode_tile(frame, e->raw_size, static_cast<Encoding>(e->encoding),
-                                         (e->flags & kEntryShuffled) != 0, e->min, e->max, values);
-      !r.ok()) {
+  if (const DecodeResult r = decode_values(*pack, *m, *e, values); !r.ok()) {
     error = tile + " is damaged: " + r.check;
     return false;
   }

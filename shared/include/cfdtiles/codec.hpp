@@ -25,10 +25,22 @@ struct EncodedTile {
   uint64_t raw_size = 0;       // decompressed size
   double min = 0, max = 0;     // over all values (dequantisation range)
   bool shuffled = false;
+  bool predicted = false;  // the frame holds a predicted stream (tile_predict.hpp), not every element
+};
+
+// A tile's stored elements before compression (little-endian, one per value), with the
+// min/max over its values (the dequantisation range of q16/q8).
+struct ElementTile {
+  std::vector<uint8_t> bytes;
+  double min = 0, max = 0;
 };
 
 // values: float values (all components); encodes, optionally shuffles, compresses.
 EncodedTile encode_tile(std::span<const float> values, Encoding e, bool shuffle, int zstd_level);
+// The two halves of encode_tile: values -> stored elements; bytes -> (shuffled) zstd frame.
+ElementTile encode_elements(std::span<const float> values, Encoding e);
+EncodedTile compress_elements(std::vector<uint8_t> bytes, size_t elem_size, bool shuffle, int zstd_level, double min,
+                              double max);
 // Flags tile: raw bytes, encoding u8.
 EncodedTile encode_bytes(std::span<const uint8_t> bytes, bool shuffle, int zstd_level);
 
@@ -49,7 +61,13 @@ DecodeResult zstd_decompress(std::span<const uint8_t> frame, uint64_t expected_r
 // Undo the byte shuffle in place.
 DecodeResult unshuffle(std::vector<uint8_t>& bytes, size_t elem_size);
 void shuffle_bytes(std::span<const uint8_t> in, size_t elem_size, std::vector<uint8_t>& out);
-// Full decode: frame → float values (dequantised). For u8 each byte becomes a float.
+// Frame -> the bytes it holds (unshuffled): a tile's elements, or a predicted stream.
+DecodeResult decompress_elements(std::span<const uint8_t> frame, uint64_t raw_size, size_t elem_size, bool shuffled,
+                                 std::vector<uint8_t>& out);
+// Stored elements -> float values (dequantised). For u8 each byte becomes a float.
+DecodeResult dequantise(std::span<const uint8_t> elements, Encoding e, double min, double max,
+                        std::vector<float>& out);
+// Full decode of a tile that is not predicted: frame → float values (dequantised). For u8 each byte becomes a float.
 DecodeResult decode_tile(std::span<const uint8_t> frame, uint64_t raw_size, Encoding e, bool shuffled, double min,
                          double max, std::vector<float>& out);
 

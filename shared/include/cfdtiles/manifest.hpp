@@ -16,7 +16,10 @@
 
 namespace cfdtiles {
 
-inline constexpr int kManifestVersion = 1;
+// The dataset format version (the pack's and index's too). 2 added predicted tiles; a
+// version 1 dataset is read as it is (none of its tiles is predicted).
+inline constexpr int kManifestVersion = 2;
+inline constexpr int kOldestManifestVersion = 1;
 inline constexpr const char* kFlagsQuantity = "_flags";
 
 // A quantity's range at one time (scalar: 1 value; vector: x, y, z, magnitude).
@@ -36,6 +39,7 @@ struct Quantity {
   std::vector<double> min, max;    // over all times; scalar: 1 value; vector: x, y, z, magnitude; flags: empty
   int64_t invalid_cells = 0;       // summed over the times
   std::vector<TimeRange> time_ranges;  // parallel to Manifest::times; empty for flags
+  bool predicted = false;  // tiles of LoD >= 1 predicted from parent and flags (tile_predict.hpp)
 };
 
 // A region's tiles of one quantity over all times: the manifest's size does not grow with

@@ -20,7 +20,10 @@ namespace cfdtiles {
 
 inline constexpr char kPackMagic[8] = {'C', 'F', 'D', 'T', 'P', 'A', 'C', 'K'};
 inline constexpr char kIndexMagic[8] = {'C', 'F', 'D', 'T', 'I', 'D', 'X', '1'};
-inline constexpr uint32_t kPackVersion = 1;
+// Version 2 added predicted tiles (entry flag bit 1, tile_predict.hpp); version 1 datasets
+// (no predicted tiles) are still read.
+inline constexpr uint32_t kPackVersion = 2;
+inline constexpr uint32_t kOldestPackVersion = 1;
 
 #pragma pack(push, 1)
 struct PackHeader {
@@ -46,7 +49,7 @@ struct IndexEntry {
   uint8_t lod;
   uint8_t encoding;  // Encoding
   uint32_t time;
-  uint32_t flags;    // bit 0: byte-shuffled
+  uint32_t flags;    // bit 0: byte-shuffled; bit 1: predicted (tile_predict.hpp)
   uint64_t offset;
   uint64_t stored_size;
   uint64_t raw_size;
@@ -61,6 +64,7 @@ static_assert(sizeof(IndexHeader) == 64);
 static_assert(sizeof(IndexEntry) == 64);
 
 inline constexpr uint32_t kEntryShuffled = 1u;
+inline constexpr uint32_t kEntryPredicted = 2u;
 
 class PackWriter {
  public:

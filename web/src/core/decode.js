@@ -35,7 +35,11 @@ export function parseTileHeaders(get) {
   const min = num('X-Tile-Min');
   const max = num('X-Tile-Max');
   if (Number.isNaN(min) || Number.isNaN(max)) return {ok: false, error: 'X-Tile-Min/X-Tile-Max: not numbers'};
-  return {ok: true, meta: {shape, encoding, shuffle: shuffleText === '1', min, max}};
+  const predictedText = get('X-Tile-Predicted') ?? '0';
+  if (predictedText !== '0' && predictedText !== '1') {
+    return {ok: false, error: `X-Tile-Predicted: expected 0 or 1, got '${predictedText}'`};
+  }
+  return {ok: true, meta: {shape, encoding, shuffle: shuffleText === '1', predicted: predictedText === '1', min, max}};
 }
 
 /**
@@ -147,7 +151,8 @@ export function dequantise(bytes, encoding, min, max) {
 /**
  * Decompresses and unshuffles one tile, checking it against its metadata.
  * @param stored      Uint8Array: the zstd frame as stored
- * @param meta        {shape: [N,N,N,C], encoding, shuffle, min, max}
+ * @param meta        {shape: [N,N,N,C], encoding, shuffle, predicted, min, max}; a predicted tile's
+ *                    frame holds its stream (predict.js), at most the tile's size
  * @param decompress  (Uint8Array) => Uint8Array (fzstd.decompress), called with the frame only
  * @param expected    optional {shape, encoding}: what the manifest says the tile must be
  * @returns {{ok: true, stored: {bytes, shape, min, max, encoding}} | {ok: false, error}}
@@ -171,10 +176,13 @@ export function decodeStored(stored, meta, decompress, expected = null) {
   if (enc.levels && !(Number.isFinite(meta.min) && Number.isFinite(meta.max))) {
     return {ok: false, error: `encoding ${meta.encoding} needs the tile min/max`};
   }
-  const rawSize = elements * enc.size;
+  const predicted = meta.predicted === true;
+  if (predicted && enc.name === 'u8') return {ok: false, error: 'a u8 tile cannot be predicted'};
   const fcs = zstdContentSize(stored);
   if (!fcs.ok) return fcs;
-  if (fcs.size !== rawSize) return {ok: false, error: `zstd frame holds ${fcs.size} bytes, expected ${rawSize}`};
+  const rawSize = predicted ? fcs.size : elements * enc.size;
+  if (predicted ? !(fcs.size <= elements * enc.size && fcs.size % enc.size === 0) : fcs.size !== rawSize)
+    return {ok: false, error: `zstd frame holds ${fcs.size} bytes, expected ${predicted ? 'at most ' : ''}${elements * enc.size}`};
   let raw;
   try {
     // No output buffer: fzstd 0.1.1 tests it with `w == 1`, which turns a typed array into a
@@ -188,7 +196,7 @@ export function decodeStored(stored, meta, decompress, expected = null) {
     return {ok: false, error: `zstd frame holds ${raw ? raw.length : 0} bytes, expected ${rawSize}`};
   }
   const bytes = meta.shuffle ? unshuffle(raw, enc.size) : raw;
-  return {ok: true, stored: {bytes, shape, min: meta.min, max: meta.max, encoding: meta.encoding}};
+  return {ok: true, stored: {bytes, shape, min: meta.min, max: meta.max, encoding: meta.encoding, predicted}};
 }
 
 /**

@@ -30,7 +30,10 @@ export class Loader {
    * the texture plan and the halo (decode-worker.js).
    */
   fetch(tileId, request) {
-    const w = this.workers.reduce((a, b) => (b.busy < a.busy ? b : a));
+    // A request with an affinity (its region) always goes to the same worker, whose recent
+    // tiles then hold the ancestors a predicted tile is rebuilt from (tile-fetch.js).
+    const w = Number.isInteger(request.affinity) ? this.workers[request.affinity % this.workers.length] :
+                                                   this.workers.reduce((a, b) => (b.busy < a.busy ? b : a));
     const req = this.nextReq++;
     this.byReq.set(req, {tileId, worker: w});
     this.byTile.set(tileId, req);

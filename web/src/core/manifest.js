@@ -67,6 +67,7 @@ function quantity(qv, k, path) {
     fail(`${path}.encoding`, qv.kind === 'flags' ? 'expected \'u8\' for flags' : '\'u8\' is only for flags');
   }
   if (typeof qv.shuffle !== 'boolean') fail(`${path}.shuffle`, 'expected true or false');
+  if (qv.predicted !== undefined && typeof qv.predicted !== 'boolean') fail(`${path}.predicted`, 'expected true or false');
   if (qv.kind === 'scalar') {
     num(qv.min, `${path}.min`);
     num(qv.max, `${path}.max`);
@@ -135,8 +136,8 @@ function regionTiles(t, quantities, L1, path) {
 function validate(m) {
   obj(m, 'manifest');
   if (m.format !== 'cfdtiles-dataset') fail('manifest.format', 'expected \'cfdtiles-dataset\'');
-  if (m.version !== 1)
-    fail('manifest.version', `expected 1 (this client reads format version 1), got ${JSON.stringify(m.version)}`);
+  if (m.version !== 1 && m.version !== 2)
+    fail('manifest.version', `expected 1 or 2 (this client reads format versions 1 and 2), got ${JSON.stringify(m.version)}`);
   const bounds = box(m.bounds, 'manifest.bounds');
   vecN(m.origin, 3, 'manifest.origin');
   obj(m.grid, 'manifest.grid');

@@ -129,16 +129,32 @@ export class Session {
     return p;
   }
 
-  /** One tile's request as the source makes it, with the shape and encoding it must have. */
+  /**
+   * One tile's request as the source makes it, with the shape and encoding it must have; a
+   * predicted quantity's tile of LoD >= 1 carries the requests of its parent and flags tiles
+   * (tile-fetch.js), and the region as the worker affinity, so one worker sees a region's LoDs.
+   */
   valueRequest(id) {
-    const key = this.keys.toKey(id);
+    return this.#keyRequest(this.keys.toKey(id));
+  }
+
+  #keyRequest(key) {
     if (this.times.length === 1) delete key.time;  // the URLs of a single time stay as they were
-    const q = this.manifest.quantities[this.keys.quantity(id)];
-    const n = tileEdge(key.lod, this.manifest.halo);
-    return {
+    const q = this.manifest.quantities.find((x) => x.name === key.quantity);
+    const halo = this.manifest.halo ?? 0;
+    const n = tileEdge(key.lod, halo);
+    const req = {
       ...this.source.tileRequest(this.name, key),
       expected: {shape: [n, n, n, q.kind === 'flags' ? 1 : q.components], encoding: q.encoding},
+      lod: key.lod,
+      halo,
+      affinity: key.region,
     };
+    if (q.predicted && key.lod > 0) {
+      req.parent = this.#keyRequest({...key, lod: key.lod - 1});
+      req.flags = this.#keyRequest({...key, quantity: '_flags'});
+    }
+    return req;
   }
 
   /** What the decode worker needs for one tile: the request, its texture plan, the halo. */

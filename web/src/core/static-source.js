@@ -35,14 +35,16 @@ const magic = (view, at) => String.fromCharCode(...new Uint8Array(view.buffer, v
 /**
  * Parses tiles.idx bytes (header + entries). Returns {ok: true, entries: [...], packBytes} or
  * {ok: false, error}; never throws on bad bytes.
- * entry: {region, quantity (index), lod, encoding (name), time, shuffle, offset, stored, raw, xxh64 (hex), min, max}
+ * entry: {region, quantity (index), lod, encoding (name), time, shuffle, predicted, offset, stored, raw, xxh64 (hex),
+ *         min, max}
  */
 export function parseIndex(bytes) {
   const buf = bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes);
   if (buf.length < HEADER_BYTES) return {ok: false, error: `${buf.length} bytes, shorter than the 64-byte header`};
   const v = new DataView(buf.buffer, buf.byteOffset, buf.byteLength);
   if (magic(v, 0) !== 'CFDTIDX1') return {ok: false, error: 'bad magic (expected CFDTIDX1)'};
-  if (v.getUint32(8, true) !== 1) return {ok: false, error: `format version ${v.getUint32(8, true)}, expected 1`};
+  const version = v.getUint32(8, true);
+  if (version !== 1 && version !== 2) return {ok: false, error: `format version ${version}, expected 1 or 2`};
   if (v.getUint32(12, true) !== ENTRY_BYTES)
     return {ok: false, error: `entry size ${v.getUint32(12, true)}, expected 64`};
   const count = Number(v.getBigUint64(16, true));
@@ -76,7 +78,9 @@ export function parseIndex(bytes) {
         ({ok: false, error: `entry ${k} (region ${e.region}, quantity ${e.quantity}, lod ${e.lod}): ${why}`});
     if (e.encodingId >= ENCODINGS.length) return bad(`unknown encoding id ${e.encodingId}`);
     if (e.lod > MAX_LOD) return bad(`lod > ${MAX_LOD}`);
-    if (e.flags & ~1) return bad(`unknown flag bits 0x${e.flags.toString(16)}`);
+    if (e.flags & ~(version >= 2 ? 3 : 1)) return bad(`unknown flag bits 0x${e.flags.toString(16)}`);
+    if ((e.flags & 2) && (e.lod === 0 || ENCODINGS[e.encodingId].name === 'u8'))
+      return bad('predicted, but only value tiles of LoD >= 1 can be');
     if (e.stored === 0 || e.offset < HEADER_BYTES || e.offset + e.stored > packBytes)
       return bad(`frame [${e.offset}, +${e.stored}) outside the pack's [64, ${packBytes})`);
     if (e.raw % ENCODINGS[e.encodingId].size !== 0) return bad(`raw size ${e.raw} is not whole elements`);
@@ -88,6 +92,7 @@ export function parseIndex(bytes) {
     }
     e.encoding = ENCODINGS[e.encodingId].name;
     e.shuffle = (e.flags & 1) === 1;
+    e.predicted = (e.flags & 2) === 2;
     entries[k] = e;
     prev = e;
   }
@@ -202,7 +207,14 @@ export function createStaticSource(datasets) {
       return {
         url: ds.packUrl,
         range: [e.offset, e.offset + e.stored - 1],
-        meta: {shape: [n, n, n, components], encoding: e.encoding, shuffle: e.shuffle, min: e.min, max: e.max},
+        meta: {
+          shape: [n, n, n, components],
+          encoding: e.encoding,
+          shuffle: e.shuffle,
+          predicted: e.predicted,
+          min: e.min,
+          max: e.max,
+        },
       };
     },
     geometryUrl(name, manifest) {

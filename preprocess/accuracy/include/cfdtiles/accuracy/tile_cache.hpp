@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
 #include "cfdtiles/tile_key.hpp"
 
@@ -17,7 +18,8 @@ using DecodedTile = std::shared_ptr<const std::vector<float>>;
 
 class TileCache {
  public:
-  TileCache(const PackReader& pack, uint64_t byte_cap) : pack_(pack), cap_(byte_cap) {}
+  TileCache(const PackReader& pack, const Manifest& manifest, uint64_t byte_cap)
+      : pack_(pack), manifest_(manifest), cap_(byte_cap) {}
   // The decoded tile (dequantised floats), nullptr when the pack has no such tile.
   // Throws std::runtime_error naming the tile when its bytes do not decode.
   DecodedTile get(const TileKey& key);
@@ -32,11 +34,11 @@ class TileCache {
     std::list<TileKey>::iterator lru;
   };
   const PackReader& pack_;
+  const Manifest& manifest_;
   uint64_t cap_;
   uint64_t bytes_ = 0, peak_ = 0, hits_ = 0, misses_ = 0;
   std::list<TileKey> lru_;  // front = most recent
   std::unordered_map<TileKey, Slot, TileKeyHash> slots_;
-  std::vector<uint8_t> frame_;
 };
 
 }  // namespace cfdtiles::accuracy

@@ -21,6 +21,7 @@ struct BuildOptions {
   std::optional<Box> bounds;  // study area; default: the source's point bounds
   Encoding encoding = Encoding::f32;
   bool shuffle = false;  // measured: shuffled real tiles compress worse
+  bool predict = true;   // value tiles of LoD >= 1 predicted (tile_predict.hpp)
   int zstd_level = 3;
   int threads = 0;  // 0: hardware threads
   uint64_t memory_budget = 512ull << 20;
