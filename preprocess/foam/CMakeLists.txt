@@ -8,6 +8,7 @@ add_library(cfdtiles_foam STATIC
   src/point_store.cpp
   src/centres.cpp
   src/centres_ordered.cpp
+  src/shared_faces.cpp
   src/fields.cpp
   src/patch_values.cpp
   src/cell_table.cpp

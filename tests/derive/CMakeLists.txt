@@ -7,3 +7,7 @@ add_dependencies(derive_test cfdtiles-synth)
 cfdtiles_add_gtest(quantities_test quantities_test.cpp openfoam_reference.cpp)
 target_link_libraries(quantities_test PRIVATE cfdtiles_foam)
 add_dependencies(quantities_test cfdtiles-synth cfdtiles-preprocess)
+# The queue between the centre stream and the gradient window (an internal header).
+cfdtiles_add_gtest(shared_faces_test shared_faces_test.cpp)
+target_link_libraries(shared_faces_test PRIVATE cfdtiles_foam)
+target_include_directories(shared_faces_test PRIVATE ${CMAKE_SOURCE_DIR}/preprocess/foam/src)

@@ -10,6 +10,7 @@
 #include "geometry.hpp"
 #include "mesh_files.hpp"
 #include "point_store.hpp"
+#include "shared_faces.hpp"
 
 namespace cfdtiles::foam {
 namespace {
@@ -207,11 +208,12 @@ class CentreStreamImpl : public CentreStream {
 // the cells already handed out (both compute the same centres up to rounding order).
 class FallbackCentreStream : public CentreStream {
  public:
-  FallbackCentreStream(std::filesystem::path mesh_dir, MeshInfo mesh, ReadOptions opt)
+  FallbackCentreStream(std::filesystem::path mesh_dir, MeshInfo mesh, ReadOptions opt, SharedFaces* share)
       : mesh_dir_(std::move(mesh_dir)),
         mesh_(std::move(mesh)),
         opt_(std::move(opt)),
-        impl_(make_ordered_centre_stream(mesh_dir_, mesh_, opt_)) {}
+        share_(share),
+        impl_(make_ordered_centre_stream(mesh_dir_, mesh_, opt_, share)) {}
 
   bool next(std::vector<glm::dvec3>& out, size_t max_cells) override {
     if (!ordered_) return impl_->next(out, max_cells);
@@ -220,6 +222,9 @@ class FallbackCentreStream : public CentreStream {
       emitted_ += static_cast<int64_t>(out.size());
       return more;
     } catch (const OrderViolation&) {
+      if (share_ && share_->enabled())
+        throw FoamError(mesh_dir_.string() + ": the internal faces are not in upper-triangular order, "
+                        "expected it (the owner and neighbour files changed while reading?)");
       ordered_ = false;
       impl_ = std::make_unique<CentreStreamImpl>(mesh_dir_, mesh_, opt_);
       for (int64_t skipped = 0; skipped < emitted_;) {
@@ -237,6 +242,7 @@ class FallbackCentreStream : public CentreStream {
   std::filesystem::path mesh_dir_;
   MeshInfo mesh_;
   ReadOptions opt_;
+  SharedFaces* share_;
   std::unique_ptr<CentreStream> impl_;
   bool ordered_ = true;
   int64_t emitted_ = 0;
@@ -263,10 +269,11 @@ std::unique_ptr<PointStore> open_points(const std::filesystem::path& mesh_dir, c
 }
 
 std::unique_ptr<CentreStream> make_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
-                                                 const ReadOptions& opt) {
+                                                 const ReadOptions& opt, SharedFaces* share) {
   ReadOptions o = opt;
   if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
-  if (ordered_stream_applies(mesh_dir, mesh, o)) return std::make_unique<FallbackCentreStream>(mesh_dir, mesh, o);
+  if (ordered_stream_applies(mesh_dir, mesh, o))
+    return std::make_unique<FallbackCentreStream>(mesh_dir, mesh, o, share);
   return std::make_unique<CentreStreamImpl>(mesh_dir, mesh, o);
 }
 

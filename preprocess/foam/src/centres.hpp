@@ -30,14 +30,20 @@ std::unique_ptr<PointStore> open_points(const std::filesystem::path& mesh_dir, c
 // an error: make_centre_stream's stream then restarts with the general one).
 struct OrderViolation {};
 
+class SharedFaces;
+
+
 // centres_ordered.cpp: for binary faceCompactList meshes in OpenFOAM's face order; one pass,
-// nothing spilled for a banded mesh.
+// nothing spilled for a banded mesh. Hands its faces on to `share` (if given) once that is
+// enabled.
 std::unique_ptr<CentreStream> make_ordered_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
-                                                         const ReadOptions& opt);
+                                                         const ReadOptions& opt, SharedFaces* share = nullptr);
 
 // The ordered stream where the faces file allows it, falling back to the general stream
-// (centres.cpp) if the mesh turns out not to be ordered.
+// (centres.cpp) if the mesh turns out not to be ordered. `share` is attached to the ordered
+// stream only (shared_faces.hpp: available() says whether it was); once it is enabled, a mesh
+// out of order is an error instead of a fallback (its consumer relies on the order).
 std::unique_ptr<CentreStream> make_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
-                                                 const ReadOptions& opt);
+                                                 const ReadOptions& opt, SharedFaces* share = nullptr);
 
 }  // namespace cfdtiles::foam

@@ -15,7 +15,9 @@
 // nothing to disk. Face geometry and range finalisation run on all reader threads (each face
 // and each cell on its own: the output does not depend on the count). A mesh that breaks the
 // order is detected while it is read: OrderViolation, and centres.cpp restarts with the
-// general stream.
+// general stream. With a SharedFaces (shared_faces.hpp) that a consumer enabled, every chunk of
+// faces (the boundary ones first, as read) is also handed on with its geometry, and the
+// consumer may make the stream read ahead.
 #include <algorithm>
 #include <atomic>
 #include <functional>
@@ -27,6 +29,7 @@
 #include "parallel_for.hpp"
 #include "point_store.hpp"
 #include "range_records.hpp"
+#include "shared_faces.hpp"
 
 namespace cfdtiles::foam {
 namespace {
@@ -44,8 +47,13 @@ struct FaceChunk {
 
 class OrderedCentreStream : public CentreStream {
  public:
-  OrderedCentreStream(std::filesystem::path mesh_dir, MeshInfo mesh, ReadOptions opt)
-      : mesh_dir_(std::move(mesh_dir)), mesh_(std::move(mesh)), opt_(std::move(opt)), team_(opt_.threads) {}
+  OrderedCentreStream(std::filesystem::path mesh_dir, MeshInfo mesh, ReadOptions opt, SharedFaces* share)
+      : mesh_dir_(std::move(mesh_dir)), mesh_(std::move(mesh)), opt_(std::move(opt)), team_(opt_.threads), share_(share) {
+    if (share_) share_->attach([this] { return read_ahead(); });
+  }
+  ~OrderedCentreStream() override {
+    if (share_) share_->attach(nullptr);
+  }
 
   bool next(std::vector<glm::dvec3>& out, size_t max_cells) override {
     out.clear();
@@ -63,6 +71,12 @@ class OrderedCentreStream : public CentreStream {
   const std::vector<double>& volumes() const override { return out_.chunk_volumes; }
 
  private:
+  // The consumer of the shared faces wants the next chunk before the centres need it.
+  bool read_ahead() {
+    if (!started_) start();
+    return mesh_.n_cells > 0 && read_internal_chunk();
+  }
+
   void start() {
     started_ = true;
     if (mesh_.n_cells == 0) return;
@@ -125,7 +139,12 @@ class OrderedCentreStream : public CentreStream {
   // the caller's help. The chunk and its records must not change until then.
   void start_geometry(const FaceChunk& c, bool internal) {
     const glm::dvec3* pts = points_->data();
-    compute_ = [this, &c, pts, internal](size_t b, size_t e) {
+    SharedFace* shared = nullptr;
+    if (share_ && share_->enabled()) {
+      shared_.resize(c.n);
+      shared = shared_.data();
+    }
+    compute_ = [this, &c, pts, internal, shared](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) {
         FaceRec rec;
         face_centre_area(pts, c.labels.data() + c.offsets[i], static_cast<size_t>(c.offsets[i + 1] - c.offsets[i]),
@@ -142,6 +161,7 @@ class OrderedCentreStream : public CentreStream {
           }
         }
         dest_[ro][c.slot_own[i]] = rec;
+        if (shared) shared[i] = SharedFace{rec.centre, rec.area, c.own[i], internal ? c.nei[i] : int64_t{-1}};
       }
     };
     if (points_->mapped()) {
@@ -186,6 +206,7 @@ class OrderedCentreStream : public CentreStream {
       start_geometry(c, false);
       team_.wait();
       boundary_->settle();
+      if (share_ && share_->enabled()) share_->push(shared_.data(), c.n);
       done += static_cast<int64_t>(c.n);
     }
     faces.next(kChunk, c.offsets, c.labels);  // the closing checks of the faces file
@@ -213,6 +234,7 @@ class OrderedCentreStream : public CentreStream {
       join.wait();
     }
     internal_->settle();
+    if (share_ && share_->enabled()) share_->push(shared_.data(), chunk_.n);
     owner_range_ = range_of(chunk_.last_owner);
     return true;
   }
@@ -288,6 +310,8 @@ class OrderedCentreStream : public CentreStream {
   FaceChunk ahead_chunk_;   // the next one, read meanwhile
   bool ahead_ = false;      // ahead_chunk_ holds a chunk
   std::function<void(size_t, size_t)> compute_;  // start_geometry()'s loop body
+  SharedFaces* share_ = nullptr;
+  std::vector<SharedFace> shared_;  // the chunk's faces for share_
   // make_room(): records per range in the chunk (zero between chunks), the ranges it reached,
   // and where their new records go.
   std::vector<uint32_t> count_;
@@ -302,8 +326,8 @@ class OrderedCentreStream : public CentreStream {
 }  // namespace
 
 std::unique_ptr<CentreStream> make_ordered_centre_stream(const std::filesystem::path& mesh_dir, const MeshInfo& mesh,
-                                                         const ReadOptions& opt) {
-  return std::make_unique<OrderedCentreStream>(mesh_dir, mesh, opt);
+                                                         const ReadOptions& opt, SharedFaces* share) {
+  return std::make_unique<OrderedCentreStream>(mesh_dir, mesh, opt, share);
 }
 
 }  // namespace cfdtiles::foam

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "cfdtiles/foam/derive.hpp"
+#include "centres.hpp"
 #include "grad_pass.hpp"
 #include "mesh_files.hpp"
 #include "patch_values.hpp"
@@ -264,19 +265,22 @@ struct Derivation::Impl {
 namespace {
 
 // A piece's cells from its gradient passes; the centres from a centre stream (copied to the
-// piece's geometry file when asked) or from that file.
+// piece's geometry file when asked) or from that file. The centre stream hands its internal
+// faces' geometry on to the gradient window (shared_faces.hpp).
 class Cells : public DerivedCells {
  public:
-  Cells(const Piece& piece, GradPass pass, const DeriveOptions& o, TempFile* keep) {
+  Cells(GradPass pass, const DeriveOptions& o, TempFile* keep) {
     if (!pass.geometry) {
       ReadOptions ro;
       ro.memory_budget = o.memory_budget / 2;
       ro.threads = o.threads;
       ro.temp_dir = o.temp_dir;
-      centres_ = piece.centres(ro);
-      pass.centres = centres_.get();
-      pass.keep_geometry = keep;
       pass.memory_budget = o.memory_budget - ro.memory_budget;
+      shared_ = std::make_unique<SharedFaces>(o.temp_dir);
+      centres_ = make_centre_stream(pass.mesh_dir, *pass.mesh, ro, shared_.get());
+      pass.centres = centres_.get();
+      pass.shared_faces = shared_.get();
+      pass.keep_geometry = keep;
     }
     cells_ = std::make_unique<GradCells>(std::move(pass));
   }
@@ -287,6 +291,7 @@ class Cells : public DerivedCells {
   const std::vector<double>& values(size_t request) const override { return chunk_.values.at(request); }
 
  private:
+  std::unique_ptr<SharedFaces> shared_;  // outlives both of its ends
   std::unique_ptr<CentreStream> centres_;
   std::unique_ptr<GradCells> cells_;
   GradChunk chunk_;
@@ -329,7 +334,7 @@ std::unique_ptr<DerivedCells> Derivation::open(size_t piece, const std::string& 
     ps.geometry = std::make_unique<TempFile>(o.temp_dir);
     keep = ps.geometry.get();
   }
-  auto cells = std::make_unique<Cells>(d.c.piece(piece), d.describe(piece, time, o), o, keep);
+  auto cells = std::make_unique<Cells>(d.describe(piece, time, o), o, keep);
   // The copy is complete once this first stream has been read to its end; a later time reads it.
   if (keep) ps.geometry_complete = true;
   return cells;

@@ -19,6 +19,7 @@
 #include "cfdtiles/foam/derive.hpp"
 #include "patch_values.hpp"
 #include "point_store.hpp"
+#include "shared_faces.hpp"
 
 namespace cfdtiles::foam {
 
@@ -48,6 +49,9 @@ struct GradPass {
   const TempFile* geometry = nullptr;
   CentreStream* centres = nullptr;
   TempFile* keep_geometry = nullptr;
+  // The faces' geometry from `centres` when it is the ordered stream (available()): the window
+  // strategy then takes it from there instead of computing it again.
+  SharedFaces* shared_faces = nullptr;
   std::vector<std::vector<glm::dvec3>> halo_centres;  // per mesh patch: processor patches' neighbour cell centres
   std::vector<GradInput> inputs;
   std::vector<GradOutputSpec> outputs;

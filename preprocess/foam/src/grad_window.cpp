@@ -6,6 +6,9 @@
 // the two fronts), and a cell's result is written once its own faces are limited. Only the rows
 // of the cells between the lowest unfinished cell and the highest neighbour reached are held:
 // for a banded mesh a few planes of cells, read from the geometry file and the fields in order.
+// When the rows' centres come from the ordered centre stream, the faces come from it too, with
+// the centre and area it computed for them (shared_faces.hpp): this pass then reads neither the
+// faces file nor the points.
 #include <algorithm>
 #include <deque>
 
@@ -80,13 +83,23 @@ class WindowPasses : public GradStrategyImpl {
  public:
   explicit WindowPasses(const GradPass& p)
       : p_(p), mesh_(*p.mesh), layout_(p.inputs), ops_(p, layout_), team_(std::max(1u, p.threads)), rows_(p, layout_) {
-    points_ = std::make_unique<PointStore>(find_file(p.mesh_dir, "points"), p.memory_budget, p.temp_dir);
-    if (static_cast<int64_t>(points_->size()) != mesh_.n_points)
-      throw FoamError(p.mesh_dir.string() + ": the points file changed while reading");
-    cap_ = row_memory(p, points_->resident_bytes());
+    shared_ = p.centres && p.shared_faces && p.shared_faces->available();
+    uint64_t point_bytes = 0;
+    if (shared_) {
+      // The queued faces may take the memory the points would have taken here (use_window()
+      // counts the same).
+      point_bytes = std::min<uint64_t>(static_cast<uint64_t>(mesh_.n_points) * 24, p.memory_budget / 4);
+      p.shared_faces->enable(point_bytes);
+    } else {
+      points_ = std::make_unique<PointStore>(find_file(p.mesh_dir, "points"), p.memory_budget, p.temp_dir);
+      if (static_cast<int64_t>(points_->size()) != mesh_.n_points)
+        throw FoamError(p.mesh_dir.string() + ": the points file changed while reading");
+      point_bytes = points_->resident_bytes();
+      chunks_ = std::make_unique<FaceChunks>(p_.mesh_dir, mesh_, 0, mesh_.n_internal_faces);
+    }
+    cap_ = row_memory(p, point_bytes);
     window_ = std::make_unique<RowWindow>(layout_.size, cap_);
     limited_ = layout_.limited();
-    chunks_ = std::make_unique<FaceChunks>(p_.mesh_dir, mesh_, 0, mesh_.n_internal_faces);
   }
 
   // One chunk of internal faces, and the cells it finishes.
@@ -98,7 +111,7 @@ class WindowPasses : public GradStrategyImpl {
     CellOutput cells(ops_, out);
     out_ = &cells;
     FaceChunk& c = chunk_;
-    if (!chunks_->next(c)) {
+    if (!next_chunk(c)) {
       window_->extend_to(mesh_.n_cells, rows_);
       rows_.finish();
       finish_sums(mesh_.n_cells);
@@ -122,6 +135,28 @@ class WindowPasses : public GradStrategyImpl {
   }
 
  private:
+  // The next chunk of internal faces: from the files, or from the centre stream (its faces
+  // with their geometry in shared_chunk_).
+  bool next_chunk(FaceChunk& c) {
+    if (!shared_) return chunks_->next(c);
+    c.first = faces_taken_;
+    if (!p_.shared_faces->pop(shared_chunk_)) {
+      if (faces_taken_ != mesh_.n_internal_faces)
+        throw FoamError(p_.mesh_dir.string() + ": the centre stream handed on " + std::to_string(faces_taken_) +
+                        " internal faces, expected " + std::to_string(mesh_.n_internal_faces));
+      return false;
+    }
+    c.n = c.n_internal = shared_chunk_.size();
+    c.own.resize(c.n);
+    c.nei.resize(c.n);
+    for (size_t i = 0; i < c.n; ++i) {
+      c.own[i] = shared_chunk_[i].own;
+      c.nei[i] = shared_chunk_[i].nei;
+    }
+    faces_taken_ += static_cast<int64_t>(c.n);
+    return true;
+  }
+
   void geometry(const FaceChunk& c, size_t i, glm::dvec3& sf, glm::dvec3& cf) const {
     face_centre_area(points_->data(), c.labels.data() + c.offsets[i],
                      static_cast<size_t>(c.offsets[i + 1] - c.offsets[i]), cf, sf);
@@ -131,6 +166,10 @@ class WindowPasses : public GradStrategyImpl {
   // strategy), face by face otherwise.
   template <class Fn>
   void over_faces(const FaceChunk& c, Fn&& fn) {
+    if (!points_) {  // faces with their geometry from the centre stream
+      team_.run(c.n, fn, 1024);
+      return;
+    }
     const uint64_t before = points_->releases();
     points_->touch(c.labels.data(), static_cast<size_t>(c.offsets[c.n]));
     if (points_->releases() == before) {
@@ -147,20 +186,36 @@ class WindowPasses : public GradStrategyImpl {
   void read_boundary() {
     const int64_t n = mesh_.n_faces - mesh_.n_internal_faces;
     boundary_.resize(static_cast<size_t>(n));
-    FaceChunks chunks(p_.mesh_dir, mesh_, mesh_.n_internal_faces, mesh_.n_faces);
     PatchCursor patches(mesh_);
-    FaceChunk c;
-    while (chunks.next(c)) {
-      const auto at = static_cast<size_t>(c.first - mesh_.n_internal_faces);
-      for (size_t i = 0; i < c.n; ++i) {
-        const auto [pt, local] = patches.at(c.first + static_cast<int64_t>(i), p_.mesh_dir);
-        boundary_[at + i].owner = c.own[i];
-        boundary_[at + i].patch = static_cast<uint32_t>(pt);
-        boundary_[at + i].local = static_cast<uint32_t>(local);
+    auto place = [&](size_t at, int64_t face, int64_t owner) {
+      const auto [pt, local] = patches.at(face, p_.mesh_dir);
+      boundary_[at].owner = owner;
+      boundary_[at].patch = static_cast<uint32_t>(pt);
+      boundary_[at].local = static_cast<uint32_t>(local);
+    };
+    if (shared_) {
+      // The centre stream hands on its boundary faces first, then the internal ones.
+      for (size_t at = 0; at < boundary_.size();) {
+        if (!p_.shared_faces->pop(shared_chunk_) || at + shared_chunk_.size() > boundary_.size())
+          throw FoamError(p_.mesh_dir.string() + ": the centre stream did not hand on the " + std::to_string(n) +
+                          " boundary faces first");
+        for (const SharedFace& f : shared_chunk_) {
+          place(at, mesh_.n_internal_faces + static_cast<int64_t>(at), f.own);
+          boundary_[at].sf = f.area;
+          boundary_[at].cf = f.centre;
+          ++at;
+        }
       }
-      over_faces(c, [&](size_t b, size_t e) {
-        for (size_t i = b; i < e; ++i) geometry(c, i, boundary_[at + i].sf, boundary_[at + i].cf);
-      });
+    } else {
+      FaceChunks chunks(p_.mesh_dir, mesh_, mesh_.n_internal_faces, mesh_.n_faces);
+      FaceChunk c;
+      while (chunks.next(c)) {
+        const auto at = static_cast<size_t>(c.first - mesh_.n_internal_faces);
+        for (size_t i = 0; i < c.n; ++i) place(at + i, c.first + static_cast<int64_t>(i), c.own[i]);
+        over_faces(c, [&](size_t b, size_t e) {
+          for (size_t i = b; i < e; ++i) geometry(c, i, boundary_[at + i].sf, boundary_[at + i].cf);
+        });
+      }
     }
     std::stable_sort(boundary_.begin(), boundary_.end(),
                      [](const BoundaryFace& a, const BoundaryFace& b) { return a.owner < b.owner; });
@@ -175,7 +230,12 @@ class WindowPasses : public GradStrategyImpl {
       std::vector<double*> out(ops_.inputs());
       glm::dvec3 sf;
       for (size_t i = b; i < e; ++i) {
-        geometry(c, i, sf, cf_[i]);
+        if (shared_) {
+          sf = shared_chunk_[i].area;
+          cf_[i] = shared_chunk_[i].centre;
+        } else {
+          geometry(c, i, sf, cf_[i]);
+        }
         for (size_t f = 0; f < out.size(); ++f) out[f] = &flux_[f][i * ops_.per_face(f)];
         ops_.internal_fluxes(sf, cf_[i], window_->at(c.own[i]), window_->at(c.nei[i]), out);
       }
@@ -258,7 +318,10 @@ class WindowPasses : public GradStrategyImpl {
   RowSource rows_;
   CellOutput* out_ = nullptr;
   std::unique_ptr<PointStore> points_;
-  std::unique_ptr<FaceChunks> chunks_;
+  std::unique_ptr<FaceChunks> chunks_;  // the internal faces from the files (not shared_)
+  bool shared_ = false;
+  std::vector<SharedFace> shared_chunk_;
+  int64_t faces_taken_ = 0;
   FaceChunk chunk_;
   bool boundary_read_ = false;
   std::unique_ptr<RowWindow> window_;
