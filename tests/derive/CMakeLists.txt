@@ -7,3 +7,13 @@ add_dependencies(derive_test cfdtiles-synth)
 cfdtiles_add_gtest(quantities_test quantities_test.cpp openfoam_reference.cpp)
 target_link_libraries(quantities_test PRIVATE cfdtiles_foam)
 add_dependencies(quantities_test cfdtiles-synth cfdtiles-preprocess)
+# The queue between the centre stream and the gradient window (an internal header).
+cfdtiles_add_gtest(shared_faces_test shared_faces_test.cpp)
+target_link_libraries(shared_faces_test PRIVATE cfdtiles_foam)
+target_include_directories(shared_faces_test PRIVATE ${CMAKE_SOURCE_DIR}/preprocess/foam/src)
+# A built Q's voxel means against OpenFOAM's Q per cell binned by the builder's voxel rule.
+if(TARGET cfdtiles_accuracy)
+  cfdtiles_add_gtest(voxel_means_test voxel_means_test.cpp openfoam_reference.cpp)
+  target_link_libraries(voxel_means_test PRIVATE cfdtiles_foam cfdtiles_accuracy cfdtiles_shared)
+  add_dependencies(voxel_means_test cfdtiles-synth cfdtiles-preprocess)
+endif()
