@@ -166,6 +166,13 @@ void assemble_flags(const RegionPyramid& pyr, const ValueLayout& layout, const N
   for (int64_t k = 0; k < N; ++k)
     for (int64_t j = 0; j < N; ++j)
       for (int64_t i = 0; i < N; ++i) {
+        const int64_t y = j - halo, z = k - halo;
+        if (i == halo && y >= 0 && y < n && z >= 0 && z < n) {  // the region's own row in one copy
+          std::memcpy(out.data() + static_cast<size_t>(i + N * (j + N * k)),
+                      lv.flags.data() + static_cast<size_t>(n * (y + n * z)), static_cast<size_t>(n));
+          i += n - 1;
+          continue;
+        }
         const Source s = locate(nb, n, i - halo, j - halo, k - halo);
         uint8_t& dst = out[static_cast<size_t>(i + N * (j + N * k))];
         if (s.t == 13) {

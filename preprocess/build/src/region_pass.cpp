@@ -16,14 +16,33 @@ namespace {
 using clock = std::chrono::steady_clock;
 double since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
 
+// A worker's accumulators, reused region after region: a fresh one would allocate and clear
+// every voxel of the finest LoD, most of which never get a cell (build_pyramid resets the
+// used ones). The pool holds at most the accumulators of one partition, as the memory plan says.
+struct AccumulatorPool {
+  std::vector<std::unique_ptr<RegionAccumulator>> free;
+  std::unique_ptr<RegionAccumulator> take(int max_lod, int slots) {
+    while (!free.empty()) {
+      auto a = std::move(free.back());
+      free.pop_back();
+      if (a->max_lod() == max_lod && a->slots() == slots && a->cells() == 0) return a;
+    }
+    return std::make_unique<RegionAccumulator>(max_lod, slots);
+  }
+  void give(std::unique_ptr<RegionAccumulator>& a) {
+    if (a && a->cells() == 0) free.push_back(std::move(a));
+    a.reset();
+  }
+};
+thread_local AccumulatorPool pool;
+
 // Accumulators of one partition's non-empty regions, filled from its bucket files.
 std::vector<std::unique_ptr<RegionAccumulator>> accumulate(const RegionPassContext& ctx, int64_t part) {
   const int64_t first = ctx.parts->first_region(part), end = ctx.parts->end_region(part);
   std::vector<std::unique_ptr<RegionAccumulator>> acc(static_cast<size_t>(end - first));
   for (int64_t r = first; r < end; ++r)
     if (ctx.bins->region_cells[static_cast<size_t>(r)] > 0)
-      acc[static_cast<size_t>(r - first)] =
-          std::make_unique<RegionAccumulator>(ctx.max_lod, ctx.layout->record_slots());
+      acc[static_cast<size_t>(r - first)] = pool.take(ctx.max_lod, ctx.layout->record_slots());
   int64_t seen = 0;
   std::vector<double> vals(static_cast<size_t>(ctx.layout->record_slots()));
   scan_partition(ctx.scratch, ctx.bins->records, part, ctx.layout->record_slots(), ctx.plan->scan_chunk_bytes,
@@ -83,7 +102,7 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
           throw_if_cancelled();
           const int64_t region = first + static_cast<int64_t>(i);
           RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
-          acc[i].reset();
+          pool.give(acc[i]);
           store.put(ctx.slot_of[static_cast<size_t>(region)], extract_parts(pyr, *ctx.layout));
           if (keep) kept.emplace_back(region, std::move(pyr));
           done.fetch_add(1);
@@ -141,7 +160,7 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
               throw_if_cancelled();
               t0 = clock::now();
               RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
-              acc[i].reset();
+              pool.give(acc[i]);
               lod += since(t0);
               encode(first + static_cast<int64_t>(i), pyr);
             }

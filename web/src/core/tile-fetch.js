@@ -63,27 +63,73 @@ async function get(req, signal, cache) {
  * caller's own (a copy of what the LRU keeps), free to be transferred.
  */
 export async function fetchStored(req, signal) {
-  const r = await storedFor(req, signal);
+  const r = await storedFor(req, signal, false);
   return r.ok ? {...r, stored: {...r.stored, bytes: r.stored.bytes.slice()}} : r;
 }
 
-async function storedFor(req, signal) {
+// One fetch per tile at a time in this worker (a region's tiles share ancestors; Chromium holds
+// a second request for a URL until the first is done with its cache entry, and was seen to stall
+// both). A shared fetch is aborted when every request waiting on it was. A tile asked for itself
+// always goes to the network (the browser's cache answers repeats); the LRU serves ancestors.
+const pending = new Map();  // request key -> {promise, ctrl, waiters}
+
+function storedFor(req, signal, ancestor) {
   const key = keyOf(req);
-  const hit = recent.get(key);
+  const hit = ancestor ? recent.get(key) : undefined;
   if (hit) {
     recent.delete(key);
     recent.set(key, hit);
-    return {ok: true, stored: hit, netBytes: 0};
+    return Promise.resolve({ok: true, stored: hit, netBytes: 0});
   }
+  if (signal?.aborted) return Promise.resolve({ok: false, error: 'cancelled', permanent: false});
+  let job = pending.get(key);
+  if (!job) {
+    const ctrl = new AbortController();
+    job = {ctrl, waiters: 0};
+    job.promise = load(req, key, ctrl.signal).finally(() => {
+      if (pending.get(key) === job) pending.delete(key);
+    });
+    pending.set(key, job);
+  }
+  job.waiters += 1;
+  return new Promise((resolve) => {
+    let done = false;
+    const cancelled = () => {
+      if (done) return;
+      done = true;
+      if (--job.waiters === 0) {
+        job.ctrl.abort();
+        if (pending.get(key) === job) pending.delete(key);
+      }
+      resolve({ok: false, error: 'cancelled', permanent: false});
+    };
+    signal?.addEventListener('abort', cancelled, {once: true});
+    job.promise.then((r) => {
+      if (done) return;
+      done = true;
+      signal?.removeEventListener('abort', cancelled);
+      job.waiters -= 1;
+      resolve(take(r));
+    });
+  });
+}
+
+// The bytes a shared fetch moved are counted by its first taker only.
+function take(r) {
+  const netBytes = r.netBytes ?? 0;
+  if (r.ok) r.netBytes = 0;
+  return {...r, netBytes};
+}
+
+async function load(req, key, signal) {
   const r = await fetchFrame(req, signal);
   if (!r.ok || !r.stored.predicted) {
     if (r.ok) remember(key, r.stored);
     return r;
   }
   if (!req.parent || !req.flags) return {ok: false, error: 'bad tile: predicted, but no parent and flags tiles', permanent: true};
-  const parent = await storedFor(req.parent, signal);
+  const [parent, flags] = await Promise.all([storedFor(req.parent, signal, true), storedFor(req.flags, signal, true)]);
   if (!parent.ok) return {...parent, error: `its parent tile: ${parent.error}`};
-  const flags = await storedFor(req.flags, signal);
   if (!flags.ok) return {...flags, error: `its flags tile: ${flags.error}`};
   const s = r.stored;
   if (parent.stored.encoding !== s.encoding) return {ok: false, error: 'bad tile: its parent has another encoding', permanent: true};

@@ -41,6 +41,9 @@ class RegionAccumulator {
   // Bytes held for a given LoD and slot count (for the memory plan).
   static uint64_t bytes_for(int max_lod, int slots);
   void add(const std::array<uint16_t, 3>& voxel, const double* values);  // voxel at max LoD
+  // Back to no cells, keeping the arrays (zeroes only the voxels that had cells), so one
+  // accumulator serves region after region without allocating or clearing all its voxels.
+  void reset();
   int max_lod() const { return max_lod_; }
   int slots() const { return slots_; }
   int64_t cells() const { return cells_; }
@@ -48,6 +51,8 @@ class RegionAccumulator {
   const std::vector<double>& sum() const { return sum_; }
   const std::vector<double>& comp() const { return comp_; }
   const std::vector<uint64_t>& count() const { return count_; }
+  // The voxels with cells, in the order their first cell came.
+  const std::vector<uint32_t>& touched() const { return touched_; }
 
  private:
   friend RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout);
@@ -56,6 +61,7 @@ class RegionAccumulator {
   int64_t cells_ = 0;
   std::vector<double> sum_, comp_;
   std::vector<uint64_t> count_;
+  std::vector<uint32_t> touched_;
 };
 
 struct LodLevel {
@@ -75,7 +81,9 @@ struct RegionPyramid {
 // Bytes the pyramid of one region takes (for the memory plan).
 uint64_t pyramid_bytes(int max_lod, int slots);
 
-// Consumes the accumulator (its sums become the finest level's working storage).
+// Consumes the accumulator's cells: it is reset() afterwards, ready for another region. Work is
+// in proportion to the voxels with cells, apart from filling the inferred voxels of the
+// (dense) float levels.
 RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout);
 
 // {v} for scalars, {x, y, z, |v|} for vectors: min and max over `values` (n voxels).
