@@ -83,7 +83,7 @@ std::vector<TimeFields> fields_per_time(const foam::Case& c) {
     for (const auto& f : c.fields(t)) tf.fields.push_back(f.name);
     std::error_code ec;
     for (size_t p = 0; p < c.piece_count() && !tf.mesh; ++p)
-      tf.mesh = std::filesystem::exists(c.piece(p).root() / t / "polyMesh", ec);
+      tf.mesh = std::filesystem::exists(foam::on_disk(c.piece(p).root() / t / "polyMesh"), ec);
     out.push_back(std::move(tf));
   }
   return out;
@@ -134,7 +134,9 @@ void print_text(const foam::Case& c, const foam::Case::WholeMesh& w, const foam:
                 const std::vector<FieldStats>& stats, const std::vector<TimeFields>& per_time) {
   const foam::MeshInfo& m = w.mesh;
   std::cout << "case      " << c.dir().string() << " ("
-            << (c.decomposed() ? "decomposed, " + std::to_string(c.piece_count()) + " processors" : "reconstructed")
+            << (c.decomposed() ? std::string(c.collated() ? "collated" : "decomposed") + ", " +
+                                     std::to_string(c.piece_count()) + " processors"
+                               : "reconstructed")
             << ")\n";
   std::cout << "mesh      " << m.n_cells << " cells, " << m.n_points << " points, " << m.n_faces << " faces ("
             << m.n_internal_faces << " internal); " << m.format << ", label " << m.label_bits << ", scalar "
@@ -207,6 +209,7 @@ int run_inspect(std::span<const std::string> argv) {
   nlohmann::json j;
   j["case"] = c.dir().string();
   j["decomposed"] = c.decomposed();
+  j["collated"] = c.collated();
   j["pieces"] = c.piece_count();
   j["cells"] = m.n_cells;
   j["points"] = m.n_points;

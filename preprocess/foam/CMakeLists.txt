@@ -1,6 +1,7 @@
 # cfdtiles_foam: the streaming OpenFOAM case reader (polyMesh, vol fields, cell centres).
 add_library(cfdtiles_foam STATIC
   src/scanner.cpp
+  src/collated.cpp
   src/dict.cpp
   src/dict_directives.cpp
   src/lists.cpp

@@ -19,3 +19,7 @@ add_dependencies(build_translation_test cfdtiles-preprocess cfdtiles-synth)
 cfdtiles_add_gtest(build_transient_test transient_cli_test.cpp cavity_case.cpp tile_reference.cpp)
 target_link_libraries(build_transient_test PRIVATE cfdtiles_build cfdtiles_server_testkit)
 add_dependencies(build_transient_test cfdtiles-preprocess cfdtiles-serve)
+# Collated cases made by Debian's decomposePar in the test (skipped without OpenFOAM).
+cfdtiles_add_gtest(build_collated_test collated_cli_test.cpp cavity_case.cpp)
+target_link_libraries(build_collated_test PRIVATE cfdtiles_build)
+add_dependencies(build_collated_test cfdtiles-preprocess)

@@ -32,7 +32,7 @@ std::string tool(const std::string& name, const fs::path& dir, std::vector<std::
   return name + " failed (status " + std::to_string(r.status) + "):\n" + r.out + r.err;
 }
 
-void write_cavity(const fs::path& dir, const std::string& end_time) {
+void write_cavity(const fs::path& dir, const std::string& end_time, const std::string& write_format) {
   write(dir / "system" / "blockMeshDict", header("dictionary", "blockMeshDict") + R"(
 scale 0.1;
 vertices ((0 0 0) (1 0 0) (1 1 0) (0 1 0) (0 0 1) (1 0 1) (1 1 1) (0 1 1));
@@ -55,7 +55,7 @@ deltaT 0.002;
 writeControl timeStep;
 writeInterval 5;
 purgeWrite 0;
-writeFormat binary;
+writeFormat )" + write_format + R"(;
 writePrecision 12;
 writeCompression off;
 timeFormat general;
@@ -113,9 +113,9 @@ bool have_openfoam() {
   return true;
 }
 
-std::string run_cavity(const fs::path& dir, const std::string& end_time) {
+std::string run_cavity(const fs::path& dir, const std::string& end_time, const std::string& write_format) {
   const bool fresh = !fs::exists(dir / "constant" / "polyMesh");
-  write_cavity(dir, end_time);  // rewrites controlDict with the new end time
+  write_cavity(dir, end_time, write_format);  // rewrites controlDict with the new end time
   if (fresh)
     if (std::string e = tool("blockMesh", dir, {}); !e.empty()) return e;
   return tool("icoFoam", dir, {});
@@ -126,6 +126,14 @@ std::string decompose_cavity(const fs::path& dir, int n) {
                      ";\nmethod simple;\ncoeffs { n (" + std::to_string(n) + " 1 1); }\n";
   write(dir / "system" / "decomposeParDict", text);
   return tool("decomposePar", dir, {"-force", "-time", "0:"});
+}
+
+std::string decompose_cavity_collated(const fs::path& dir, int n) {
+  const std::string split = n == 4 ? "2 2 1" : std::to_string(n) + " 1 1";
+  write(dir / "system" / "decomposeParDict", header("dictionary", "decomposeParDict") + "numberOfSubdomains " +
+                                                 std::to_string(n) + ";\nmethod hierarchical;\ncoeffs { n (" + split +
+                                                 "); order xyz; }\n");
+  return tool("decomposePar", dir, {"-force", "-fileHandler", "collated", "-time", "0:"});
 }
 
 std::vector<glm::dvec3> openfoam_centres(const fs::path& dir, const fs::path& work, std::string& error) {

@@ -17,11 +17,17 @@ namespace cfdtiles::build::testing {
 bool have_openfoam();
 
 // Writes the case (if `dir` does not hold it yet) and runs icoFoam from its latest time to
-// `end_time`. Empty on success, else the failing tool's output.
-std::string run_cavity(const std::filesystem::path& dir, const std::string& end_time);
+// `end_time`, writing in `write_format` ("binary" or "ascii": mesh and fields). Empty on
+// success, else the failing tool's output.
+std::string run_cavity(const std::filesystem::path& dir, const std::string& end_time,
+                       const std::string& write_format = "binary");
 
 // decomposePar -time '0:' into `n` processor folders (split along x). Empty on success.
 std::string decompose_cavity(const std::filesystem::path& dir, int n);
+
+// decomposePar -fileHandler collated -time '0:' into processors<n>/ (method hierarchical,
+// n (2 2 1) for 4, else (n 1 1)). Empty on success.
+std::string decompose_cavity_collated(const std::filesystem::path& dir, int n);
 
 // OpenFOAM's cell centres of the case's mesh, in cell order, computed by postProcess
 // -func writeCellCentres in a copy of the mesh under `work`. Empty vector + `error` on failure.

@@ -6,7 +6,7 @@ target_link_libraries(foam_parser_test PRIVATE cfdtiles_foam ZLIB::ZLIB)
 # The parser pieces are tested through their internal headers.
 target_include_directories(foam_parser_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../preprocess/foam/src)
 
-cfdtiles_add_gtest(foam_case_test case_test.cpp polyhedra_test.cpp case_writer.cpp)
+cfdtiles_add_gtest(foam_case_test case_test.cpp polyhedra_test.cpp collated_test.cpp case_writer.cpp)
 target_link_libraries(foam_case_test PRIVATE cfdtiles_foam ZLIB::ZLIB)
 
 cfdtiles_add_gtest(foam_realdata_test realdata_test.cpp)

@@ -1,7 +1,7 @@
 // Whole cases written by the test: every format variant gives the same centres and fields,
 // the centres equal an independent implementation of OpenFOAM's definition, the spill path
 // (tiny memory budget) equals the in-memory one, times sort numerically, decomposed cases
-// equal their reconstructed twin, and the collated layout is refused.
+// equal their reconstructed twin, and a collated folder without a mesh is refused.
 #include "cfdtiles/foam/case.hpp"
 
 #include <gtest/gtest.h>
@@ -293,17 +293,17 @@ TEST(CaseLayout, DecomposedEqualsReconstructed) {
   EXPECT_TRUE(has_proc);
 }
 
-TEST(CaseLayout, CollatedIsRefusedClearly) {
+TEST(CaseLayout, CollatedFolderWithoutMeshIsRefusedClearly) {
   TempDir dir;
   std::filesystem::create_directories(dir / "processors4" / "constant");
   std::filesystem::create_directories(dir / "system");
   try {
     Case::open(dir.path());
-    FAIL() << "collated layout accepted";
+    FAIL() << "collated folder without a mesh accepted";
   } catch (const FoamError& e) {
     std::string m = e.what();
     EXPECT_NE(m.find("processors4"), std::string::npos) << m;
-    EXPECT_NE(m.find("collated"), std::string::npos) << m;
+    EXPECT_NE(m.find("without constant/polyMesh"), std::string::npos) << m;
   }
 }
 

@@ -66,14 +66,6 @@ class FoamPieceReader : public PieceReader {
   int64_t done_ = 0;  // cells given so far
 };
 
-uint64_t regular_files_bytes(const fs::path& dir) {
-  uint64_t total = 0;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_regular_file(ec)) total += e.file_size(ec);
-  return total;
-}
-
 }  // namespace
 
 FoamCellSource::FoamCellSource(const foam::Case& c, std::vector<std::string> times, foam::Quantities& quantities,
@@ -176,14 +168,12 @@ SourceInfo describe_source(const foam::Case& c, const std::vector<std::string>& 
   info.decomposed = c.decomposed();
   for (size_t i = 0; i < c.piece_count(); ++i) {
     const foam::Piece& piece = c.piece(i);
-    info.mesh_bytes += regular_files_bytes(piece.root() / "constant" / "polyMesh");
+    info.mesh_bytes += foam::stored_bytes(piece.root() / "constant" / "polyMesh");
     for (const auto& time : times)
       for (const auto& f : piece.fields(time)) {
         if (std::find(fields.begin(), fields.end(), f.name) == fields.end())
           continue;
-        std::error_code ec;
-        const uint64_t size = fs::file_size(f.file, ec);
-        if (!ec) info.input_bytes += size;
+        info.input_bytes += foam::stored_bytes(f.file);
       }
   }
   info.input_bytes += info.mesh_bytes;

@@ -15,7 +15,7 @@ std::string incomplete(const foam::Case& c, const std::string& t,
   for (size_t i = 0; i < c.piece_count(); ++i) {
     const foam::Piece& piece = c.piece(i);
     std::error_code ec;
-    if (!std::filesystem::is_directory(piece.root() / t, ec))
+    if (!std::filesystem::is_directory(foam::on_disk(piece.root() / t), ec))
       return "no time folder " + (piece.root() / t).string();
     const auto there = piece.fields(t);
     for (const auto& field : fields) {

@@ -6,6 +6,7 @@
 #include <iterator>
 #include <map>
 
+#include "collated.hpp"
 #include "fields.hpp"
 #include "piece.hpp"
 
@@ -27,6 +28,40 @@ std::optional<int> processor_number(const std::string& name, const char* prefix)
   auto [p, ec] = std::from_chars(name.data() + n, name.data() + name.size(), v);
   if (ec != std::errc() || p != name.data() + name.size()) return std::nullopt;
   return v;
+}
+
+// The piece roots of a collated case, processor 0 first: <case>/<folder>/processor<k> for the
+// folder (processors<N>, or processors<N>_<first>-<last>) that holds processor k. The folders
+// must be of one decomposition and hold every processor once.
+std::vector<std::filesystem::path> collated_roots(const std::filesystem::path& dir,
+                                                  const std::map<std::string, CollatedFolder>& folders) {
+  std::string names;
+  for (const auto& [name, f] : folders) names += (names.empty() ? "" : ", ") + name;
+  const int n = folders.begin()->second.processors;
+  std::vector<std::string> owner(static_cast<size_t>(n));
+  for (const auto& [name, f] : folders) {
+    if (f.processors != n)
+      throw FoamError(dir.string() + ": collated folders of different decompositions (" + names +
+                      "): keep the folders of one");
+    for (int k = f.first; k <= f.last; ++k) {
+      if (!owner[static_cast<size_t>(k)].empty())
+        throw FoamError(dir.string() + ": processor " + std::to_string(k) + " is in both " +
+                        owner[static_cast<size_t>(k)] + " and " + name);
+      owner[static_cast<size_t>(k)] = name;
+    }
+  }
+  std::vector<std::filesystem::path> roots;
+  for (int k = 0; k < n; ++k) {
+    if (owner[static_cast<size_t>(k)].empty())
+      throw FoamError(dir.string() + ": no collated folder holds processor " + std::to_string(k) + " of " +
+                      std::to_string(n) + " (found " + names + ")");
+    roots.push_back(dir / owner[static_cast<size_t>(k)] / ("processor" + std::to_string(k)));
+  }
+  std::error_code ec;
+  for (const auto& [name, f] : folders)
+    if (!std::filesystem::is_directory(dir / name / "constant" / "polyMesh", ec))
+      throw FoamError((dir / name).string() + ": a collated folder without constant/polyMesh");
+  return roots;
 }
 
 std::vector<std::string> list_times(const std::filesystem::path& root) {
@@ -52,13 +87,12 @@ Case Case::open(const std::filesystem::path& dir) {
   Case c;
   c.dir_ = dir;
   std::map<int, std::filesystem::path> processors;
-  std::string collated;
+  std::map<std::string, CollatedFolder> collated;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     if (!e.is_directory(ec)) continue;
     std::string name = e.path().filename().string();
     if (auto n = processor_number(name, "processor")) processors[*n] = e.path();
-    if (name.rfind("processors", 0) == 0 && name.size() > 10 && std::isdigit(static_cast<unsigned char>(name[10])))
-      collated = name;
+    if (auto f = parse_collated_folder(name)) collated[name] = *f;
   }
   if (!processors.empty()) {
     c.decomposed_ = true;
@@ -72,15 +106,15 @@ Case Case::open(const std::filesystem::path& dir) {
       c.pieces_.push_back(open_piece(path));
     }
   } else if (!collated.empty()) {
-    throw FoamError((dir / collated).string() +
-                    ": collated decomposition (processorsN/) is not supported; reconstruct the case with "
-                    "reconstructPar, or decompose it with `decomposePar -fileHandler uncollated`");
+    c.decomposed_ = c.collated_ = true;
+    forget_block_indexes(dir);
+    for (const auto& path : collated_roots(dir, collated)) c.pieces_.push_back(open_piece(path));
   } else {
     if (!std::filesystem::is_directory(dir / "constant" / "polyMesh", ec))
       throw FoamError(dir.string() + ": not an OpenFOAM case (expected constant/polyMesh or processorN/ folders)");
     c.pieces_.push_back(open_piece(dir));
   }
-  c.times_ = list_times(c.pieces_.front()->root());
+  c.times_ = list_times(on_disk(c.pieces_.front()->root()));
   return c;
 }
 
@@ -161,7 +195,7 @@ std::optional<std::filesystem::path> Case::time_mesh(const std::string& last) co
   for (const auto& t : times_) {
     if (end && *time_value(t) > *end) break;
     for (const auto& p : pieces_)
-      if (std::filesystem::exists(p->root() / t / "polyMesh", ec)) return p->root() / t / "polyMesh";
+      if (std::filesystem::exists(on_disk(p->root() / t / "polyMesh"), ec)) return on_disk(p->root() / t / "polyMesh");
   }
   return std::nullopt;
 }
@@ -208,6 +242,32 @@ Bounds Case::point_bounds() const {
     b.max = glm::dvec3(0.0);
   }
   return b;
+}
+
+std::filesystem::path on_disk(const std::filesystem::path& p) { return on_disk_path(p); }
+
+uint64_t stored_bytes(const std::filesystem::path& p) {
+  std::error_code ec;
+  auto ref = collated_ref(p);
+  if (!ref) {
+    if (std::filesystem::is_regular_file(p, ec)) return std::filesystem::file_size(p, ec);
+    uint64_t total = 0;
+    for (const auto& e : std::filesystem::directory_iterator(p, ec))
+      if (e.is_regular_file(ec)) total += e.file_size(ec);
+    return total;
+  }
+  auto block_bytes = [&](const std::filesystem::path& container) -> uint64_t {
+    try {
+      return locate_block(container, ref->block, ref->processor).size;
+    } catch (const FoamError&) {
+      return 0;  // a file that is not a container of this piece is none of its bytes
+    }
+  };
+  if (std::filesystem::is_regular_file(ref->container, ec)) return block_bytes(ref->container);
+  uint64_t total = 0;
+  for (const auto& e : std::filesystem::directory_iterator(ref->container, ec))
+    if (e.is_regular_file(ec)) total += block_bytes(e.path());
+  return total;
 }
 
 std::vector<FieldInfo> Case::fields(const std::string& time) const {

@@ -171,9 +171,10 @@ FieldInfo read_field_info(const std::filesystem::path& file) { return open_head(
 std::vector<FieldInfo> list_fields(const std::filesystem::path& time_dir) {
   std::map<std::string, std::filesystem::path> files;  // name -> file (plain wins over .gz)
   std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(time_dir, ec)) {
+  // A time folder of a collated piece lists the container files; each is opened as the block.
+  for (const auto& e : std::filesystem::directory_iterator(on_disk(time_dir), ec)) {
     if (!e.is_regular_file(ec)) continue;
-    std::filesystem::path p = e.path();
+    std::filesystem::path p = time_dir / e.path().filename();
     std::string name = p.filename().string();
     bool gz = p.extension() == ".gz";
     if (gz) name = p.stem().string();

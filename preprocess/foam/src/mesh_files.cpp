@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cstring>
 
+#include "collated.hpp"
+
 namespace cfdtiles::foam {
 namespace {
 
@@ -43,10 +45,14 @@ int64_t max_label_plus_one(const std::filesystem::path& path, const char* what) 
 
 std::optional<std::filesystem::path> try_find_file(const std::filesystem::path& dir, const std::string& name) {
   std::error_code ec;
+  // A path of a collated piece stands for its block of the container file (collated.hpp).
+  auto there = [&](const std::filesystem::path& p) {
+    return std::filesystem::is_regular_file(p, ec) || std::filesystem::is_regular_file(on_disk_path(p), ec);
+  };
   auto plain = dir / name;
-  if (std::filesystem::is_regular_file(plain, ec)) return plain;
+  if (there(plain)) return plain;
   auto gz = dir / (name + ".gz");
-  if (std::filesystem::is_regular_file(gz, ec)) return gz;
+  if (there(gz)) return gz;
   return std::nullopt;
 }
 

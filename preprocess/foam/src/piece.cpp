@@ -124,7 +124,7 @@ class FoamPiece : public Piece {
   std::filesystem::path time_dir(const std::string& time) const {
     auto d = root_ / time;
     std::error_code ec;
-    if (time.empty() || !std::filesystem::is_directory(d, ec))
+    if (time.empty() || !std::filesystem::is_directory(on_disk(d), ec))
       throw FoamError(d.string() + ": no time directory '" + time + "'");
     return d;
   }

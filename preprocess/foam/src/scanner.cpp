@@ -4,6 +4,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <charconv>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "cfdtiles/foam/case.hpp"
+#include "collated.hpp"
 
 namespace cfdtiles::foam {
 namespace {
@@ -71,9 +73,33 @@ std::string Token::describe() const {
   return "word '" + text + "'";
 }
 
-Scanner::Scanner(const std::filesystem::path& path, size_t chunk_bytes) : path_(path) {
-  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) throw FoamError(path.string() + ": cannot open: " + std::strerror(errno));
+Scanner::Scanner(const std::filesystem::path& path, size_t chunk_bytes) : path_(path), file_(path) {
+  if (auto ref = collated_ref(path)) {
+    file_ = ref->container;
+    BlockSpan span = locate_block(ref->container, ref->block, ref->processor);
+    range_.offset = span.offset;
+    range_.size = span.size;
+    range_.prefix = std::move(span.header);
+    range_.label = "the block of processor " + std::to_string(ref->processor);
+  }
+  open_file(file_);
+  cap_ = std::max<size_t>(chunk_bytes, 2 * kMaxToken);
+  buf_ = take_buffer(cap_);
+  cur_ = end_ = buf_.get();
+}
+
+Scanner::Scanner(const std::filesystem::path& shown, const std::filesystem::path& file, Range range,
+                 size_t chunk_bytes)
+    : path_(shown), file_(file), range_(std::move(range)) {
+  open_file(file_);
+  cap_ = std::max<size_t>(chunk_bytes, 2 * kMaxToken);
+  buf_ = take_buffer(cap_);
+  cur_ = end_ = buf_.get();
+}
+
+void Scanner::open_file(const std::filesystem::path& file) {
+  fd_ = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw FoamError(file.string() + ": cannot open: " + std::strerror(errno));
   unsigned char magic[2] = {0, 0};
   ssize_t got = ::pread(fd_, magic, 2, 0);
   if (got == 2 && magic[0] == 0x1f && magic[1] == 0x8b) {
@@ -82,14 +108,40 @@ Scanner::Scanner(const std::filesystem::path& path, size_t chunk_bytes) : path_(
     if (!gz) {
       if (dup_fd >= 0) ::close(dup_fd);
       ::close(fd_);
-      throw FoamError(path.string() + ": cannot open as gzip");
+      throw FoamError(file.string() + ": cannot open as gzip");
     }
     gzbuffer(gz, 1 << 18);
     gz_ = gz;
   }
-  cap_ = std::max<size_t>(chunk_bytes, 2 * kMaxToken);
-  buf_ = take_buffer(cap_);
-  cur_ = end_ = buf_.get();
+  // Lines count from the block's first byte, not from the header put before it.
+  line_ = 1 - std::count(range_.prefix.begin(), range_.prefix.end(), '\n');
+  if (range_.offset != 0 || !range_.prefix.empty() || range_.size != UINT64_MAX) {
+    try {
+      position_file(0);
+    } catch (...) {
+      if (gz_) gzclose(static_cast<gzFile>(gz_));
+      ::close(fd_);
+      throw;
+    }
+  }
+}
+
+void Scanner::position_file(uint64_t abs_offset) {
+  const uint64_t in_prefix = std::min<uint64_t>(abs_offset, range_.prefix.size());
+  const uint64_t in_range = abs_offset - in_prefix;
+  prefix_pos_ = static_cast<size_t>(in_prefix);
+  left_ = range_.size == UINT64_MAX ? UINT64_MAX : range_.size - std::min(in_range, range_.size);
+  const uint64_t at = range_.offset + std::min(in_range, range_.size);
+  if (gz_) {
+    if (gzseek(static_cast<gzFile>(gz_), static_cast<z_off_t>(at), SEEK_SET) < 0)
+      throw FoamError(source_name() + ": cannot seek to byte " + std::to_string(at) + " of the gzip stream");
+  } else if (::lseek(fd_, static_cast<off_t>(at), SEEK_SET) < 0) {
+    throw FoamError(source_name() + ": cannot seek to byte " + std::to_string(at) + ": " + std::strerror(errno));
+  }
+}
+
+std::string Scanner::source_name() const {
+  return range_.label.empty() ? path_.string() : file_.string() + " (" + range_.label + ")";
 }
 
 Scanner::~Scanner() {
@@ -99,20 +151,35 @@ Scanner::~Scanner() {
 }
 
 size_t Scanner::read_some(char* dst, size_t n) {
+  if (prefix_pos_ < range_.prefix.size()) {
+    const size_t take = std::min(n, range_.prefix.size() - prefix_pos_);
+    std::memcpy(dst, range_.prefix.data() + prefix_pos_, take);
+    prefix_pos_ += take;
+    return take;
+  }
+  n = static_cast<size_t>(std::min<uint64_t>(n, left_));
+  if (n == 0) return 0;
+  size_t got = 0;
   if (gz_) {
-    int got = gzread(static_cast<gzFile>(gz_), dst, static_cast<unsigned>(std::min<size_t>(n, 1u << 30)));
-    if (got < 0) {
+    int r = gzread(static_cast<gzFile>(gz_), dst, static_cast<unsigned>(std::min<size_t>(n, 1u << 30)));
+    if (r < 0) {
       int err = 0;
       const char* msg = gzerror(static_cast<gzFile>(gz_), &err);
-      throw FoamError(path_.string() + ": gzip error near byte " + std::to_string(offset()) + ": " + msg);
+      throw FoamError(source_name() + ": gzip error near byte " + std::to_string(offset()) + ": " + msg);
     }
-    return static_cast<size_t>(got);
+    got = static_cast<size_t>(r);
+  } else {
+    for (;;) {
+      ssize_t r = ::read(fd_, dst, n);
+      if (r >= 0) {
+        got = static_cast<size_t>(r);
+        break;
+      }
+      if (errno != EINTR) throw FoamError(source_name() + ": read error: " + std::strerror(errno));
+    }
   }
-  for (;;) {
-    ssize_t got = ::read(fd_, dst, n);
-    if (got >= 0) return static_cast<size_t>(got);
-    if (errno != EINTR) throw FoamError(path_.string() + ": read error: " + std::strerror(errno));
-  }
+  if (left_ != UINT64_MAX) left_ -= got;
+  return got;
 }
 
 size_t Scanner::ensure(size_t n) {
@@ -353,12 +420,7 @@ void Scanner::skip_raw(uint64_t n, const char* what) {
 }
 
 void Scanner::seek(uint64_t abs_offset) {
-  if (gz_) {
-    if (gzseek(static_cast<gzFile>(gz_), static_cast<z_off_t>(abs_offset), SEEK_SET) < 0)
-      fail_binary("a seekable gzip stream");
-  } else if (::lseek(fd_, static_cast<off_t>(abs_offset), SEEK_SET) < 0) {
-    fail_binary("a seekable file");
-  }
+  position_file(abs_offset);
   base_offset_ = abs_offset;
   cur_ = end_ = buf_.get();
   eof_ = false;
@@ -366,14 +428,26 @@ void Scanner::seek(uint64_t abs_offset) {
   lines_known_ = false;
 }
 
-std::string Scanner::where() const {
-  if (!lines_known_) return path_.string() + ": byte offset " + std::to_string(offset());
-  return path_.string() + ":" + std::to_string(line_);
+std::string Scanner::where() const { return place(!lines_known_); }
+
+std::string Scanner::place(bool by_byte) const {
+  if (range_.label.empty()) {
+    if (by_byte) return path_.string() + ": byte offset " + std::to_string(offset());
+    return path_.string() + ":" + std::to_string(line_);
+  }
+  // A block: the container file, the block, and the place as a byte of the container file.
+  const uint64_t at = offset();
+  const std::string in_file = at < range_.prefix.size()
+                                  ? "in the header it takes from the block of processor 0"
+                                  : "byte offset " + std::to_string(range_.offset + at - range_.prefix.size());
+  if (by_byte) return file_.string() + ": " + in_file + " (" + range_.label + ")";
+  return file_.string() + ": " + range_.label + ", line " + std::to_string(line_) + " of the block";
 }
 
 void Scanner::fail(const std::string& expected) const { throw FoamError(where() + ": expected " + expected); }
 
 void Scanner::fail_binary(const std::string& expected) const {
+  if (!range_.label.empty()) throw FoamError(place(true) + ": expected " + expected);
   throw FoamError(path_.string() + ": byte offset " + std::to_string(offset()) + ": expected " + expected);
 }
 

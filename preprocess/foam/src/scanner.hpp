@@ -6,6 +6,11 @@
 //
 // Numbers are parsed straight out of the buffer with std::from_chars; binary payloads are
 // copied by length (read_raw) and never scanned as text.
+//
+// A scanner may also read one byte range of a file behind a prefix held in memory: a block of
+// a collated container (collated.hpp) behind the header it inherits. Opening a path of a
+// collated piece does that by itself; offsets then count from the start of the prefix and
+// messages name the container and the block.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -28,6 +33,16 @@ struct Token {
 class Scanner {
  public:
   explicit Scanner(const std::filesystem::path& path, size_t chunk_bytes = 1u << 20);
+  // The bytes [offset, offset + size) of `file` after `prefix`; `label` names the range in
+  // messages ("the block of processor 2"). path() is `shown`.
+  struct Range {
+    uint64_t offset = 0;
+    uint64_t size = UINT64_MAX;
+    std::string prefix;
+    std::string label;
+  };
+  Scanner(const std::filesystem::path& shown, const std::filesystem::path& file, Range range,
+          size_t chunk_bytes = 1u << 20);
   ~Scanner();
   Scanner(const Scanner&) = delete;
   Scanner& operator=(const Scanner&) = delete;
@@ -66,8 +81,16 @@ class Scanner {
   size_t ensure(size_t n);
   void skip_ws();
   size_t read_some(char* dst, size_t n);
+  void open_file(const std::filesystem::path& file);
+  void position_file(uint64_t abs_offset);  // the file at this offset of the scanner's bytes
+  std::string source_name() const;          // the file, or the container and the block
+  std::string place(bool by_byte) const;    // where(): at the line or at the byte offset
 
   std::filesystem::path path_;
+  std::filesystem::path file_;  // what is read: path_, or the container of a block
+  Range range_;                 // all of the file unless a block
+  size_t prefix_pos_ = 0;       // bytes of range_.prefix handed out
+  uint64_t left_ = UINT64_MAX;  // bytes of the range not yet read from the file
   int fd_ = -1;
   void* gz_ = nullptr;           // gzFile when the file is gzip
   std::unique_ptr<char[]> buf_;  // not zero-filled: only the bytes read are touched

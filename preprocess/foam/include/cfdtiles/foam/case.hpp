@@ -7,7 +7,10 @@
 //
 // A case is a set of *pieces*: the reconstructed case is one piece; a decomposed case
 // (processor0/, processor1/, ...) is one piece per processor folder, each with its own
-// local cell numbering. Every stream below is per piece and yields cells in the piece's
+// local cell numbering. A collated case (processors<N>/, written with `-fileHandler collated`)
+// is one piece per processor too: its root is <case>/processors<N>/processor<k>, a folder that
+// is not on disk, whose files are processor k's blocks of the container files in
+// processors<N>/ (on_disk() gives the real path). Every stream below is per piece and yields cells in the piece's
 // cell order, so a centre stream and field streams of the same piece can be zipped.
 //
 // Errors: every problem in the data throws FoamError, whose message names the file, the
@@ -144,12 +147,15 @@ class Piece {
 
 class Case {
  public:
-  // Opens a case directory: detects reconstructed vs processorN/ layout (the collated
-  // processorsN/ layout is refused with a clear message), lists time directories.
+  // Opens a case directory: detects the layout (reconstructed, processorN/ folders, or the
+  // collated processors<N>/ or processors<N>_<first>-<last>/ folders; processorN/ wins when a
+  // case has both), lists time directories.
   static Case open(const std::filesystem::path& dir);
 
   const std::filesystem::path& dir() const { return dir_; }
   bool decomposed() const { return decomposed_; }
+  // The pieces are processors of a collated case (decomposed() is true as well).
+  bool collated() const { return collated_; }
   // Time directory names sorted numerically ("0", "1e-05", "0.005", "400"); includes "0".
   const std::vector<std::string>& times() const { return times_; }
   // The time to read: `wanted` if given (must exist, else FoamError listing the times),
@@ -194,9 +200,18 @@ class Case {
  private:
   std::filesystem::path dir_;
   bool decomposed_ = false;
+  bool collated_ = false;
   std::vector<std::string> times_;
   std::vector<std::shared_ptr<Piece>> pieces_;
 };
+
+// The real folder or file behind a path of a piece: for a collated piece, the container in
+// processors<N>/ that holds its blocks (<case>/processors4/processor2/0.5/U ->
+// <case>/processors4/0.5/U); any other path as it is. For file-system checks on piece paths.
+std::filesystem::path on_disk(const std::filesystem::path& p);
+// The bytes a path of a piece takes on disk: a file's size or the sum of the sizes of a folder's
+// files; for a collated piece, the sizes of its blocks. 0 for what is not there.
+uint64_t stored_bytes(const std::filesystem::path& p);
 
 // Human-readable unit string from SI exponents, e.g. [0 2 -2 0 0 0 0] -> "m^2 s^-2".
 std::string units_from_dimensions(const std::vector<double>& dims);
