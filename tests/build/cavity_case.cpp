@@ -128,7 +128,7 @@ std::string decompose_cavity(const fs::path& dir, int n) {
   return tool("decomposePar", dir, {"-force", "-time", "0:"});
 }
 
-std::string decompose_cavity_collated(const fs::path& dir, int n) {
+std::string decompose_collated(const fs::path& dir, int n) {
   const std::string split = n == 4 ? "2 2 1" : std::to_string(n) + " 1 1";
   write(dir / "system" / "decomposeParDict", header("dictionary", "decomposeParDict") + "numberOfSubdomains " +
                                                  std::to_string(n) + ";\nmethod hierarchical;\ncoeffs { n (" + split +

@@ -26,8 +26,8 @@ std::string run_cavity(const std::filesystem::path& dir, const std::string& end_
 std::string decompose_cavity(const std::filesystem::path& dir, int n);
 
 // decomposePar -fileHandler collated -time '0:' into processors<n>/ (method hierarchical,
-// n (2 2 1) for 4, else (n 1 1)). Empty on success.
-std::string decompose_cavity_collated(const std::filesystem::path& dir, int n);
+// n (2 2 1) for 4, else (n 1 1)), of this case or any other. Empty on success.
+std::string decompose_collated(const std::filesystem::path& dir, int n);
 
 // OpenFOAM's cell centres of the case's mesh, in cell order, computed by postProcess
 // -func writeCellCentres in a copy of the mesh under `work`. Empty vector + `error` on failure.

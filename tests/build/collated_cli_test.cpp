@@ -1,8 +1,9 @@
 // Collated cases made by Debian's OpenFOAM in the test (skipped when it is not installed): the
 // lid-driven cavity run by icoFoam, decomposed by `decomposePar -fileHandler collated` (method
 // hierarchical) into processors4/, builds to the same tiles.pack and tiles.idx, byte for byte,
-// as the reconstructed case, with binary and with ASCII files; inspect reads it; a damaged
-// container fails the build naming the file and leaves no dataset.
+// as the reconstructed case, with binary and with ASCII files; so does the real
+// windAroundBuildings (when ../shared/testdata is there); inspect reads it; a damaged container
+// fails the build naming the file and leaves no dataset.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -24,7 +25,7 @@ class Collated : public ::testing::Test {
     collated = tmp.path() / ("collated-" + format);
     ASSERT_EQ(testing::run_cavity(whole, "0.02", format), "");
     fs::copy(whole, collated, fs::copy_options::recursive);
-    ASSERT_EQ(testing::decompose_cavity_collated(collated, 4), "");
+    ASSERT_EQ(testing::decompose_collated(collated, 4), "");
     ASSERT_TRUE(fs::is_regular_file(collated / "processors4" / "constant" / "polyMesh" / "faces"));
     ASSERT_FALSE(fs::exists(collated / "processor0"));
   }
@@ -78,6 +79,27 @@ TEST_F(Collated, AsciiBuildsTheTilesOfTheReconstructedCase) {
   const Outcome i = run({"cfdtiles-preprocess", "inspect", collated.string(), "--json"}, tmp.path());
   ASSERT_EQ(i.status, 0) << i.err;
   EXPECT_EQ(nlohmann::json::parse(i.out)["format"].get<std::string>(), "ascii");
+}
+
+TEST_F(Collated, RealCaseBuildsTheTilesOfTheReconstructedCase) {
+  REQUIRE_OPENFOAM();
+  const fs::path archive = fs::path(CFDTILES_TESTDATA) / "windAroundBuildings.tar.zst";
+  if (!fs::exists(archive)) GTEST_SKIP() << archive << " is not there";
+  ASSERT_EQ(run({"/usr/bin/tar", "--zstd", "-xf", archive.string(), "-C", tmp.path().string()}, tmp.path()).status, 0);
+  whole = tmp.path() / "windAroundBuildings";
+  collated = tmp.path() / "collated";
+  fs::copy(whole, collated, fs::copy_options::recursive);
+  ASSERT_EQ(testing::decompose_collated(collated, 4), "");
+  const fs::path a = tmp.path() / "from-whole", b = tmp.path() / "from-collated";
+  const std::vector<std::string> shape{"--region-size", "50", "--max-lod", "4", "--fields", "p,U,k", "--quiet"};
+  for (const auto& [from, to] : {std::pair{whole, a}, std::pair{collated, b}}) {
+    std::vector<std::string> args{"cfdtiles-preprocess", "build", from.string(), to.string()};
+    args.insert(args.end(), shape.begin(), shape.end());
+    const Outcome r = run(args, tmp.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  for (const char* f : {"tiles.pack", "tiles.idx"})
+    EXPECT_TRUE(testing::read_file(a / f) == testing::read_file(b / f)) << f << " differs";
 }
 
 TEST_F(Collated, DamagedContainerFailsTheBuildNamingTheFile) {

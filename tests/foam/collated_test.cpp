@@ -91,12 +91,14 @@ std::vector<double> values_of(const Piece& p, const std::string& name) {
   return out;
 }
 
-// Three processors of a 3 x 2 x 6 block (two layers each), uncollated, in `v`'s format.
+// Three processors of a 3 x 2 x 6 block (layers k < 1, 1..2, 3..5: unequal, so that a count
+// taken from processor 0's header would be wrong for the others), uncollated, in `v`'s format.
 fs::path write_parts(const TempDir& dir, const Variant& v) {
   const int nx = 3, ny = 2, nz = 6;
+  const int layers[] = {0, 1, 3, 6};
   for (int k = 0; k < 3; ++k)
     testing::write_case(dir / "parts" / ("processor" + std::to_string(k)),
-                        testing::hex_block(nx, ny, nz, true, 2 * k, 2 * k + 2), v, "1", nx * ny * 2 * k);
+                        testing::hex_block(nx, ny, nz, true, layers[k], layers[k + 1]), v, "1", nx * ny * layers[k]);
   return dir / "parts";
 }
 

@@ -43,10 +43,20 @@ struct Index {
   std::filesystem::file_time_type mtime;
   std::vector<Block> blocks;
   std::string synthesized_header;  // from data.class / data.format (v2106+), or empty
-  std::optional<std::string> first_header;  // processor 0's header text, once read
+  std::optional<std::string> first_header;  // from processor 0's header, once read
 };
 
 std::string processor_name(int processor) { return "processor " + std::to_string(processor); }
+
+// A FoamFile header of what OpenFOAM takes from processor 0's block (or from the container's
+// data.* entries) for the blocks without one: version, format, class, arch and object. Never
+// its note: processor 0's "nCells:..." is not the other processors' count.
+std::string inherited_header(const std::string& format, const std::string& cls, const std::optional<std::string>& arch,
+                             const std::string& object) {
+  std::string h = "FoamFile\n{\n    version 2.0;\n    format " + format + ";\n    class " + cls + ";\n";
+  if (arch) h += "    arch \"" + *arch + "\";\n";
+  return h + "    object " + object + ";\n}\n";
+}
 
 Index build_index(const std::filesystem::path& file, int first_processor) {
   Index ix;
@@ -72,12 +82,9 @@ Index build_index(const std::filesystem::path& file, int first_processor) {
   if (cls != "decomposedBlockData")
     throw FoamError(file.string() + ": class '" + cls +
                     "', expected decomposedBlockData (every file of a processors<N> folder is collated)");
-  if (auto data_class = d.word("data.class")) {
-    ix.synthesized_header = "FoamFile\n{\n    version 2.0;\n    format " + d.word("data.format").value_or("ascii") +
-                            ";\n    class " + *data_class + ";\n";
-    if (auto arch = d.word("arch")) ix.synthesized_header += "    arch \"" + *arch + "\";\n";
-    ix.synthesized_header += "    object " + d.word("object").value_or(file.filename().string()) + ";\n}\n";
-  }
+  if (auto data_class = d.word("data.class"))
+    ix.synthesized_header = inherited_header(d.word("data.format").value_or("ascii"), *data_class, d.word("arch"),
+                                             d.word("object").value_or(file.filename().string()));
   for (;;) {
     if (sc.peek() < 0) break;
     const std::string who = "the block of " + processor_name(first_processor + static_cast<int>(ix.blocks.size()));
@@ -124,15 +131,14 @@ bool block_has_header(const std::filesystem::path& file, Block& b, int processor
   return b.has_header == 1;
 }
 
-// Processor 0's header, verbatim (its banner comment included).
-std::string header_text(const std::filesystem::path& file, const Block& b, int processor) {
+std::string first_block_header(const std::filesystem::path& file, const Block& b, int processor) {
   Scanner s(file, file, Scanner::Range{b.offset, b.size, "", "the block of " + processor_name(processor)}, 1 << 16);
-  read_header(s);
-  const uint64_t end = s.offset();
-  s.seek(0);
-  std::string text(static_cast<size_t>(end), '\0');
-  s.read_raw(text.data(), text.size(), "header");
-  return text + "\n";
+  s.next();  // FoamFile
+  s.expect('{', "opening the FoamFile header");
+  Dict d;
+  if (parse_entries(s, d) != DictEnd::close_brace) s.fail("'}' closing the FoamFile header");
+  return inherited_header(d.word("format").value_or("ascii"), d.word("class").value_or(""), d.word("arch"),
+                          d.word("object").value_or(file.filename().string()));
 }
 
 std::mutex index_mutex;
@@ -214,7 +220,7 @@ BlockSpan locate_block(const std::filesystem::path& file, int block, int process
   const int first = processor - block;
   Block& b0 = ix.blocks.front();
   if (block > 0 && block_has_header(file, b0, first)) {
-    if (!ix.first_header) ix.first_header = header_text(file, b0, first);
+    if (!ix.first_header) ix.first_header = first_block_header(file, b0, first);
     span.header = *ix.first_header;
   } else {
     span.header = ix.synthesized_header;

@@ -20,8 +20,10 @@
 // <case>/processors<N>/processor<k>, and every path below it (<root>/constant/polyMesh/faces)
 // stands for processor k's block of the container file <case>/processors<N>/constant/polyMesh/
 // faces. The Scanner opens such a path as the block's bytes alone, read by offset (nothing else
-// of the container is read but the block counts), with processor 0's header put in front when
-// the block has none: every list, field and mesh reader works on a collated piece unchanged.
+// of the container is read but the block counts), with a header put in front when the block has
+// none (the version, format, class and arch of processor 0's, as OpenFOAM reads it; not its
+// note, whose nCells is processor 0's): every list, field and mesh reader works on a collated
+// piece unchanged.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
