@@ -1,8 +1,9 @@
 // The OpenFOAM reader's parsers on arbitrary file contents. The first byte picks the entry
-// point (header + dictionary, label/scalar/vector list, faces, boundary, volField); the rest
-// is the file. Every problem must surface as FoamError (any other exception escapes and
+// point (header + dictionary, label/scalar/vector list, faces, boundary, volField, a collated
+// container's blocks read as a volField); the rest is the file. Every problem must surface as FoamError (any other exception escapes and
 // libFuzzer reports it), never a crash, hang or unbounded allocation.
 #include "cfdtiles/foam/case.hpp"
+#include "collated.hpp"
 #include "dict.hpp"
 #include "fields.hpp"
 #include "fuzz_util.hpp"
@@ -56,6 +57,22 @@ void run(int mode, const std::filesystem::path& file) {
     case 5:
       (void)read_boundary(file);
       break;
+    case 7: {
+      // The file as processors2/0/U; processor 1's block, then processor 0's, as fields.
+      const auto dir = file.parent_path() / "processors2";
+      std::filesystem::create_directories(dir / "0");
+      std::filesystem::rename(file, dir / "0" / "U");
+      forget_block_indexes(dir);  // the same path every run: no index of the previous input
+      for (const char* k : {"processor1", "processor0"}) {
+        const auto piece_file = dir / k / "0" / "U";
+        (void)read_field_info(piece_file);
+        auto s = open_field(piece_file, 64);
+        std::vector<double> out;
+        while (s->next(out, 16)) {
+        }
+      }
+      break;
+    }
     default: {
       (void)read_field_info(file);
       auto s = open_field(file, 64);
@@ -76,7 +93,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   cfdtiles::fuzz::Bytes in(data, size);
-  const int mode = in.take<uint8_t>() % 7;
+  const int mode = in.take<uint8_t>() % 8;
   const auto file = cfdtiles::fuzz::scratch_dir() / "foamfile";
   cfdtiles::fuzz::write_bytes(file, in.rest());
   try {
