@@ -128,12 +128,12 @@ std::string decompose_cavity(const fs::path& dir, int n) {
   return tool("decomposePar", dir, {"-force", "-time", "0:"});
 }
 
-std::string decompose_collated(const fs::path& dir, int n) {
+std::string decompose_hierarchical(const fs::path& dir, int n, bool collated) {
   const std::string split = n == 4 ? "2 2 1" : std::to_string(n) + " 1 1";
   write(dir / "system" / "decomposeParDict", header("dictionary", "decomposeParDict") + "numberOfSubdomains " +
                                                  std::to_string(n) + ";\nmethod hierarchical;\ncoeffs { n (" + split +
                                                  "); order xyz; }\n");
-  return tool("decomposePar", dir, {"-force", "-fileHandler", "collated", "-time", "0:"});
+  return tool("decomposePar", dir, {"-force", "-fileHandler", collated ? "collated" : "uncollated", "-time", "0:"});
 }
 
 std::vector<glm::dvec3> openfoam_centres(const fs::path& dir, const fs::path& work, std::string& error) {

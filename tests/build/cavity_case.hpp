@@ -25,9 +25,10 @@ std::string run_cavity(const std::filesystem::path& dir, const std::string& end_
 // decomposePar -time '0:' into `n` processor folders (split along x). Empty on success.
 std::string decompose_cavity(const std::filesystem::path& dir, int n);
 
-// decomposePar -fileHandler collated -time '0:' into processors<n>/ (method hierarchical,
-// n (2 2 1) for 4, else (n 1 1)), of this case or any other. Empty on success.
-std::string decompose_collated(const std::filesystem::path& dir, int n);
+// decomposePar -time '0:' (method hierarchical, n (2 2 1) for 4, else (n 1 1)) of this case or
+// any other: into processors<n>/ with -fileHandler collated, else into processor0..n-1/.
+// Empty on success.
+std::string decompose_hierarchical(const std::filesystem::path& dir, int n, bool collated);
 
 // OpenFOAM's cell centres of the case's mesh, in cell order, computed by postProcess
 // -func writeCellCentres in a copy of the mesh under `work`. Empty vector + `error` on failure.

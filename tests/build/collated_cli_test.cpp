@@ -3,7 +3,8 @@
 // hierarchical) into processors4/, builds to the same tiles.pack and tiles.idx, byte for byte,
 // as the reconstructed case, with binary and with ASCII files; so does the real
 // windAroundBuildings (when ../shared/testdata is there); inspect reads it; a damaged container
-// fails the build naming the file and leaves no dataset.
+// fails the build naming the file and leaves no dataset. Derived quantities (gradients across
+// the processor patches) equal those of the same decomposition uncollated.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -25,7 +26,7 @@ class Collated : public ::testing::Test {
     collated = tmp.path() / ("collated-" + format);
     ASSERT_EQ(testing::run_cavity(whole, "0.02", format), "");
     fs::copy(whole, collated, fs::copy_options::recursive);
-    ASSERT_EQ(testing::decompose_collated(collated, 4), "");
+    ASSERT_EQ(testing::decompose_hierarchical(collated, 4, true), "");
     ASSERT_TRUE(fs::is_regular_file(collated / "processors4" / "constant" / "polyMesh" / "faces"));
     ASSERT_FALSE(fs::exists(collated / "processor0"));
   }
@@ -81,6 +82,25 @@ TEST_F(Collated, AsciiBuildsTheTilesOfTheReconstructedCase) {
   EXPECT_EQ(nlohmann::json::parse(i.out)["format"].get<std::string>(), "ascii");
 }
 
+TEST_F(Collated, DerivedQuantitiesEqualTheUncollatedDecomposition) {
+  REQUIRE_OPENFOAM();
+  make("binary");
+  const fs::path uncollated = tmp.path() / "uncollated";
+  fs::copy(whole, uncollated, fs::copy_options::recursive);
+  ASSERT_EQ(testing::decompose_hierarchical(uncollated, 4, false), "");
+  ASSERT_TRUE(fs::is_directory(uncollated / "processor3"));
+  const fs::path a = tmp.path() / "q-uncollated", b = tmp.path() / "q-collated";
+  for (const auto& [from, to] : {std::pair{uncollated, a}, std::pair{collated, b}}) {
+    std::vector<std::string> args{"cfdtiles-preprocess", "build", from.string(), to.string(), "--quiet",
+                                  "--fields", "Q,vorticity,grad(p),mag(U)"};
+    args.insert(args.end(), kShape.begin(), kShape.end());
+    const Outcome r = run(args, tmp.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  for (const char* f : {"tiles.pack", "tiles.idx"})
+    EXPECT_TRUE(testing::read_file(a / f) == testing::read_file(b / f)) << f << " differs";
+}
+
 TEST_F(Collated, RealCaseBuildsTheTilesOfTheReconstructedCase) {
   REQUIRE_OPENFOAM();
   const fs::path archive = fs::path(CFDTILES_TESTDATA) / "windAroundBuildings.tar.zst";
@@ -89,7 +109,7 @@ TEST_F(Collated, RealCaseBuildsTheTilesOfTheReconstructedCase) {
   whole = tmp.path() / "windAroundBuildings";
   collated = tmp.path() / "collated";
   fs::copy(whole, collated, fs::copy_options::recursive);
-  ASSERT_EQ(testing::decompose_collated(collated, 4), "");
+  ASSERT_EQ(testing::decompose_hierarchical(collated, 4, true), "");
   const fs::path a = tmp.path() / "from-whole", b = tmp.path() / "from-collated";
   const std::vector<std::string> shape{"--region-size", "50", "--max-lod", "4", "--fields", "p,U,k", "--quiet"};
   for (const auto& [from, to] : {std::pair{whole, a}, std::pair{collated, b}}) {
