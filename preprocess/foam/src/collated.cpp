@@ -63,6 +63,7 @@ Index build_index(const std::filesystem::path& file, int first_processor) {
   std::error_code ec;
   const uintmax_t size = std::filesystem::file_size(file, ec);
   Scanner sc(file, 1 << 16);
+  sc.limit_fills(4096);  // between two seeks only a count and a comment are read
   const bool gz = [&] {
     // Sizes of a gzip container are of its decompressed bytes: no bound from the file size.
     std::FILE* f = std::fopen(file.c_str(), "rb");
@@ -126,6 +127,7 @@ Index build_index(const std::filesystem::path& file, int first_processor) {
 bool block_has_header(const std::filesystem::path& file, Block& b, int processor) {
   if (b.has_header < 0) {
     Scanner s(file, file, Scanner::Range{b.offset, b.size, "", "the block of " + processor_name(processor)}, 1 << 16);
+    s.limit_fills(4096);
     b.has_header = s.next().is_word("FoamFile") ? 1 : 0;
   }
   return b.has_header == 1;
@@ -133,6 +135,7 @@ bool block_has_header(const std::filesystem::path& file, Block& b, int processor
 
 std::string first_block_header(const std::filesystem::path& file, const Block& b, int processor) {
   Scanner s(file, file, Scanner::Range{b.offset, b.size, "", "the block of " + processor_name(processor)}, 1 << 16);
+  s.limit_fills(4096);
   s.next();  // FoamFile
   s.expect('{', "opening the FoamFile header");
   Dict d;

@@ -196,8 +196,11 @@ size_t Scanner::ensure(size_t n) {
     if (room == 0) break;
     // The first fill is small: most scanners read a header and a count, then either stop or
     // read the payload straight into the caller's memory (read_raw); a full 1 MiB first read
-    // copied a megabyte per file opened (six files to open a case).
-    if (base_offset_ == 0 && end_ == buf_.get()) room = std::min(room, kFirstFill);
+    // copied a megabyte per file opened (six files to open a case). A block's first fill is
+    // the first one after the header put before it.
+    if (base_offset_ + static_cast<uint64_t>(end_ - buf_.get()) <= range_.prefix.size())
+      room = std::min(room, kFirstFill);
+    if (fill_limit_ > 0) room = std::min(room, fill_limit_);
     size_t got = read_some(end_, room);
     if (got == 0) eof_ = true;
     end_ += got;

@@ -68,6 +68,9 @@ class Scanner {
   void skip_raw(uint64_t n, const char* what);
   // Repositions to an absolute byte offset (line numbers are unknown afterwards).
   void seek(uint64_t abs_offset);
+  // Reads at most `bytes` per refill (0: the whole buffer): for a scanner that seeks past most
+  // of a file and reads a few bytes at each stop (the block counts of a collated container).
+  void limit_fills(size_t bytes) { fill_limit_ = bytes; }
   // The byte at the cursor without skipping anything; -1 at the end.
   int peek_raw() { return ensure(1) ? static_cast<unsigned char>(*cur_) : -1; }
 
@@ -91,6 +94,7 @@ class Scanner {
   Range range_;                 // all of the file unless a block
   size_t prefix_pos_ = 0;       // bytes of range_.prefix handed out
   uint64_t left_ = UINT64_MAX;  // bytes of the range not yet read from the file
+  size_t fill_limit_ = 0;
   int fd_ = -1;
   void* gz_ = nullptr;           // gzFile when the file is gzip
   std::unique_ptr<char[]> buf_;  // not zero-filled: only the bytes read are touched
