@@ -128,12 +128,14 @@ std::string decompose_cavity(const fs::path& dir, int n) {
   return tool("decomposePar", dir, {"-force", "-time", "0:"});
 }
 
-std::string decompose_hierarchical(const fs::path& dir, int n, bool collated) {
+std::string decompose_hierarchical(const fs::path& dir, int n, bool collated, const std::string& io_ranks) {
   const std::string split = n == 4 ? "2 2 1" : std::to_string(n) + " 1 1";
   write(dir / "system" / "decomposeParDict", header("dictionary", "decomposeParDict") + "numberOfSubdomains " +
                                                  std::to_string(n) + ";\nmethod hierarchical;\ncoeffs { n (" + split +
                                                  "); order xyz; }\n");
-  return tool("decomposePar", dir, {"-force", "-fileHandler", collated ? "collated" : "uncollated", "-time", "0:"});
+  std::vector<std::string> args{"-force", "-fileHandler", collated ? "collated" : "uncollated", "-time", "0:"};
+  if (!io_ranks.empty()) args.insert(args.end(), {"-ioRanks", io_ranks});
+  return tool("decomposePar", dir, args);
 }
 
 std::vector<glm::dvec3> openfoam_centres(const fs::path& dir, const fs::path& work, std::string& error) {

@@ -26,9 +26,11 @@ std::string run_cavity(const std::filesystem::path& dir, const std::string& end_
 std::string decompose_cavity(const std::filesystem::path& dir, int n);
 
 // decomposePar -time '0:' (method hierarchical, n (2 2 1) for 4, else (n 1 1)) of this case or
-// any other: into processors<n>/ with -fileHandler collated, else into processor0..n-1/.
-// Empty on success.
-std::string decompose_hierarchical(const std::filesystem::path& dir, int n, bool collated);
+// any other: into processors<n>/ with -fileHandler collated (with `io_ranks`, e.g. "(0 2)",
+// into the processors<n>_<first>-<last>/ folders of those I/O ranks), else into
+// processor0..n-1/. Empty on success.
+std::string decompose_hierarchical(const std::filesystem::path& dir, int n, bool collated,
+                                   const std::string& io_ranks = "");
 
 // OpenFOAM's cell centres of the case's mesh, in cell order, computed by postProcess
 // -func writeCellCentres in a copy of the mesh under `work`. Empty vector + `error` on failure.

@@ -1,7 +1,8 @@
 // Collated cases made by Debian's OpenFOAM in the test (skipped when it is not installed): the
 // lid-driven cavity run by icoFoam, decomposed by `decomposePar -fileHandler collated` (method
 // hierarchical) into processors4/, builds to the same tiles.pack and tiles.idx, byte for byte,
-// as the reconstructed case, with binary and with ASCII files; so does the real
+// as the reconstructed case, with binary and with ASCII files, also in the processors4_0-1/ and
+// processors4_2-3/ folders of I/O ranks 0 and 2 (-ioRanks); so does the real
 // windAroundBuildings (when ../shared/testdata is there); inspect reads it; a damaged container
 // fails the build naming the file and leaves no dataset. Derived quantities (gradients across
 // the processor patches) equal those of the same decomposition uncollated.
@@ -35,11 +36,13 @@ class Collated : public ::testing::Test {
     args.insert(args.end(), kShape.begin(), kShape.end());
     return run(args, tmp.path());
   }
-  void expect_same_tiles(const std::string& format) {
-    const fs::path a = tmp.path() / ("from-whole-" + format), b = tmp.path() / ("from-collated-" + format);
+  void expect_same_tiles(const std::string& format) { expect_same_tiles(format, collated); }
+  void expect_same_tiles(const std::string& format, const fs::path& pieces) {
+    const fs::path a = tmp.path() / ("from-whole-" + format), b = tmp.path() / ("from-" + pieces.filename().string());
+    fs::remove_all(a);
     Outcome r = build(whole, a);
     ASSERT_EQ(r.status, 0) << r.err;
-    r = build(collated, b);
+    r = build(pieces, b);
     ASSERT_EQ(r.status, 0) << r.err;
     for (const char* f : {"tiles.pack", "tiles.idx"}) {
       const std::string x = testing::read_file(a / f), y = testing::read_file(b / f);
@@ -55,7 +58,7 @@ class Collated : public ::testing::Test {
 };
 
 #define REQUIRE_OPENFOAM() \
-  if (!testing::have_openfoam()) GTEST_SKIP() << "Debian's OpenFOAM (blockMesh, icoFoam, decomposePar) is not installed"
+  if (!testing::have_openfoam()) GTEST_SKIP() << "Debian's OpenFOAM is not installed"
 
 TEST_F(Collated, BinaryBuildsTheTilesOfTheReconstructedCase) {
   REQUIRE_OPENFOAM();
@@ -82,6 +85,17 @@ TEST_F(Collated, AsciiBuildsTheTilesOfTheReconstructedCase) {
   EXPECT_EQ(nlohmann::json::parse(i.out)["format"].get<std::string>(), "ascii");
 }
 
+TEST_F(Collated, IoRankGroupFoldersBuildTheTilesOfTheReconstructedCase) {
+  REQUIRE_OPENFOAM();
+  make("binary");
+  const fs::path grouped = tmp.path() / "grouped";
+  fs::copy(whole, grouped, fs::copy_options::recursive);
+  ASSERT_EQ(testing::decompose_hierarchical(grouped, 4, true, "(0 2)"), "");
+  ASSERT_TRUE(fs::is_directory(grouped / "processors4_0-1"));
+  ASSERT_TRUE(fs::is_directory(grouped / "processors4_2-3"));
+  expect_same_tiles("binary", grouped);
+}
+
 TEST_F(Collated, DerivedQuantitiesEqualTheUncollatedDecomposition) {
   REQUIRE_OPENFOAM();
   make("binary");
@@ -91,8 +105,9 @@ TEST_F(Collated, DerivedQuantitiesEqualTheUncollatedDecomposition) {
   ASSERT_TRUE(fs::is_directory(uncollated / "processor3"));
   const fs::path a = tmp.path() / "q-uncollated", b = tmp.path() / "q-collated";
   for (const auto& [from, to] : {std::pair{uncollated, a}, std::pair{collated, b}}) {
-    std::vector<std::string> args{"cfdtiles-preprocess", "build", from.string(), to.string(), "--quiet",
-                                  "--fields", "Q,vorticity,grad(p),mag(U)"};
+    std::vector<std::string> args{
+        "cfdtiles-preprocess",       "build", from.string(), to.string(), "--quiet", "--fields",
+        "Q,vorticity,grad(p),mag(U)"};
     args.insert(args.end(), kShape.begin(), kShape.end());
     const Outcome r = run(args, tmp.path());
     ASSERT_EQ(r.status, 0) << r.err;

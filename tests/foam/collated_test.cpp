@@ -44,9 +44,10 @@ std::string class_of(const std::string& s) {
 std::string container(const std::vector<std::string>& files, int first, Form form, const std::string& object) {
   std::string out = "FoamFile\n{\n    version 2.0;\n    format binary;\n    class decomposedBlockData;\n";
   if (form == Form::v2106) {
-    const bool binary = files[0].find("format binary") != std::string::npos ||
-                        files[0].find("format      binary") != std::string::npos;
-    out += "    data.format " + std::string(binary ? "binary" : "ascii") + ";\n    data.class " + class_of(files[0]) + ";\n";
+    const bool binary =
+        files[0].find("format binary") != std::string::npos || files[0].find("format      binary") != std::string::npos;
+    out += "    data.format " + std::string(binary ? "binary" : "ascii") + ";\n    data.class " + class_of(files[0]) +
+           ";\n";
   }
   out += "    object " + object + ";\n}\n";
   for (size_t i = 0; i < files.size(); ++i) {

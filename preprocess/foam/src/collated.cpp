@@ -42,7 +42,7 @@ struct Index {
   uintmax_t file_size = 0;
   std::filesystem::file_time_type mtime;
   std::vector<Block> blocks;
-  std::string synthesized_header;  // from data.class / data.format (v2106+), or empty
+  std::string synthesized_header;           // from data.class / data.format (v2106+), or empty
   std::optional<std::string> first_header;  // from processor 0's header, once read
 };
 
@@ -74,7 +74,8 @@ Index build_index(const std::filesystem::path& file, int first_processor) {
   }();
   Token first = sc.next();
   if (!first.is_word("FoamFile"))
-    throw FoamError(file.string() + ": expected a collated file (a FoamFile header of class decomposedBlockData), found " +
+    throw FoamError(file.string() +
+                    ": expected a collated file (a FoamFile header of class decomposedBlockData), found " +
                     first.describe());
   sc.expect('{', "opening the FoamFile header");
   Dict d;

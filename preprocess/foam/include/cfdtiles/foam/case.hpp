@@ -135,7 +135,8 @@ struct ReadOptions {
 class Piece {
  public:
   virtual ~Piece() = default;
-  virtual const std::filesystem::path& root() const = 0;  // case dir or processorN dir
+  // The case dir, a processorN dir, or <case>/processors<N>/processor<k> (collated: not on disk).
+  virtual const std::filesystem::path& root() const = 0;
   virtual const MeshInfo& mesh() const = 0;               // sizes + patches (cheap: headers + boundary)
   virtual Bounds point_bounds() const = 0;                // streams the points once
   virtual std::vector<FieldInfo> fields(const std::string& time) const = 0;
