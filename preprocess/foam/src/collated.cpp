@@ -2,8 +2,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <mutex>
+#include <string_view>
 #include <vector>
 
 #include "cfdtiles/foam/case.hpp"
