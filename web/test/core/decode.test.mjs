@@ -143,7 +143,7 @@ test('parseTileHeaders', () => {
     'X-Tile-Min': '-1.5',
     'X-Tile-Max': '2e3'
   }));
-  assert.deepEqual(r.meta, {shape: [34, 34, 34, 3], encoding: 'q16', shuffle: true, min: -1.5, max: 2000});
+  assert.deepEqual(r.meta, {shape: [34, 34, 34, 3], encoding: 'q16', shuffle: true, predicted: false, min: -1.5, max: 2000});
   assert.match(parseTileHeaders(h({'X-Tile-Encoding': 'f32'})).error, /missing X-Tile-Shape/);
   assert.match(
       parseTileHeaders(h({'X-Tile-Shape': '3,3,3', 'X-Tile-Encoding': 'f32'})).error, /X-Tile-Shape: expected 4/);

@@ -27,9 +27,9 @@ const cases = [
   [
     'version',
     (m) => {
-      m.version = 2;
+      m.version = 3;
     },
-    'manifest.version: expected 1 (this client reads format version 1), got 2'
+    'manifest.version: expected 1 or 2 (this client reads format versions 1 and 2), got 3'
   ],
   [
     'bounds',

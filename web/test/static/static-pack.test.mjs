@@ -141,6 +141,7 @@ describe('static-pack.conf: a dataset from nginx with Range requests', {skip: wh
         shape: [n, n, n, q.kind === 'flags' ? 1 : q.components],
         encoding: e.encoding,
         shuffle: e.shuffle,
+        predicted: e.predicted,
         min: e.min,
         max: e.max
       });

@@ -108,7 +108,12 @@ describe(
         const api = runs.static.requests.filter((r) => r.url.includes('/api/'));
         assert.deepEqual(api, [], 'the static page never asks for the API');
         const packReqs = runs.static.requests.filter((r) => r.url.endsWith('/datasets/town/tiles.pack'));
-        assert.equal(packReqs.length, runs.static.stats.requests, 'one pack request per tile');
+        // Every tile asked for is fetched, and with it the frames a predicted tile is rebuilt from
+        // (its flags tile, ancestors the worker does not hold): the same frames as from the server.
+        assert.ok(packReqs.length >= runs.static.stats.requests, 'one pack request per tile at least');
+        const serverTiles = runs.server.requests.filter((r) => /\/api\/datasets\/town\/tiles\//.test(r.url));
+        assert.equal(new Set(packReqs.map((r) => r.range)).size, new Set(serverTiles.map((r) => r.url)).size,
+                     'the same distinct frames as from the server');
         for (const r of packReqs) assert.match(r.range ?? '', /^bytes=\d+-\d+$/);
         const packLog = nginx.log().filter((l) => l.includes('"GET /datasets/town/tiles.pack '));
         assert.ok(packLog.length >= packReqs.length);
