@@ -32,6 +32,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 find_package(glm REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(CLI11 2 REQUIRED)  # Debian: libcli11-dev
 
 add_subdirectory(shared)
 add_subdirectory(isosurface)

@@ -21,7 +21,7 @@ done
 
 # Build and run-time packages (Debian 12 names).
 pkgs=(build-essential cmake pkg-config git ca-certificates
-      libboost1.81-dev nlohmann-json3-dev libzstd-dev libglm-dev libgtest-dev zlib1g-dev zstd)
+      libboost1.81-dev libcli11-dev nlohmann-json3-dev libzstd-dev libglm-dev libgtest-dev zlib1g-dev zstd)
 # Node.js + npm fetch the web client's few npm packages (pinned by web/package-lock.json). They may
 # come from elsewhere (nodesource's nodejs conflicts with Debian's npm): add Debian's packages only
 # when the commands are missing.

@@ -15,7 +15,8 @@ add_library(cfdtiles_server STATIC
   src/static_files.cpp
   src/tile_cache.cpp)
 target_include_directories(cfdtiles_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cfdtiles_server PUBLIC cfdtiles_shared cfdtiles_iso Boost::headers Threads::Threads PRIVATE cfdtiles_warnings)
+target_link_libraries(cfdtiles_server PUBLIC cfdtiles_shared cfdtiles_cli cfdtiles_iso Boost::headers Threads::Threads
+                      PRIVATE cfdtiles_warnings)
 # Beast without its separately compiled parts; no deprecated interfaces.
 target_compile_definitions(cfdtiles_server PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW BOOST_ASIO_NO_DEPRECATED)
 

@@ -6,7 +6,7 @@ include(GoogleTest)
 
 function(cfdtiles_add_gtest name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE GTest::gtest_main Threads::Threads cfdtiles_warnings)
+  target_link_libraries(${name} PRIVATE GTest::gtest_main Threads::Threads cfdtiles_test_subprocess cfdtiles_warnings)
   target_compile_definitions(${name} PRIVATE
     CFDTILES_TESTDATA="${CFDTILES_TESTDATA}"
     CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
@@ -14,6 +14,7 @@ function(cfdtiles_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+add_subdirectory(support)
 foreach(dir shared foam synth build derive server accuracy faults isosurface)
   add_subdirectory(${dir})
 endforeach()

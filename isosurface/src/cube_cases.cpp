@@ -48,9 +48,9 @@ CubeCase make_case(int high_bits) {
         if (high(q[i]) || !high(q[(i + 1) % 4])) continue;  // not a low-to-high crossing
         int j = (i + 1) % 4;
         while (high(q[j]) == high(q[(j + 1) % 4])) j = (j + 1) % 4;
-        int& slot = next[edge_between(q[i], q[(i + 1) % 4])];
-        if (slot != -1) throw std::logic_error("cube case table: an edge starts two segments");
-        slot = edge_between(q[j], q[(j + 1) % 4]);
+        int& follower = next[edge_between(q[i], q[(i + 1) % 4])];
+        if (follower != -1) throw std::logic_error("cube case table: an edge starts two segments");
+        follower = edge_between(q[j], q[(j + 1) % 4]);
       }
     }
   }

@@ -70,7 +70,7 @@ class Mesher {
     return at + (c & 1 ? step_[0] : 0) + (c & 2 ? step_[1] : 0) + (c & 4 ? step_[2] : 0);
   }
 
-  // Cube layer k: the slots of plane k+1 become those of plane k.
+  // Cube layer k: the vertex indices of plane k+1 become those of plane k.
   void next_layer(bool first) {
     if (first) {
       for (int p = 0; p < 2; ++p) {
@@ -96,14 +96,14 @@ class Mesher {
     const double t = (l_.value - f0) / (f1 - f0);
     if (t < l_.snap || t > 1 - l_.snap) {
       if (t > 1 - l_.snap) s[static_cast<size_t>(axis)] += 1;
-      int32_t& slot = samples_[s[2] - k][static_cast<size_t>(s[1] * w_ + s[0])];
-      if (slot == kNone) slot = make(s, 3, 0.0);
-      return static_cast<uint32_t>(slot);
+      int32_t& index = samples_[s[2] - k][static_cast<size_t>(s[1] * w_ + s[0])];
+      if (index == kNone) index = make(s, 3, 0.0);
+      return static_cast<uint32_t>(index);
     }
-    int32_t& slot = axis == 2 ? vertical_[static_cast<size_t>(s[1] * w_ + s[0])]
-                              : edges_[s[2] - k][static_cast<size_t>((s[1] * w_ + s[0]) * 2 + axis)];
-    if (slot == kNone) slot = make(s, axis, t);
-    return static_cast<uint32_t>(slot);
+    int32_t& index = axis == 2 ? vertical_[static_cast<size_t>(s[1] * w_ + s[0])]
+                               : edges_[s[2] - k][static_cast<size_t>((s[1] * w_ + s[0]) * 2 + axis)];
+    if (index == kNone) index = make(s, axis, t);
+    return static_cast<uint32_t>(index);
   }
 
   // Central difference of the samples along axis d at block position `at`, one-sided next to

@@ -3,45 +3,53 @@
 #include <charconv>
 #include <cmath>
 
-#include "command.hpp"
-
 namespace cfdtiles::cli {
 
-Args::Args(std::span<const std::string> argv, std::set<std::string> valued, std::set<std::string> flags) {
-  for (size_t i = 0; i < argv.size(); ++i) {
-    const std::string& a = argv[i];
-    if (a.size() > 2 && a.rfind("--", 0) == 0) {
-      std::string name = a.substr(2);
-      std::optional<std::string> value;
-      if (auto eq = name.find('='); eq != std::string::npos) {
-        value = name.substr(eq + 1);
-        name = name.substr(0, eq);
-      }
-      if (flags.count(name)) {
-        if (value) throw UsageError("option --" + name + " takes no value");
-        flags_set_.insert(name);
-      } else if (valued.count(name)) {
-        if (!value) {
-          if (i + 1 >= argv.size()) throw UsageError("option --" + name + " needs a value");
-          value = argv[++i];
-        }
-        values_.emplace_back(name, *value);
-      } else {
-        throw UsageError("unknown option --" + name);
-      }
-    } else {
-      positionals_.push_back(a);
-    }
-  }
+Args& Args::positional(const std::string& name, const std::string& help, bool required) {
+  const bool many = name.size() > 3 && name.compare(name.size() - 3, 3, "...") == 0;
+  const std::string bare = many ? name.substr(0, name.size() - 3) : name;
+  CLI::Option* o = many ? app_.add_option(bare, rest_, help)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+                        : app_.add_option(bare, positional_values_[bare], help);
+  o->required(required);
+  positional_names_.push_back(bare);
+  return *this;
 }
 
-bool Args::flag(const std::string& name) const { return flags_set_.count(name) > 0; }
+Args& Args::value(const std::string& name, const std::string& value_name, const std::string& help,
+                  const std::string& short_name) {
+  const std::string spec = (short_name.empty() ? "" : "-" + short_name + ",") + "--" + name;
+  app_.add_option(spec, values_[name], help)->type_name(value_name);
+  return *this;
+}
+
+Args& Args::flag(const std::string& name, const std::string& help) {
+  app_.add_flag("--" + name, help);
+  return *this;
+}
+
+const CLI::Option& Args::option(const std::string& name) const {
+  const CLI::Option* o = app_.get_option_no_throw("--" + name);
+  if (!o) throw std::logic_error("option --" + name + " was not declared");
+  return *o;
+}
+
+std::vector<std::string> Args::positionals() const {
+  std::vector<std::string> out;
+  for (const std::string& name : positional_names_) {
+    if (app_.get_option_no_throw(name)->count() == 0) continue;
+    if (auto it = positional_values_.find(name); it != positional_values_.end())
+      out.push_back(it->second);
+    else
+      out.insert(out.end(), rest_.begin(), rest_.end());
+  }
+  return out;
+}
+
+bool Args::flag(const std::string& name) const { return option(name).count() > 0; }
 
 std::optional<std::string> Args::get(const std::string& name) const {
-  std::optional<std::string> last;
-  for (const auto& [k, v] : values_)
-    if (k == name) last = v;
-  return last;
+  if (option(name).count() == 0) return std::nullopt;
+  return values_.at(name);
 }
 
 std::string Args::get_or(const std::string& name, const std::string& fallback) const {
@@ -64,7 +72,7 @@ std::optional<int64_t> Args::get_int(const std::string& name) const {
 std::optional<uint64_t> Args::get_bytes(const std::string& name) const {
   auto v = get(name);
   if (!v) return std::nullopt;
-  return parse_bytes(name, *v);
+  return byte_size_arg(name, *v);
 }
 
 std::vector<std::string> Args::get_list(const std::string& name) const {
@@ -101,25 +109,6 @@ int64_t parse_int(const std::string& option, const std::string& text) {
   auto [p, ec] = std::from_chars(b, e, v);
   if (ec != std::errc() || p != e) throw UsageError("option --" + option + ": '" + text + "' is not an integer");
   return v;
-}
-
-uint64_t parse_bytes(const std::string& option, const std::string& text) {
-  if (text.empty()) throw UsageError("option --" + option + ": empty size");
-  uint64_t mult = 1;
-  std::string digits = text;
-  switch (text.back()) {
-    case 'k': case 'K': mult = 1ull << 10; digits.pop_back(); break;
-    case 'm': case 'M': mult = 1ull << 20; digits.pop_back(); break;
-    case 'g': case 'G': mult = 1ull << 30; digits.pop_back(); break;
-    case 't': case 'T': mult = 1ull << 40; digits.pop_back(); break;
-    default: break;
-  }
-  uint64_t v = 0;
-  auto [p, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-  if (ec != std::errc() || p != digits.data() + digits.size() || digits.empty())
-    throw UsageError("option --" + option + ": '" + text + "' is not a size (e.g. 512M, 2G)");
-  if (v > UINT64_MAX / mult) throw UsageError("option --" + option + ": '" + text + "' is too large");
-  return v * mult;
 }
 
 }  // namespace cfdtiles::cli

@@ -12,23 +12,24 @@
 namespace cfdtiles::cli {
 namespace {
 
-const char* kUsage =
-    "usage: cfdtiles-preprocess accuracy CASE OUT [OUT...] [options]\n"
-    "\n"
+const char* kDescription =
     "Samples every LoD of each dataset OUT at every cell centre of CASE (nearest voxel;\n"
     "trilinear with the halo, flag-aware: inferred voxels left out, weights renormalised; and\n"
     "trilinear_plain, all 8 voxels as a GPU LINEAR sampler) and reports, per field and vector\n"
     "magnitude, LoD and region class (dense/sparse): MAE, RMSE, NRMSE, max, p99 and the mean\n"
-    "relative error. Several OUTs (e.g. one per encoding) are compared in one pass over the case.\n"
-    "\n"
-    "options:\n"
-    "  --json FILE        write the full report as JSON\n"
-    "  --markdown FILE    write the Markdown table (default: print it)\n"
-    "  --svg FILE         write the plot: NRMSE and bytes against LoD, one line per dataset\n"
-    "  --time T           time directory (default: the one the first dataset was built from)\n"
-    "  --rel-eps X        relative error leaves out cells with |value| < X * range (default 1e-6)\n"
-    "  --cache SIZE       byte cap of the decoded-tile LRU, all datasets together (default 512M)\n"
-    "  --centres M        openfoam | vertex: must match the build's --centres (default openfoam)\n";
+    "relative error. Several OUTs (e.g. one per encoding) are compared in one pass over the case.";
+
+void declare(Args& a) {
+  a.positional("CASE", "the OpenFOAM case the datasets were built from")
+      .positional("OUT...", "one or more dataset directories")
+      .value("json", "FILE", "write the full report as JSON")
+      .value("markdown", "FILE", "write the Markdown table (default: print it)")
+      .value("svg", "FILE", "write the plot: NRMSE and bytes against LoD, one line per dataset")
+      .value("time", "T", "time directory (default: the one the first dataset was built from)")
+      .value("rel-eps", "X", "relative error leaves out cells with |value| < X * range (default 1e-6)")
+      .value("cache", "SIZE", "byte cap of the decoded-tile LRU, all datasets together (default 512M)")
+      .value("centres", "M", "openfoam | vertex: must match the build's --centres (default openfoam)");
+}
 
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
@@ -37,9 +38,8 @@ void write_file(const std::string& path, const std::string& text) {
   if (!f) throw std::runtime_error(path + ": cannot write");
 }
 
-int run(std::span<const std::string> argv) {
-  Args args(argv, {"json", "markdown", "svg", "time", "rel-eps", "cache", "centres"}, {});
-  const auto& pos = args.positionals();
+int run(const Args& args) {
+  const auto pos = args.positionals();
   if (pos.size() < 2) throw UsageError("expected CASE and at least one dataset OUT");
   accuracy::Options opt;
   opt.time = args.get("time");
@@ -71,7 +71,7 @@ int run(std::span<const std::string> argv) {
   return 0;
 }
 
-const Registration reg{"accuracy", "error of every LoD against every cell of the case", kUsage, run};
+const Registration reg{"accuracy", "error of every LoD against every cell of the case", kDescription, declare, run};
 
 }  // namespace
 }  // namespace cfdtiles::cli

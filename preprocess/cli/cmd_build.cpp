@@ -22,51 +22,56 @@ namespace {
 namespace fs = std::filesystem;
 using namespace cfdtiles::build;
 
-const char* kUsage =
-    "usage: cfdtiles-preprocess build CASE OUT --region-size M --max-lod L [options]\n"
-    "       cfdtiles-preprocess build CASE OUT --append [--times SELECTION] [options]\n"
-    "\n"
+const char* kDescription =
     "Turns the OpenFOAM case CASE (reconstructed or processorN/) into the dataset directory OUT:\n"
     "regions of about M metres, LoDs 0..L (2^L voxels per axis), tiles in OUT/tiles.pack,\n"
     "OUT/tiles.idx, OUT/manifest.json, wall patches in OUT/geometry.glb. One dataset holds\n"
     "every chosen time: the mesh is read and the cells located once, then each time's fields.\n"
-    "\n"
-    "  --region-size M       requested region edge in metres (> 0)\n"
-    "  --max-lod L           finest LoD, 0..9\n"
-    "  --fields p,U          quantities to build (default: every readable volScalarField and\n"
-    "                        volVectorField of the first chosen time); every chosen time must\n"
-    "                        have the fields they read. Besides fields: components U.x, R.xy,\n"
-    "                        magnitudes mag(U), and derived on the mesh: Q, vorticity, grad(p)\n"
-    "                        (and their components and magnitudes: vorticity.z, mag(grad(p)))\n"
-    "  --grad-scheme S       gradient scheme of every derived quantity instead of the case's\n"
-    "                        gradSchemes: \"Gauss linear\" or \"cellLimited Gauss linear K\"\n"
-    "  --weights W           voxel means by cell count (count, the default) or weighted by the\n"
-    "                        cells' volumes (volume)\n"
-    "  --times SELECTION     all | latest (default) | T1,T2,... | FROM:TO (numbers, inclusive;\n"
-    "                        \"0.5:\" and \":2\" leave an end open); times without fields are\n"
-    "                        left out of all and FROM:TO\n"
-    "  --time T              one time directory (the same as --times T)\n"
-    "  --skip-incomplete-times  leave out a time that lacks a field (reported) instead of failing\n"
-    "  --append              add the times of CASE that come after OUT's last one (default: all\n"
-    "                        of them, or those of --times) to the dataset OUT, whose settings\n"
-    "                        are used; its tiles are kept as they are, and OUT is replaced in\n"
-    "                        one rename when the new dataset is complete\n"
-    "  --bounds x0,y0,z0,x1,y1,z1  study area (default: bounding box of the mesh points);\n"
-    "                        cells whose centre is outside are dropped\n"
-    "  --memory-budget SIZE  peak memory of the build's own buffers (default 512M), whatever\n"
-    "                        the number of times\n"
-    "  --threads N           worker threads (default: hardware threads); output is identical\n"
-    "  --encoding E          f32 (default, exact means), f16, q16, q8\n"
-    "  --shuffle             byte-shuffle values before zstd (off by default: on real\n"
-    "                        tiles it made packs ~20% larger, windAroundBuildings f32/q16);\n"
-    "  --no-shuffle          the default, stated explicitly\n"
-    "  --zstd-level K        1..22 (default 3)\n"
-    "  --halo 0|1            one-voxel halo copied from neighbouring regions (default 1)\n"
-    "  --centres openfoam|vertex  cell centre definition (default openfoam)\n"
-    "  --temp-dir DIR        scratch files (default: inside OUT.tmp-<pid>)\n"
-    "  --skip-invalid        drop cells with NaN/Inf values instead of failing\n"
-    "  --force               replace an existing dataset at OUT\n"
-    "  --quiet               no progress output\n";
+    "  cfdtiles-preprocess build CASE OUT --region-size M --max-lod L [options]\n"
+    "  cfdtiles-preprocess build CASE OUT --append [--times SELECTION] [options]";
+
+void declare(Args& a) {
+  a.positional("CASE", "the OpenFOAM case directory")
+      .positional("OUT", "the dataset directory to write")
+      .value("region-size", "M", "requested region edge in metres (> 0)")
+      .value("max-lod", "L", "finest LoD, 0..9")
+      .value("fields", "p,U",
+             "quantities to build (default: every readable volScalarField and volVectorField of the first "
+             "chosen time); every chosen time must have the fields they read. Besides fields: components U.x, "
+             "R.xy, magnitudes mag(U), and derived on the mesh: Q, vorticity, grad(p) (and their components "
+             "and magnitudes: vorticity.z, mag(grad(p)))")
+      .value("grad-scheme", "S",
+             "gradient scheme of every derived quantity instead of the case's gradSchemes: \"Gauss linear\" "
+             "or \"cellLimited Gauss linear K\"")
+      .value("weights", "W",
+             "voxel means by cell count (count, the default) or weighted by the cells' volumes (volume)")
+      .value("times", "SELECTION",
+             "all | latest (default) | T1,T2,... | FROM:TO (numbers, inclusive; \"0.5:\" and \":2\" leave an "
+             "end open); times without fields are left out of all and FROM:TO")
+      .value("time", "T", "one time directory (the same as --times T)")
+      .flag("skip-incomplete-times", "leave out a time that lacks a field (reported) instead of failing")
+      .flag("append",
+            "add the times of CASE that come after OUT's last one (default: all of them, or those of --times) "
+            "to the dataset OUT, whose settings are used; its tiles are kept as they are, and OUT is replaced "
+            "in one rename when the new dataset is complete")
+      .value("bounds", "x0,y0,z0,x1,y1,z1",
+             "study area (default: bounding box of the mesh points); cells whose centre is outside are dropped")
+      .value("memory-budget", "SIZE",
+             "peak memory of the build's own buffers (default 512M; e.g. 1GiB), whatever the number of times")
+      .value("threads", "N", "worker threads (default: hardware threads); output is identical")
+      .value("encoding", "E", "f32 (default, exact means), f16, q16, q8")
+      .flag("shuffle",
+            "byte-shuffle values before zstd (off by default: on real tiles it made packs ~20% larger, "
+            "windAroundBuildings f32/q16)")
+      .flag("no-shuffle", "the default, stated explicitly")
+      .value("zstd-level", "K", "1..22 (default 3)")
+      .value("halo", "0|1", "one-voxel halo copied from neighbouring regions (default 1)")
+      .value("centres", "openfoam|vertex", "cell centre definition (default openfoam)")
+      .value("temp-dir", "DIR", "scratch files (default: inside OUT.tmp-<pid>)")
+      .flag("skip-invalid", "drop cells with NaN/Inf values instead of failing")
+      .flag("force", "replace an existing dataset at OUT")
+      .flag("quiet", "no progress output");
+}
 
 // "0.1 .. 0.9" for a summary line.
 std::string span_text(const std::vector<std::string>& times) {
@@ -116,11 +121,7 @@ void print_summary(const BuildResult& r, const BuildOptions& o, const TimePlan& 
                 human_bytes(static_cast<double>(r.geometry_bytes)).c_str());
 }
 
-int run(std::span<const std::string> argv) {
-  Args a(argv,
-         {"region-size", "max-lod", "fields", "time", "times", "memory-budget", "threads", "encoding", "halo",
-          "zstd-level", "bounds", "centres", "temp-dir", "weights", "grad-scheme"},
-         {"shuffle", "no-shuffle", "force", "skip-invalid", "skip-incomplete-times", "append", "quiet"});
+int run(const Args& a) {
   BuildCommand cmd = parse_build_command(a);
   const BuildOptions& o = cmd.options;
 
@@ -152,7 +153,7 @@ int run(std::span<const std::string> argv) {
   return 0;
 }
 
-const Registration reg{"build", "build the LoD tile dataset of an OpenFOAM case", kUsage, run};
+const Registration reg{"build", "build the LoD tile dataset of an OpenFOAM case", kDescription, declare, run};
 
 }  // namespace
 }  // namespace cfdtiles::cli

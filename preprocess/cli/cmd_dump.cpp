@@ -10,16 +10,20 @@
 namespace cfdtiles::cli {
 namespace {
 
-const char* kUsage =
-    "usage: cfdtiles-preprocess dump OUT --region R --quantity Q --lod D [--time T] [--flags]\n"
-    "\n"
+const char* kDescription =
     "Prints tile (R, Q, D) of dataset OUT decoded to float values: a header, then one block\n"
-    "per z slice, one line per y row, x left to right; vector components joined by ','.\n"
-    "  --time T  the time (a name of the manifest's times; default: the first)\n"
-    "  --flags   print the region's _flags tile at that LoD instead (--quantity not needed)\n";
+    "per z slice, one line per y row, x left to right; vector components joined by ','.";
 
-int run(std::span<const std::string> argv) {
-  Args a(argv, {"region", "quantity", "lod", "time"}, {"flags"});
+void declare(Args& a) {
+  a.positional("OUT", "the dataset directory")
+      .value("region", "R", "the region index (required)")
+      .value("quantity", "Q", "the quantity (required unless --flags)")
+      .value("lod", "D", "the LoD (required)")
+      .value("time", "T", "the time (a name of the manifest's times; default: the first)")
+      .flag("flags", "print the region's _flags tile at that LoD instead (--quantity not needed)");
+}
+
+int run(const Args& a) {
   if (a.positionals().size() != 1) throw UsageError("expected the dataset directory OUT");
   const auto region = a.get_int("region");
   const auto lod = a.get_int("lod");
@@ -35,7 +39,7 @@ int run(std::span<const std::string> argv) {
   return 0;
 }
 
-const Registration reg{"dump", "print one tile of a dataset as text", kUsage, run};
+const Registration reg{"dump", "print one tile of a dataset as text", kDescription, declare, run};
 
 }  // namespace
 }  // namespace cfdtiles::cli

@@ -189,8 +189,15 @@ void print_text(const foam::Case& c, const foam::Case::WholeMesh& w, const foam:
   }
 }
 
-int run_inspect(std::span<const std::string> argv) {
-  Args args(argv, {"time"}, {"json"});
+void declare(Args& a) {
+  a.positional("CASE",
+               "an OpenFOAM case directory (reconstructed or processorN/ decomposed: the whole mesh is "
+               "reported, shared points and faces once)")
+      .value("time", "T", "the time directory to report fields of (default: the latest with fields)")
+      .flag("json", "machine-readable output");
+}
+
+int run_inspect(const Args& args) {
   if (args.positionals().size() != 1) throw UsageError("expected one CASE directory");
   foam::Case c = foam::Case::open(args.positionals()[0]);
   std::string time = c.resolve_time(args.get("time"));
@@ -233,11 +240,7 @@ int run_inspect(std::span<const std::string> argv) {
 }
 
 const Registration reg{"inspect", "print a case's mesh sizes, patches, bounds, times and field ranges",
-                       "usage: cfdtiles-preprocess inspect CASE [--time T] [--json]\n"
-                       "  CASE       an OpenFOAM case directory (reconstructed or processorN/ decomposed:\n"
-                       "             the whole mesh is reported, shared points and faces once)\n"
-                       "  --time T   the time directory to report fields of (default: the latest with fields)\n"
-                       "  --json     machine-readable output\n",
+                       "Reads the mesh and one time's fields of CASE and prints their sizes and ranges.", declare,
                        run_inspect};
 
 }  // namespace

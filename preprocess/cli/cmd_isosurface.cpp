@@ -19,22 +19,26 @@ namespace cfdtiles::cli {
 namespace {
 namespace fs = std::filesystem;
 
-const char* kUsage =
-    "usage: cfdtiles-preprocess isosurface DATASET --quantity Q --value V --lod D [--time T]\n"
-    "         [--bounds x0,y0,z0,x1,y1,z1] [--color-by NAME] [--threads N] [--max-triangles N]\n"
-    "         -o OUT.glb\n"
-    "\n"
+const char* kDescription =
     "Writes the surface where quantity Q (a vector: its magnitude) equals V at LoD D as binary\n"
     "glTF: marching cubes over the voxel centres, welded across regions, normals from the\n"
     "field's gradient, positions float32 relative to the node's translation (the dataset's\n"
-    "origin). The surface ends at the domain's boundary and at regions without data.\n"
-    "  --time T         a name of the manifest's times (default: the first)\n"
-    "  --bounds B       only the cubes whose voxel centres lie in the box (dataset coordinates)\n"
-    "  --color-by NAME  a second quantity's value at each vertex (attribute _VALUE, its range\n"
-    "                   in the primitive's extras.colorRange)\n"
-    "  --threads N      regions meshed at once (default: the CPU count; the output is the same)\n"
-    "  --max-triangles N  stop with exit 1 when the surface has more (default: no limit)\n"
-    "  -o, --output F   the file to write (written to F.tmp-<pid>, then renamed)\n";
+    "origin). The surface ends at the domain's boundary and at regions without data.";
+
+void declare(Args& a) {
+  a.positional("DATASET", "the dataset directory")
+      .value("quantity", "Q", "the quantity (required)")
+      .value("value", "V", "the iso-value (required)")
+      .value("lod", "D", "the LoD (required)")
+      .value("time", "T", "a name of the manifest's times (default: the first)")
+      .value("bounds", "B", "only the cubes whose voxel centres lie in the box x0,y0,z0,x1,y1,z1 (dataset coordinates)")
+      .value("color-by", "NAME",
+             "a second quantity's value at each vertex (attribute _VALUE, its range in the primitive's "
+             "extras.colorRange)")
+      .value("threads", "N", "regions meshed at once (default: the CPU count; the output is the same)")
+      .value("max-triangles", "N", "stop with exit 1 when the surface has more (default: no limit)")
+      .value("output", "F", "the file to write, required (written to F.tmp-<pid>, then renamed)", "o");
+}
 
 std::string param_option(iso::IsoParam p) {
   switch (p) {
@@ -48,11 +52,7 @@ std::string param_option(iso::IsoParam p) {
   return "?";
 }
 
-int run(std::span<const std::string> argv) {
-  std::vector<std::string> args(argv.begin(), argv.end());
-  for (auto& s : args)
-    if (s == "-o") s = "--output";
-  Args a(args, {"quantity", "value", "lod", "time", "bounds", "color-by", "threads", "max-triangles", "output"}, {});
+int run(const Args& a) {
   if (a.positionals().size() != 1) throw UsageError("expected the dataset directory DATASET");
   const auto quantity = a.get("quantity");
   const auto value = a.get_double("value");
@@ -124,7 +124,7 @@ int run(std::span<const std::string> argv) {
   return 0;
 }
 
-const Registration reg{"isosurface", "write an iso-surface of a dataset as binary glTF", kUsage, run};
+const Registration reg{"isosurface", "write an iso-surface of a dataset as binary glTF", kDescription, declare, run};
 
 }  // namespace
 }  // namespace cfdtiles::cli

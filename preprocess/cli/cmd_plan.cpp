@@ -24,25 +24,24 @@
 namespace cfdtiles::cli {
 namespace {
 
-const char* kUsage =
-    "usage: cfdtiles-preprocess plan (CASE | --bounds xmin,ymin,zmin,xmax,ymax,zmax) --region-size M\n"
-    "                                [--max-lod L] [--halo 0|1] [--fields-components N] [--json]\n"
-    "\n"
+const char* kDescription =
     "Prints the region grid a build would use and the raw (uncompressed) size of its tiles,\n"
     "without reading field data. With CASE the study area is the bounding box of the case's\n"
     "mesh points (the points file is streamed once).\n"
-    "\n"
-    "options:\n"
-    "  --bounds B             study area as six comma-separated numbers (instead of CASE)\n"
-    "  --region-size M        requested region edge m; n = max(1, round(L/m)) per axis\n"
-    "  --max-lod L            finest LoD, 2^L voxels per axis (default 5, at most 9)\n"
-    "  --halo H               halo voxels per side, 0 or 1 (default 1)\n"
-    "  --fields-components N  float components over all fields, e.g. p + U = 4 (default 1)\n"
-    "  --json                 print the plan as JSON\n"
-    "\n"
+    "  cfdtiles-preprocess plan (CASE | --bounds xmin,ymin,zmin,xmax,ymax,zmax) --region-size M [options]\n"
     "Tile counts assume every region holds cells; regions without cells get no tiles, so the\n"
     "totals are upper bounds. Bytes: values as float32 (N components per voxel) plus the\n"
-    "one-byte-per-voxel _flags tile, halo included.\n";
+    "one-byte-per-voxel _flags tile, halo included.";
+
+void declare(Args& a) {
+  a.positional("CASE", "an OpenFOAM case (or --bounds)", false)
+      .value("bounds", "B", "study area as six comma-separated numbers (instead of CASE)")
+      .value("region-size", "M", "requested region edge m; n = max(1, round(L/m)) per axis")
+      .value("max-lod", "L", "finest LoD, 2^L voxels per axis (default 5, at most 9)")
+      .value("halo", "H", "halo voxels per side, 0 or 1 (default 1)")
+      .value("fields-components", "N", "float components over all fields, e.g. p + U = 4 (default 1)")
+      .flag("json", "print the plan as JSON");
+}
 
 constexpr int kDefaultMaxLod = 5;
 constexpr int64_t kMaxComponents = 1024;
@@ -81,9 +80,8 @@ struct LodRow {
   uint64_t value_bytes, flags_bytes, tiles, total_bytes;
 };
 
-int run(std::span<const std::string> argv) {
-  Args args(argv, {"bounds", "region-size", "max-lod", "halo", "fields-components"}, {"json"});
-  const auto& pos = args.positionals();
+int run(const Args& args) {
+  const auto pos = args.positionals();
   if (pos.size() > 1) throw UsageError("expected at most one CASE, got " + std::to_string(pos.size()));
   const bool has_bounds = args.get("bounds").has_value();
   if (has_bounds == !pos.empty()) throw UsageError("give either CASE or --bounds (exactly one)");
@@ -173,8 +171,8 @@ int run(std::span<const std::string> argv) {
   return 0;
 }
 
-const Registration reg{"plan", "region grid and raw tile sizes for bounds or a case, without reading fields", kUsage,
-                       run};
+const Registration reg{"plan", "region grid and raw tile sizes for bounds or a case, without reading fields",
+                       kDescription, declare, run};
 
 }  // namespace
 }  // namespace cfdtiles::cli

@@ -13,19 +13,23 @@
 namespace cfdtiles::cli {
 namespace {
 
-const char* kUsage =
-    "usage: cfdtiles-preprocess sample OUT --quantity Q [options] < points\n"
-    "\n"
+const char* kDescription =
     "Reads points, one per line as 'x y z' (spaces or commas; '#' starts a comment), and prints\n"
     "for each one line with the value of Q there (a vector's components on one line), 17\n"
     "significant digits; 'nan' where the point is outside the study area or in an empty region.\n"
-    "options:\n"
-    "  --lod D              the LoD sampled (default: the finest)\n"
-    "  --time T             a name of the manifest's times (default: the first)\n"
-    "  --interpolation I    nearest | linear | flag-aware (default linear: trilinear with the\n"
-    "                       halo; flag-aware leaves out inferred voxels where it can)\n"
-    "  --points FILE        read the points from FILE instead of standard input\n"
-    "  --cache SIZE         byte cap of the decoded tiles kept (default 256M)\n";
+    "  cfdtiles-preprocess sample OUT --quantity Q [options] < points";
+
+void declare(Args& a) {
+  a.positional("OUT", "the dataset directory")
+      .value("quantity", "Q", "the quantity sampled (required)")
+      .value("lod", "D", "the LoD sampled (default: the finest)")
+      .value("time", "T", "a name of the manifest's times (default: the first)")
+      .value("interpolation", "I",
+             "nearest | linear | flag-aware (default linear: trilinear with the halo; flag-aware leaves out "
+             "inferred voxels where it can)")
+      .value("points", "FILE", "read the points from FILE instead of standard input")
+      .value("cache", "SIZE", "byte cap of the decoded tiles kept (default 256M)");
+}
 
 std::vector<glm::dvec3> read_points(std::istream& in, const std::string& what) {
   std::vector<glm::dvec3> pts;
@@ -46,8 +50,7 @@ std::vector<glm::dvec3> read_points(std::istream& in, const std::string& what) {
   return pts;
 }
 
-int run(std::span<const std::string> argv) {
-  Args a(argv, {"quantity", "lod", "time", "interpolation", "points", "cache"}, {});
+int run(const Args& a) {
   if (a.positionals().size() != 1) throw UsageError("expected the dataset directory OUT");
   const auto quantity = a.get("quantity");
   if (!quantity) throw UsageError("--quantity Q is required");
@@ -104,7 +107,8 @@ int run(std::span<const std::string> argv) {
   return 0;
 }
 
-const Registration reg{"sample", "a dataset's values at given points (the accuracy tool's samplers)", kUsage, run};
+const Registration reg{"sample", "a dataset's values at given points (the accuracy tool's samplers)", kDescription,
+                       declare, run};
 
 }  // namespace
 }  // namespace cfdtiles::cli

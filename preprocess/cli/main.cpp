@@ -19,11 +19,22 @@ std::map<std::string, Command>& registry() {
 }  // namespace cfdtiles::cli
 
 namespace {
-void print_overview() {
-  std::cout << "usage: cfdtiles-preprocess <command> [options]\n\ncommands:\n";
-  for (const auto& [name, cmd] : cfdtiles::cli::registry()) std::cout << "  " << name << "  " << cmd.summary << "\n";
-  std::cout << "\n`cfdtiles-preprocess help <command>` shows a command's options.\n";
+void print_overview(std::ostream& out) {
+  out << "usage: cfdtiles-preprocess <command> [options]\n\ncommands:\n";
+  for (const auto& [name, cmd] : cfdtiles::cli::registry()) out << "  " << name << "  " << cmd.summary << "\n";
+  out << "\n`cfdtiles-preprocess <command> --help` (or `help <command>`) shows a command's options.\n";
 }
+
+// The command's CLI11 app: its description, then the options `declare` puts on it.
+struct CommandLine {
+  CLI::App app;
+  cfdtiles::cli::Args args{app};
+  CommandLine(const std::string& name, const cfdtiles::cli::Command& cmd)
+      : app(cmd.summary + ".\n\n" + cmd.description, "cfdtiles-preprocess " + name) {
+    cfdtiles::cli::configure(app);
+    cmd.declare(args);
+  }
+};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -36,36 +47,38 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    print_overview();
+    print_overview(std::cout);
     return args.empty() ? 2 : 0;
   }
   if (args[0] == "help") {
     if (args.size() > 1 && registry().count(args[1])) {
-      std::cout << registry()[args[1]].usage;
+      CommandLine line(args[1], registry()[args[1]]);
+      std::cout << line.app.help();
       return 0;
     }
-    print_overview();
+    print_overview(std::cout);
     return 0;
   }
   auto it = registry().find(args[0]);
   if (it == registry().end()) {
     std::cerr << "cfdtiles-preprocess: unknown command '" << args[0] << "'\n";
-    print_overview();
+    print_overview(std::cerr);
     return 2;
   }
+  const std::string& name = it->first;
   try {
-    std::vector<std::string> rest(args.begin() + 1, args.end());
-    for (const auto& a : rest)
-      if (a == "--help" || a == "-h") {
-        std::cout << it->second.usage;
-        return 0;
-      }
-    return it->second.run(rest);
+    CommandLine line(name, it->second);
+    if (!parse(line.app, std::vector<std::string>(args.begin() + 1, args.end()))) {
+      std::cout << line.app.help();
+      return 0;
+    }
+    return it->second.run(line.args);
   } catch (const UsageError& e) {
-    std::cerr << "cfdtiles-preprocess " << it->first << ": " << e.what() << "\n\n" << it->second.usage;
+    std::cerr << "cfdtiles-preprocess " << name << ": " << e.what() << "\n"
+              << "`cfdtiles-preprocess " << name << " --help` lists the options.\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "cfdtiles-preprocess " << it->first << ": error: " << e.what() << "\n";
+    std::cerr << "cfdtiles-preprocess " << name << ": error: " << e.what() << "\n";
     return 1;
   }
 }

@@ -11,7 +11,6 @@
 namespace cfdtiles::server {
 
 namespace http = boost::beast::http;
-using detail::finish_entity;
 
 namespace {
 
@@ -84,21 +83,19 @@ Reply static_reply(const Request& req, std::string_view path, const std::vector<
   const StaticLookup found = ctx.web->find(seg);
   if (found.kind == StaticLookup::missing)
     return error_reply(http::status::not_found, "no such file", req.version(), false);
-  Reply r;
-  r.route = Route::static_file;
-  r.res.version(req.version());
   if (found.kind == StaticLookup::redirect) {
+    Reply r;
+    r.route = Route::static_file;
+    r.res.version(req.version());
     r.res.result(http::status::moved_permanently);
     r.res.set(http::field::location, std::string(path) + "/");
     r.res.content_length(0);
     return r;
   }
-  r.res.result(http::status::ok);
-  r.res.set(http::field::content_type, found.file.mime);
-  r.res.set(http::field::cache_control, detail::kRevalidate);
+  Reply r =
+      detail::entity(req, Route::static_file, found.file.mime, detail::kRevalidate,
+                     ServeBody::value_type::file_slice(found.file.file, 0, found.file.size), found.file.etag, true);
   r.res.set(http::field::last_modified, http_date(found.file.mtime));
-  finish_entity(req, r.res, ServeBody::value_type::file_slice(found.file.file, 0, found.file.size), found.file.etag,
-                true);
   return r;
 }
 
@@ -210,6 +207,18 @@ bool not_modified(const Request& req, Response& res, const std::string& etag) {
   res.set(http::field::etag, etag);
   res.body().clear();
   return true;
+}
+
+Reply entity(const Request& req, Route route, std::string_view type, std::string_view cache_control,
+             ServeBody::value_type body, const std::string& etag, bool rangeable) {
+  Reply r;
+  r.route = route;
+  r.res.version(req.version());
+  r.res.result(http::status::ok);
+  r.res.set(http::field::content_type, type);
+  r.res.set(http::field::cache_control, cache_control);
+  finish_entity(req, r.res, std::move(body), etag, rangeable);
+  return r;
 }
 
 void finish_entity(const Request& req, Response& res, ServeBody::value_type body, const std::string& etag,

@@ -14,18 +14,6 @@ static_assert(std::endian::native == std::endian::little, "raw tiles are sent as
 
 namespace {
 
-Reply entity(const Request& req, Route route, std::string_view type, std::string_view cache_control,
-             ServeBody::value_type body, const std::string& etag, bool rangeable) {
-  Reply r;
-  r.route = route;
-  r.res.version(req.version());
-  r.res.result(http::status::ok);
-  r.res.set(http::field::content_type, type);
-  r.res.set(http::field::cache_control, cache_control);
-  finish_entity(req, r.res, std::move(body), etag, rangeable);
-  return r;
-}
-
 Reply not_found(const Request& req, std::string detail) {
   return error_reply(http::status::not_found, detail, req.version(), false);
 }

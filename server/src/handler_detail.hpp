@@ -18,6 +18,10 @@ inline constexpr std::string_view kRevalidate = "no-cache";
 void finish_entity(const Request& req, Response& res, ServeBody::value_type body, const std::string& etag,
                    bool rangeable);
 
+// A 200 reply of `body` with its type and caching, through finish_entity.
+Reply entity(const Request& req, Route route, std::string_view type, std::string_view cache_control,
+             ServeBody::value_type body, const std::string& etag, bool rangeable);
+
 // True (and `res` set to 304) when If-None-Match matches `etag`: lets callers skip reading.
 bool not_modified(const Request& req, Response& res, const std::string& etag);
 

@@ -46,18 +46,11 @@ Reply too_many(const Request& req, uint64_t triangles, uint64_t limit, bool esti
 std::optional<std::string> decoded(std::string_view raw) { return decode_segment(raw); }
 
 Reply glb_entity(const Request& req, IsoService::Bytes glb, const std::string& etag) {
-  Reply r;
-  r.route = Route::isosurface;
-  r.res.version(req.version());
-  r.res.result(http::status::ok);
-  r.res.set(http::field::content_type, kGltf);
-  r.res.set(http::field::cache_control, kImmutable);
   ServeBody::value_type body;
   body.data = reinterpret_cast<const uint8_t*>(glb->data());
   body.size = glb->size();
   body.owner = std::move(glb);
-  finish_entity(req, r.res, std::move(body), etag, true);
-  return r;
+  return entity(req, Route::isosurface, kGltf, kImmutable, std::move(body), etag, true);
 }
 
 }  // namespace
@@ -76,10 +69,11 @@ Reply handle_isosurface(const Request& req, std::string_view query, const Contex
     return std::nullopt;
   };
   std::optional<std::string> quantity, value, lod, bounds;
-  for (auto [name, required, slot] : {std::tuple{"quantity", true, &quantity}, std::tuple{"value", true, &value},
-                                      std::tuple{"lod", true, &lod}, std::tuple{"time", false, &ask.time},
-                                      std::tuple{"bounds", false, &bounds}, std::tuple{"colorBy", false, &ask.color_by}})
-    if (auto refused = text(name, required, *slot)) return std::move(*refused);
+  for (auto [name, required, into] :
+       {std::tuple{"quantity", true, &quantity}, std::tuple{"value", true, &value}, std::tuple{"lod", true, &lod},
+        std::tuple{"time", false, &ask.time}, std::tuple{"bounds", false, &bounds},
+        std::tuple{"colorBy", false, &ask.color_by}})
+    if (auto refused = text(name, required, *into)) return std::move(*refused);
   ask.quantity = *quantity;
   {
     const char* b = value->data();

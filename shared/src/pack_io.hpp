@@ -1,8 +1,6 @@
 #pragma once
-// What the pack writer and reader share: whole-buffer pread/pwrite with EINTR retried, the
+// What the pack writer and reader share: whole-buffer pread/pwrite (cfdtiles/fd_io.hpp), the
 // error for a failed system call naming the file, and the textual form of a tile key.
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdint>
 #include <filesystem>
@@ -11,6 +9,7 @@
 #include <system_error>
 #include <vector>
 
+#include "cfdtiles/fd_io.hpp"
 #include "cfdtiles/pack.hpp"
 
 namespace cfdtiles::pack_io {
@@ -22,29 +21,14 @@ inline std::system_error io_failure(const std::string& what, const std::filesyst
 }
 
 inline void pwrite_all(int fd, const void* data, size_t size, uint64_t offset, const std::filesystem::path& file) {
-  const auto* p = static_cast<const uint8_t*>(data);
-  while (size > 0) {
-    const ssize_t n = ::pwrite(fd, p, size, static_cast<off_t>(offset));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw io_failure("cannot write", file);
-    p += n;
-    size -= static_cast<size_t>(n);
-    offset += static_cast<uint64_t>(n);
-  }
+  const fd_io::IoResult r = fd_io::pwrite_full(fd, data, size, offset);
+  if (!r.ok()) throw std::system_error(r.error, std::generic_category(), "cannot write " + file.string());
 }
 
 // Reads exactly size bytes; false on error or end of file.
 inline bool pread_all(int fd, void* data, size_t size, uint64_t offset) {
-  auto* p = static_cast<uint8_t*>(data);
-  while (size > 0) {
-    const ssize_t n = ::pread(fd, p, size, static_cast<off_t>(offset));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    size -= static_cast<size_t>(n);
-    offset += static_cast<uint64_t>(n);
-  }
-  return true;
+  const fd_io::IoResult r = fd_io::pread_full(fd, data, size, offset);
+  return r.ok() && r.bytes == size;
 }
 
 inline std::span<const uint8_t> entry_bytes(std::span<const IndexEntry> entries) {

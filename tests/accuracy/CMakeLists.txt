@@ -10,7 +10,7 @@ cfdtiles_add_gtest(test_accuracy_flag_sampler test_accuracy_flag_sampler.cpp)
 target_link_libraries(test_accuracy_flag_sampler PRIVATE cfdtiles_accuracy)
 
 add_library(cfdtiles_accuracy_testing STATIC case_writer.cpp run_tool.cpp)
-target_link_libraries(cfdtiles_accuracy_testing PUBLIC nlohmann_json::nlohmann_json PRIVATE cfdtiles_warnings)
+target_link_libraries(cfdtiles_accuracy_testing PUBLIC nlohmann_json::nlohmann_json cfdtiles_test_subprocess PRIVATE cfdtiles_warnings)
 target_compile_definitions(cfdtiles_accuracy_testing PRIVATE CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 
 # The binaries the extreme tests run must be built first.

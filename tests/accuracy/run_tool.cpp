@@ -1,6 +1,5 @@
 #include "run_tool.hpp"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -8,19 +7,13 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "subprocess.hpp"
+
 namespace cfdtiles::testing {
 
 ToolResult run_tool(const std::string& tool, const std::string& args) {
-  const std::string cmd = std::string(CFDTILES_BIN_DIR) + "/" + tool + " " + args + " 2>&1";
-  ToolResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) throw std::runtime_error("cannot run " + cmd);
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  return r;
+  const Outcome o = run_shell(bin(tool).string() + " " + args + " 2>&1");
+  return ToolResult{o.status, o.out};
 }
 
 TempDir::TempDir(const std::string& tag) {

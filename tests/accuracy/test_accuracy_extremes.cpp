@@ -11,6 +11,7 @@
 
 #include "case_writer.hpp"
 #include "run_tool.hpp"
+#include "subprocess.hpp"
 
 using namespace cfdtiles::testing;
 using nlohmann::json;
@@ -217,7 +218,7 @@ TEST(ExtremeCases, PitzDailyFromTestdata) {
   if (!std::filesystem::exists(archive)) GTEST_SKIP() << "no " << archive;
   TempDir tmp("pitz");
   const std::string untar = "tar --zstd -xf " + shell_quote(archive) + " -C " + shell_quote(tmp.path());
-  ASSERT_EQ(std::system(untar.c_str()), 0);
+  ASSERT_EQ(run_shell(untar).status, 0);
   std::filesystem::path c;
   for (const auto& e : std::filesystem::recursive_directory_iterator(tmp.path()))
     if (e.path().filename() == "polyMesh") c = e.path().parent_path().parent_path();

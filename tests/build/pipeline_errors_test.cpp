@@ -1,8 +1,8 @@
 // Bad parameters and bad data: a clear error and no dataset, no temporary directory left.
 // Also cancellation, --force replacement, a full disk (RLIMIT_FSIZE in a child) and the
 // memory budget (peak RSS of a child building from generated cells, measured by wait4).
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -10,11 +10,13 @@
 
 #include <cmath>
 #include <csignal>
+#include <functional>
 #include <limits>
 
 #include "cfdtiles/build/build_pipeline.hpp"
 #include "cfdtiles/build/cancel.hpp"
 #include "cfdtiles/manifest.hpp"
+#include "subprocess.hpp"
 #include "test_cells.hpp"
 
 namespace cfdtiles::build {
@@ -160,15 +162,10 @@ SourceInfo generated_info() {
   return s;
 }
 
-// Forks, runs `body` in the child, returns the child's exit status and peak RSS (bytes).
-template <class F>
-std::pair<int, long> in_child(F body) {
-  const pid_t pid = ::fork();
-  if (pid == 0) ::_exit(body());
-  int status = 0;
-  struct rusage ru {};
-  ::wait4(pid, &status, 0, &ru);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 100 + WTERMSIG(status), ru.ru_maxrss * 1024L};
+// Runs `body` in a forked child: its exit status and peak RSS (bytes).
+std::pair<int, long> in_child(const std::function<int()>& body) {
+  const cfdtiles::testing::Outcome r = cfdtiles::testing::run_in_child(body);
+  return {r.status, r.peak_rss};
 }
 
 TEST_F(Errors, FullDiskIsAClearErrorAndLeavesNothing) {

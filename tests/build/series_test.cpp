@@ -16,6 +16,7 @@
 #include "cfdtiles/build/build_pipeline.hpp"
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
+#include "subprocess.hpp"
 #include "test_cells.hpp"
 
 namespace cfdtiles::build {
@@ -241,8 +242,7 @@ TEST(Series, ATimeThatEmptiesARegionOrHasNanIsRefusedNamingIt) {
 
 // Peak RSS (bytes) of a child building `times` times of 600 k generated cells in 64 MiB.
 long peak_rss_of(const fs::path& out, size_t times) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
+  const cfdtiles::testing::Outcome r = cfdtiles::testing::run_in_child([&] {
     testing::GeneratedCells gen(600000, times);
     BuildOptions o = options(out);
     o.region_size = 25;  // 4 x 4 x 2 regions
@@ -251,14 +251,11 @@ long peak_rss_of(const fs::path& out, size_t times) {
     for (size_t t = 0; t < times; ++t) names.push_back(std::to_string(t));
     SourceInfo si = info(names);
     si.point_bounds = Box{{0, 0, 0}, {100, 100, 50}};
-    const BuildResult r = run_build(gen, nullptr, si, o);
-    ::_exit(r.times_built.size() == times ? 0 : 1);
-  }
-  int status = 0;
-  struct rusage ru {};
-  ::wait4(pid, &status, 0, &ru);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  return ru.ru_maxrss * 1024L;
+    const BuildResult built = run_build(gen, nullptr, si, o);
+    return built.times_built.size() == times ? 0 : 1;
+  });
+  EXPECT_EQ(r.status, 0);
+  return r.peak_rss;
 }
 
 TEST(Series, PeakMemoryDoesNotGrowWithTheNumberOfTimes) {

@@ -12,6 +12,7 @@
 
 #include "cfdtiles/foam/case.hpp"
 #include "cfdtiles/foam/quantities.hpp"
+#include "subprocess.hpp"
 
 namespace cfdtiles::test {
 namespace fs = std::filesystem;
@@ -21,8 +22,7 @@ bool have_postprocess() { return ::access("/usr/bin/postProcess", X_OK) == 0 && 
 int shell(const std::string& command, const fs::path& log) {
   const std::string cmd = "WM_PROJECT_DIR=/usr/share/openfoam FOAM_ETC=/usr/share/openfoam/etc OMPI_MCA_btl=self,vader " +
                           command + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  return cfdtiles::testing::run_shell(cmd).status;
 }
 
 namespace {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "cfdtiles/foam/case.hpp"
+#include "subprocess.hpp"
 #include "test_files.hpp"
 
 namespace cfdtiles::foam {
@@ -26,7 +27,7 @@ std::filesystem::path unpacked(const std::string& name) {
   std::filesystem::path tar = std::filesystem::path(CFDTILES_TESTDATA) / (name + ".tar.zst");
   if (!std::filesystem::exists(tar)) return {};
   std::string cmd = "tar --zstd -xf '" + tar.string() + "' -C '" + dir.path().string() + "'";
-  if (std::system(cmd.c_str()) != 0) return {};
+  if (cfdtiles::testing::run_shell(cmd).status != 0) return {};
   return done[name] = dir.path() / name;
 }
 

@@ -3,16 +3,17 @@
 // are refused naming the option, and on windAroundBuildings (when the test data is present)
 // the surface matches VTK's on the same voxels and is closed inside the domain.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <sstream>
-#include <sys/wait.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "iso_testkit.hpp"
+#include "subprocess.hpp"
 
 namespace cfdtiles::iso {
 namespace {
@@ -29,11 +30,9 @@ int validate(const std::vector<fs::path>& files, std::string& report) {
   cmd << "node " << CFDTILES_SOURCE_DIR << "/tests/isosurface/validate_glb.mjs";
   for (const auto& f : files) cmd << ' ' << f.string();
   cmd << " 2>&1";
-  FILE* pipe = ::popen(cmd.str().c_str(), "r");
-  char buf[4096];
-  while (size_t got = std::fread(buf, 1, sizeof buf, pipe)) report.append(buf, got);
-  const int status = ::pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const cfdtiles::testing::Outcome r = cfdtiles::testing::run_shell(cmd.str());
+  report += r.out;
+  return r.status;
 }
 
 class IsoCli : public ::testing::Test {

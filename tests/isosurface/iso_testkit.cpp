@@ -8,12 +8,13 @@
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 
 #include "cfdtiles/build/build_pipeline.hpp"
 #include "cfdtiles/isosurface/tile_store.hpp"
+#include "subprocess.hpp"
 
 namespace cfdtiles::iso::testing {
 namespace fs = std::filesystem;
@@ -202,25 +203,9 @@ Dense dense_samples(const Dataset& d, const std::string& quantity, int lod) {
 }
 
 int run_program(const std::vector<std::string>& argv_in, std::string& err) {
-  std::vector<std::string> argv = argv_in;
-  if (argv[0].front() != '/') argv[0] = std::string(CFDTILES_BIN_DIR) + "/" + argv[0];
-  char tmpl[] = "/tmp/cfdtiles-iso-err-XXXXXX";
-  const int fd = ::mkstemp(tmpl);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::dup2(fd, 2);
-    std::vector<char*> args;
-    for (auto& a : argv) args.push_back(a.data());
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ::close(fd);
-  err = read_file(tmpl);
-  ::unlink(tmpl);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  const cfdtiles::testing::Outcome r = cfdtiles::testing::run(argv_in);
+  err = r.err;
+  return r.status;
 }
 
 VtkSurface vtk_surface(const Dense& g, double value, const fs::path& scratch) {
@@ -236,12 +221,10 @@ VtkSurface vtk_surface(const Dense& g, double value, const fs::path& scratch) {
   for (double v : g.first) cmd << ' ' << v;
   for (double v : g.spacing) cmd << ' ' << v;
   cmd << ' ' << value;
-  char buf[4096];
-  FILE* pipe = ::popen(cmd.str().c_str(), "r");
-  if (!pipe) throw std::runtime_error("cannot run " + cmd.str());
-  std::string text;
-  while (size_t got = std::fread(buf, 1, sizeof buf, pipe)) text.append(buf, got);
-  if (::pclose(pipe) != 0 || text.empty()) throw std::runtime_error("vtk_reference.py failed: " + cmd.str() + "\n" + text);
+  const cfdtiles::testing::Outcome r = cfdtiles::testing::run_shell(cmd.str());
+  const std::string& text = r.out;
+  if (r.status != 0 || text.empty())
+    throw std::runtime_error("vtk_reference.py failed: " + cmd.str() + "\n" + text + r.err);
   const auto j = nlohmann::json::parse(text);
   VtkSurface s;
   s.triangles = j.at("triangles").get<int64_t>();

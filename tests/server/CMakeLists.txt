@@ -2,7 +2,7 @@
 # the real binary on an ephemeral loopback port.
 add_library(cfdtiles_server_testkit STATIC dataset_fixture.cpp http_client.cpp server_process.cpp)
 target_include_directories(cfdtiles_server_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/tests/shared)
-target_link_libraries(cfdtiles_server_testkit PUBLIC cfdtiles_shared PRIVATE cfdtiles_warnings)
+target_link_libraries(cfdtiles_server_testkit PUBLIC cfdtiles_shared cfdtiles_test_subprocess PRIVATE cfdtiles_warnings)
 target_compile_definitions(cfdtiles_server_testkit PRIVATE CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 
 cfdtiles_add_gtest(server_unit_tests http_util_test.cpp handler_test.cpp catalog_test.cpp cache_config_test.cpp)

@@ -3,6 +3,7 @@
 
 #include <thread>
 
+#include "cfdtiles/byte_size.hpp"
 #include "cfdtiles/server/config.hpp"
 #include "cfdtiles/server/tile_cache.hpp"
 
@@ -48,13 +49,13 @@ TEST(TileCache, ZeroBudgetKeepsNothingAndThreadsAgree) {
 }
 
 TEST(Config, Sizes) {
-  EXPECT_EQ(parse_size("256M").value(), 256ull << 20);
-  EXPECT_EQ(parse_size("2G").value(), 2ull << 30);
-  EXPECT_EQ(parse_size("64k").value(), 64ull << 10);
-  EXPECT_EQ(parse_size("1MiB").value(), 1ull << 20);
-  EXPECT_EQ(parse_size("4096").value(), 4096u);
-  EXPECT_EQ(parse_size("0").value(), 0u);
-  for (const char* bad : {"", "M", "-1M", "1X", "1.5G", "99999999999999T"}) EXPECT_FALSE(parse_size(bad)) << bad;
+  EXPECT_EQ(parse_byte_size("256M").value(), 256ull << 20);
+  EXPECT_EQ(parse_byte_size("2G").value(), 2ull << 30);
+  EXPECT_EQ(parse_byte_size("64k").value(), 64ull << 10);
+  EXPECT_EQ(parse_byte_size("1MiB").value(), 1ull << 20);
+  EXPECT_EQ(parse_byte_size("4096").value(), 4096u);
+  EXPECT_EQ(parse_byte_size("0").value(), 0u);
+  for (const char* bad : {"", "M", "-1M", "1X", "1.5G", "99999999999999T"}) EXPECT_FALSE(parse_byte_size(bad)) << bad;
 }
 
 TEST(Config, Arguments) {

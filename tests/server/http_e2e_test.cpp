@@ -14,6 +14,7 @@
 #include "cfdtiles/pack.hpp"
 #include "http_client.hpp"
 #include "server_process.hpp"
+#include "subprocess.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -37,10 +38,10 @@ TEST(EndToEnd, PreprocessedCaseServedByteForByte) {
   const fs::path caze = tmp.path() / "case", ds = tmp.path() / "city";
   const std::string synth =
       (bin / "cfdtiles-synth").string() + " " + caze.string() + " --cells 20,16,10 --buildings 2 -q > /dev/null";
-  ASSERT_EQ(std::system(synth.c_str()), 0) << synth;
+  ASSERT_EQ(cfdtiles::testing::run_shell(synth).status, 0) << synth;
   const std::string build = (bin / "cfdtiles-preprocess").string() + " build " + caze.string() + " " + ds.string() +
                             " --region-size 50 --max-lod 3 --encoding q16 --quiet > /dev/null";
-  ASSERT_EQ(std::system(build.c_str()), 0) << build;
+  ASSERT_EQ(cfdtiles::testing::run_shell(build).status, 0) << build;
 
   std::string error;
   auto manifest = read_manifest_file((ds / "manifest.json").string(), error);

@@ -1,6 +1,6 @@
 #pragma once
-// Runs the real cfdtiles-serve binary (posix_spawn) on an ephemeral port and reads the port
-// from its "listening on http://HOST:PORT/" line.
+// Runs the real cfdtiles-serve binary (a testing::Child, tests/support/subprocess.hpp) on an
+// ephemeral port and reads the port from its "listening on http://HOST:PORT/" line.
 #include <sys/types.h>
 
 #include <cstdint>
@@ -8,6 +8,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "subprocess.hpp"
 
 namespace cfdtiles::test {
 
@@ -22,17 +24,17 @@ class ServerProcess {
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
   uint16_t port() const { return port_; }
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return stopped_ ? -1 : child_->pid(); }
   // Sends `sig` and waits up to timeout_ms: the exit status (>= 0), 128+signal if killed
   // by one, or -1 if it did not exit (it is then killed).
   int stop(int sig, int timeout_ms = 10000);
   std::string stderr_text() const;
 
  private:
-  pid_t pid_ = -1;
+  std::filesystem::path log_;
+  std::unique_ptr<cfdtiles::testing::Child> child_;
+  bool stopped_ = false;
   uint16_t port_ = 0;
-  int stdout_fd_ = -1;
-  std::filesystem::path stderr_path_;
 };
 
 // Runs cfdtiles-serve with ARGS to completion (it is expected to refuse to start): exit

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "subprocess.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -22,16 +23,9 @@ struct Result {
 const fs::path kBinary = fs::path(CFDTILES_BIN_DIR) / "cfdtiles-preprocess";
 
 Result run(const std::string& args, bool merge_stderr = true) {
-  Result r;
-  const std::string cmd = kBinary.string() + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  const cfdtiles::testing::Outcome o =
+      cfdtiles::testing::run_shell(kBinary.string() + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null"));
+  return Result{o.status, o.out};
 }
 
 class PlanCli : public ::testing::Test {
@@ -119,7 +113,7 @@ TEST_F(PlanCli, BoundsFromARealCase) {
   if (!fs::exists(archive)) GTEST_SKIP() << archive << " absent";
   cfdtiles::test::TempDir tmp("plan");
   const std::string untar = "tar --zstd -xf " + archive.string() + " -C " + tmp.path().string();
-  ASSERT_EQ(std::system(untar.c_str()), 0);
+  ASSERT_EQ(cfdtiles::testing::run_shell(untar).status, 0);
   fs::path case_dir;
   for (const auto& e : fs::recursive_directory_iterator(tmp.path()))
     if (e.path().filename() == "polyMesh") case_dir = e.path().parent_path().parent_path();

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "subprocess.hpp"
+
 namespace synth_test {
 
 namespace fs = std::filesystem;
@@ -24,17 +26,10 @@ using Vec = std::array<double, 3>;
 
 // Runs cfdtiles-synth with the arguments; returns the exit status, output in *log.
 inline int run_synth(const std::string& args, std::string* log = nullptr) {
-  const fs::path out = fs::temp_directory_path() / ("synth_test_log_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(CFDTILES_BIN_DIR) + "/cfdtiles-synth " + args + " > " + out.string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (log) {
-    std::ifstream in(out);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *log = ss.str();
-  }
-  fs::remove(out);
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  const cfdtiles::testing::Outcome r =
+      cfdtiles::testing::run_shell(cfdtiles::testing::bin("cfdtiles-synth").string() + " " + args + " 2>&1");
+  if (log) *log = r.out;
+  return r.status;
 }
 
 // A fresh, empty temporary directory removed at scope exit.

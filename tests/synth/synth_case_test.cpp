@@ -210,7 +210,7 @@ TEST(SynthCase, OpenFoamCheckMeshSaysMeshOk) {
       const fs::path log = dir.path / "checkMesh.log";
       const std::string cmd = "WM_PROJECT_DIR=/usr/share/openfoam FOAM_ETC=/usr/share/openfoam/etc " + check_mesh +
                               " -case " + case_dir.string() + " > " + log.string() + " 2>&1";
-      std::system(cmd.c_str());
+      cfdtiles::testing::run_shell(cmd);
       const std::string out = slurp(log);
       EXPECT_NE(out.find("\nMesh OK."), std::string::npos) << out.substr(out.size() > 3000 ? out.size() - 3000 : 0);
     }

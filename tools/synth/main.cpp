@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "case_writer.hpp"
+#include "cfdtiles/cli_app.hpp"
 #include "options.hpp"
 
 int main(int argc, char** argv) {
@@ -24,7 +25,10 @@ int main(int argc, char** argv) {
         static_cast<long long>(s.faces), static_cast<long long>(s.internal_faces), s.processors, s.files,
         static_cast<unsigned long long>(s.bytes), s.seconds);
     return 0;
-  } catch (const std::invalid_argument& e) {
+  } catch (const cfdtiles::cli::UsageError& e) {
+    std::fprintf(stderr, "cfdtiles-synth: error: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {  // parameters that do not fit together (write_case)
     std::fprintf(stderr, "cfdtiles-synth: error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -2,14 +2,17 @@
 
 #include <charconv>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string_view>
+
+#include "cfdtiles/cli_app.hpp"
 
 namespace cfdtiles::synth {
 namespace {
 
 [[noreturn]] void bad(const std::string& option, const std::string& what) {
-  throw std::invalid_argument("option " + option + ": " + what);
+  throw cli::UsageError("option " + option + ": " + what);
 }
 
 template <class T>
@@ -41,95 +44,183 @@ std::array<T, N> parse_tuple(const std::string& option, const std::string& text)
 
 }  // namespace
 
+namespace {
+
+// --name VALUE, handed to `take` (which throws naming the option) when given.
+void add(CLI::App& app, const std::string& spec, const std::string& type, const std::string& help,
+         std::function<void(const std::string& option, const std::string& value)> take, const std::string& group) {
+  const std::string option = spec.substr(spec.rfind(',') + 1);
+  app.add_option_function<std::string>(
+         spec, [option, accept = std::move(take)](const std::string& v) { accept(option, v); }, help)
+      ->type_name(type)
+      ->group(group);
+}
+
+template <class T>
+std::function<void(const std::string&, const std::string&)> number_into(T& out) {
+  return [&out](const std::string& option, const std::string& v) { out = parse_number<T>(option, v); };
+}
+
+template <class T, size_t N>
+std::function<void(const std::string&, const std::string&)> tuple_into(std::array<T, N>& out) {
+  return [&out](const std::string& option, const std::string& v) { out = parse_tuple<T, N>(option, v); };
+}
+
+std::string usage_footer() {
+  return R"(Patches: inlet (x min), outlet (x max), sides (y min and max), top (z max): patch; ground (z min),
+buildings: wall; with --decompose also procBoundaryAtoB: processor.
+
+Analytic fields at each cell centroid, xi=(x-ox)/LX, eta=(y-oy)/LY, zeta=(z-oz)/LZ with o = origin+offset:
+  p  = sin(2 pi xi) cos(2 pi eta) + zeta
+  U  = (10 max(zeta,0)^0.25,  cos(2 pi xi) sin(2 pi eta),  0.5 sin(pi xi) sin(pi zeta))
+at the k-th time (k = 0 first) xi - k/10 replaces xi in p and Uy, and Ux is scaled by 1 + k/20.
+(see tools/synth/analytic.hpp). All patches are zeroGradient; processor patches carry face-centre values.
+
+Prints one summary line (cells, points, faces, bytes) on stdout; exits non-zero on bad parameters.)";
+}
+
+void declare(CLI::App& app, Options& o, std::vector<std::string>& positional) {
+  cli::configure(app);
+  app.footer(usage_footer());
+  app.add_option("CASE_DIR", positional, "the case directory to write")->expected(1);
+  const std::string geometry = "Geometry", format = "Format", fields = "Fields", other = "Other";
+  add(app, "--cells", "NX,NY,NZ", "base hex resolution (default 20,16,10)", tuple_into(o.cells), geometry);
+  add(
+      app, "--target-cells", "N", "choose NX,NY,NZ proportional to --size with NX*NY*NZ ~ N (overrides --cells)",
+      [&o](const std::string& option, const std::string& v) { o.target_cells = parse_number<int64_t>(option, v); },
+      geometry);
+  add(app, "--origin", "X,Y,Z", "lower corner of the box (default 0,0,0)", tuple_into(o.origin), geometry);
+  add(app, "--size", "LX,LY,LZ", "box lengths (default 200,160,100)", tuple_into(o.size), geometry);
+  add(app, "--grading", "GX,GY,GZ", "geometric grading: last/first cell size ratio per axis (default 1,1,1)",
+      tuple_into(o.grading), geometry);
+  add(app, "--buildings", "K",
+      "cut K block buildings (removed cells) standing on the ground, placed from --seed; their faces form the "
+      "wall patch 'buildings' (default 0)",
+      number_into(o.buildings), geometry);
+  add(app, "--seed", "S", "seed for building placement and --nan-cells (default 1)", number_into(o.seed), geometry);
+  add(
+      app, "--refine-box", "X0,Y0,Z0,X1,Y1,Z1|auto",
+      "split every base cell whose centre lies in the box (--origin frame) 2x2x2, like snappyHexMesh level 1; "
+      "coarse neighbours become polyhedra with split faces and hanging nodes. 'auto' = middle third in x and y, "
+      "lower half in z.",
+      [&o](const std::string& option, const std::string& v) {
+        if (v == "auto") {
+          o.refine_auto = true;  // resolved against the domain in build_grid
+        } else {
+          o.refine_box = parse_tuple<double, 6>(option, v);
+          o.refine_auto = false;
+        }
+      },
+      geometry);
+  add(app, "--offset", "X,Y,Z", "add this to every coordinate (e.g. UTM-sized 5e5,5.7e6,0)", tuple_into(o.offset),
+      geometry);
+
+  add(
+      app, "--format", "ascii|binary", "(default binary)",
+      [&o](const std::string& option, const std::string& v) {
+        if (v != "ascii" && v != "binary") bad(option, "expected ascii or binary, got '" + v + "'");
+        o.binary = v == "binary";
+      },
+      format);
+  add(
+      app, "--label-bits", "32|64", "binary label width (default 32)",
+      [&o](const std::string& option, const std::string& v) {
+        o.label_bits = parse_number<int>(option, v);
+        if (o.label_bits != 32 && o.label_bits != 64) bad(option, "expected 32 or 64");
+      },
+      format);
+  add(
+      app, "--scalar-bits", "32|64", "binary scalar width; 32 also rounds ASCII values to float (default 64)",
+      [&o](const std::string& option, const std::string& v) {
+        o.scalar_bits = parse_number<int>(option, v);
+        if (o.scalar_bits != 32 && o.scalar_bits != 64) bad(option, "expected 32 or 64");
+      },
+      format);
+  add(
+      app, "--precision", "P", "ASCII significant digits (default: shortest exact round-trip)",
+      [&o](const std::string& option, const std::string& v) {
+        o.precision = parse_number<int>(option, v);
+        if (o.precision < 1 || o.precision > 17) bad(option, "expected 1..17 significant digits");
+      },
+      format);
+  app.add_flag("--gzip", o.gzip, "compress every file (name.gz)")->group(format);
+  add(
+      app, "--gzip-level", "L", "gzip level 1..9 (default 1; implies --gzip)",
+      [&o](const std::string& option, const std::string& v) {
+        o.gzip = true;
+        o.gzip_level = parse_number<int>(option, v);
+        if (o.gzip_level < 1 || o.gzip_level > 9) bad(option, "expected 1..9");
+      },
+      format);
+  add(
+      app, "--decompose", "N", "write processor0..N-1 (slabs along the axis with most cells), like decomposePar",
+      [&o](const std::string& option, const std::string& v) {
+        o.decompose = parse_number<int>(option, v);
+        if (o.decompose < 1) bad(option, "expected a processor count >= 1");
+      },
+      format);
+
+  add(
+      app, "--time", "T", "time directory of p and U (default 1)",
+      [&o](const std::string& option, const std::string& v) {
+        o.time = v;
+        double t = 0;
+        auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), t);
+        if (ec != std::errc{} || ptr != v.data() + v.size() || !std::isfinite(t) || t < 0)
+          bad(option, "expected a non-negative time such as 1, 0.5 or 400, got '" + v + "'");
+      },
+      fields);
+  add(
+      app, "--times", "N",
+      "write N time directories T, T+1, ..., T+N-1, each with its own p and U (the pattern moves and the wind "
+      "grows from one to the next; default 1)",
+      [&o](const std::string& option, const std::string& v) {
+        o.times = parse_number<int>(option, v);
+        if (o.times < 1 || o.times > 10000) bad(option, "expected a count of times 1..10000");
+      },
+      fields);
+  app.add_flag("--zero-dir", o.zero_dir, "also write 0/ with uniform p 0 and U (0 0 0)")->group(fields);
+  app.add_flag_callback(
+         "--no-fields", [&o] { o.fields = false; }, "mesh only")
+      ->group(fields);
+  add(
+      app, "--nan-cells", "K",
+      "put NaN into p of K cells chosen from --seed (written 'nan' in ASCII, as OpenFOAM writes a diverged "
+      "field; OpenFOAM itself refuses to read such files back)",
+      [&o](const std::string& option, const std::string& v) {
+        o.nan_cells = parse_number<int64_t>(option, v);
+        if (o.nan_cells < 0) bad(option, "expected a count >= 0");
+      },
+      fields);
+
+  add(
+      app, "--threads", "N", "files written in parallel (default: all cores)",
+      [&o](const std::string& option, const std::string& v) {
+        o.threads = parse_number<int>(option, v);
+        if (o.threads < 1) bad(option, "expected >= 1");
+      },
+      other);
+  app.add_flag("--force", o.force, "replace the mesh, system, time and processor folders of an existing CASE_DIR")
+      ->group(other);
+  app.add_flag("-q,--quiet", o.quiet, "no progress on stderr")->group(other);
+}
+
+CLI::App make_app() {
+  return CLI::App("cfdtiles-synth: write a synthetic OpenFOAM (v1912 format) case of any size.", "cfdtiles-synth");
+}
+
+}  // namespace
+
 Options parse_options(const std::vector<std::string>& args) {
   Options o;
   std::vector<std::string> positional;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) bad(a, "needs a value");
-      return args[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      o.help = true;
-    } else if (a == "--cells") {
-      o.cells = parse_tuple<int, 3>(a, value());
-    } else if (a == "--target-cells") {
-      o.target_cells = parse_number<int64_t>(a, value());
-    } else if (a == "--origin") {
-      o.origin = parse_tuple<double, 3>(a, value());
-    } else if (a == "--size") {
-      o.size = parse_tuple<double, 3>(a, value());
-    } else if (a == "--grading") {
-      o.grading = parse_tuple<double, 3>(a, value());
-    } else if (a == "--offset") {
-      o.offset = parse_tuple<double, 3>(a, value());
-    } else if (a == "--buildings") {
-      o.buildings = parse_number<int>(a, value());
-    } else if (a == "--seed") {
-      o.seed = parse_number<uint64_t>(a, value());
-    } else if (a == "--refine-box") {
-      const std::string& v = value();
-      if (v == "auto") {
-        // Resolved against the domain in build_grid.
-        o.refine_auto = true;
-      } else {
-        o.refine_box = parse_tuple<double, 6>(a, v);
-        o.refine_auto = false;
-      }
-    } else if (a == "--format") {
-      const std::string& v = value();
-      if (v != "ascii" && v != "binary") bad(a, "expected ascii or binary, got '" + v + "'");
-      o.binary = v == "binary";
-    } else if (a == "--label-bits") {
-      o.label_bits = parse_number<int>(a, value());
-      if (o.label_bits != 32 && o.label_bits != 64) bad(a, "expected 32 or 64");
-    } else if (a == "--scalar-bits") {
-      o.scalar_bits = parse_number<int>(a, value());
-      if (o.scalar_bits != 32 && o.scalar_bits != 64) bad(a, "expected 32 or 64");
-    } else if (a == "--precision") {
-      o.precision = parse_number<int>(a, value());
-      if (o.precision < 1 || o.precision > 17) bad(a, "expected 1..17 significant digits");
-    } else if (a == "--gzip") {
-      o.gzip = true;
-    } else if (a == "--gzip-level") {
-      o.gzip = true;
-      o.gzip_level = parse_number<int>(a, value());
-      if (o.gzip_level < 1 || o.gzip_level > 9) bad(a, "expected 1..9");
-    } else if (a == "--decompose") {
-      o.decompose = parse_number<int>(a, value());
-      if (o.decompose < 1) bad(a, "expected a processor count >= 1");
-    } else if (a == "--time") {
-      o.time = value();
-      double t = 0;
-      auto [ptr, ec] = std::from_chars(o.time.data(), o.time.data() + o.time.size(), t);
-      if (ec != std::errc{} || ptr != o.time.data() + o.time.size() || !std::isfinite(t) || t < 0)
-        bad(a, "expected a non-negative time such as 1, 0.5 or 400, got '" + o.time + "'");
-    } else if (a == "--times") {
-      o.times = parse_number<int>(a, value());
-      if (o.times < 1 || o.times > 10000) bad(a, "expected a count of times 1..10000");
-    } else if (a == "--zero-dir") {
-      o.zero_dir = true;
-    } else if (a == "--no-fields") {
-      o.fields = false;
-    } else if (a == "--nan-cells") {
-      o.nan_cells = parse_number<int64_t>(a, value());
-      if (o.nan_cells < 0) bad(a, "expected a count >= 0");
-    } else if (a == "--threads") {
-      o.threads = parse_number<int>(a, value());
-      if (o.threads < 1) bad(a, "expected >= 1");
-    } else if (a == "--force") {
-      o.force = true;
-    } else if (a == "-q" || a == "--quiet") {
-      o.quiet = true;
-    } else if (!a.empty() && a[0] == '-') {
-      throw std::invalid_argument("unknown option '" + a + "' (see --help)");
-    } else {
-      positional.push_back(a);
-    }
+  CLI::App app = make_app();
+  declare(app, o, positional);
+  if (!cli::parse(app, args)) {
+    o.help = true;
+    return o;
   }
-  if (o.help) return o;
-  if (positional.size() != 1) throw std::invalid_argument("expected exactly one output case directory (see --help)");
+  if (positional.size() != 1) throw cli::UsageError("expected exactly one output case directory (see --help)");
   o.out_dir = positional[0];
   for (int a = 0; a < 3; ++a) {
     if (o.cells[a] < 1) bad("--cells", "each count must be >= 1");
@@ -154,56 +245,11 @@ std::string time_name(const Options& o, int k) {
 }
 
 std::string usage_text() {
-  return R"(cfdtiles-synth: write a synthetic OpenFOAM (v1912 format) case of any size.
-
-usage: cfdtiles-synth CASE_DIR [options]
-
-Geometry
-  --cells NX,NY,NZ        base hex resolution (default 20,16,10)
-  --target-cells N        choose NX,NY,NZ proportional to --size with NX*NY*NZ ~ N (overrides --cells)
-  --origin X,Y,Z          lower corner of the box (default 0,0,0)
-  --size LX,LY,LZ         box lengths (default 200,160,100)
-  --grading GX,GY,GZ      geometric grading: last/first cell size ratio per axis (default 1,1,1)
-  --buildings K           cut K block buildings (removed cells) standing on the ground, placed from --seed;
-                          their faces form the wall patch 'buildings' (default 0)
-  --seed S                seed for building placement and --nan-cells (default 1)
-  --refine-box X0,Y0,Z0,X1,Y1,Z1 | auto
-                          split every base cell whose centre lies in the box (--origin frame) 2x2x2, like
-                          snappyHexMesh level 1; coarse neighbours become polyhedra with split faces and
-                          hanging nodes. 'auto' = middle third in x and y, lower half in z.
-  --offset X,Y,Z          add this to every coordinate (e.g. UTM-sized 5e5,5.7e6,0)
-Patches: inlet (x min), outlet (x max), sides (y min and max), top (z max): patch; ground (z min),
-buildings: wall; with --decompose also procBoundaryAtoB: processor.
-
-Format
-  --format ascii|binary   (default binary)
-  --label-bits 32|64      binary label width (default 32)
-  --scalar-bits 32|64     binary scalar width; 32 also rounds ASCII values to float (default 64)
-  --precision P           ASCII significant digits (default: shortest exact round-trip)
-  --gzip                  compress every file (name.gz); --gzip-level L (1..9, default 1)
-  --decompose N           write processor0..N-1 (slabs along the axis with most cells), like decomposePar
-
-Fields
-  --time T                time directory of p and U (default 1)
-  --times N               write N time directories T, T+1, ..., T+N-1, each with its own p and U (the
-                          pattern moves and the wind grows from one to the next; default 1)
-  --zero-dir              also write 0/ with uniform p 0 and U (0 0 0)
-  --no-fields             mesh only
-  --nan-cells K           put NaN into p of K cells chosen from --seed (written 'nan' in ASCII, as OpenFOAM
-                          writes a diverged field; OpenFOAM itself refuses to read such files back)
-  Analytic fields at each cell centroid, xi=(x-ox)/LX, eta=(y-oy)/LY, zeta=(z-oz)/LZ with o = origin+offset:
-    p  = sin(2 pi xi) cos(2 pi eta) + zeta
-    U  = (10 max(zeta,0)^0.25,  cos(2 pi xi) sin(2 pi eta),  0.5 sin(pi xi) sin(pi zeta))
-  at the k-th time (k = 0 first) xi - k/10 replaces xi in p and Uy, and Ux is scaled by 1 + k/20.
-  (see tools/synth/analytic.hpp). All patches are zeroGradient; processor patches carry face-centre values.
-
-Other
-  --threads N             files written in parallel (default: all cores)
-  --force                 replace the mesh, system, time and processor folders of an existing CASE_DIR
-  -q, --quiet             no progress on stderr
-  -h, --help              this text
-Prints one summary line (cells, points, faces, bytes) on stdout; exits non-zero on bad parameters.
-)";
+  Options o;
+  std::vector<std::string> positional;
+  CLI::App app = make_app();
+  declare(app, o, positional);
+  return app.help();
 }
 
 }  // namespace cfdtiles::synth

@@ -43,7 +43,8 @@ struct Options {
 // The name of the k-th time directory: --time + k, as OpenFOAM would write it (shortest form).
 std::string time_name(const Options& o, int k);
 
-// Parses argv; throws std::invalid_argument with a message naming the option on bad input.
+// Parses argv (CLI11, as every command: cfdtiles/cli_app.hpp); throws cli::UsageError with a
+// message naming the option on bad input.
 Options parse_options(const std::vector<std::string>& args);
 
 // The --help text, formulas included.

@@ -14,7 +14,7 @@ std::string describe(const TileKey& k) {
 }  // namespace
 
 DecodedTile TileCache::get(const TileKey& key) {
-  if (auto it = slots_.find(key); it != slots_.end()) {
+  if (auto it = entries_.find(key); it != entries_.end()) {
     ++hits_;
     lru_.splice(lru_.begin(), lru_, it->second.lru);
     return it->second.tile;
@@ -29,14 +29,14 @@ DecodedTile TileCache::get(const TileKey& key) {
   if (!r.ok()) throw std::runtime_error("tiles.pack: " + describe(key) + " does not decode: " + r.check);
   const uint64_t size = values->size() * sizeof(float);
   while (!lru_.empty() && bytes_ + size > cap_) {
-    auto victim = slots_.find(lru_.back());
+    auto victim = entries_.find(lru_.back());
     bytes_ -= victim->second.tile->size() * sizeof(float);
-    slots_.erase(victim);
+    entries_.erase(victim);
     lru_.pop_back();
   }
   lru_.push_front(key);
   DecodedTile tile = std::move(values);
-  slots_.emplace(key, Slot{tile, lru_.begin()});
+  entries_.emplace(key, Entry{tile, lru_.begin()});
   bytes_ += size;
   peak_ = std::max(peak_, bytes_);
   return tile;

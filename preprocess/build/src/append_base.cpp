@@ -10,6 +10,7 @@
 
 #include "cfdtiles/build/cancel.hpp"
 #include "cfdtiles/build/scratch_file.hpp"
+#include "cfdtiles/fd_io.hpp"
 
 namespace cfdtiles::build {
 namespace fs = std::filesystem;
@@ -64,11 +65,10 @@ void copy_dataset_files(const fs::path& from, const Manifest& base, const fs::pa
   uint64_t done = 0;
   while (done < size) {
     throw_if_cancelled();
-    const ssize_t n = ::copy_file_range(in_fd, nullptr, out_fd, nullptr, std::min<uint64_t>(kCopyBlock, size - done), 0);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw_file_error(errno, "cannot copy into", dst);
-    if (n == 0) throw std::runtime_error(src.string() + ": ended after " + std::to_string(done) + " bytes");
-    done += static_cast<uint64_t>(n);
+    const fd_io::IoResult r = fd_io::copy_some(in_fd, out_fd, std::min<uint64_t>(kCopyBlock, size - done));
+    if (!r.ok()) throw_file_error(r.error, "cannot copy into", dst);
+    if (r.bytes == 0) throw std::runtime_error(src.string() + ": ended after " + std::to_string(done) + " bytes");
+    done += r.bytes;
     progress.update(done);
   }
   progress.end();

@@ -7,6 +7,8 @@
 #include <string>
 #include <system_error>
 
+#include "cfdtiles/fd_io.hpp"
+
 namespace cfdtiles::build {
 
 void throw_file_error(int err, const char* what, const std::filesystem::path& path) {
@@ -47,61 +49,25 @@ ScratchFile& ScratchFile::operator=(ScratchFile&& o) noexcept {
 }
 
 void ScratchFile::write(std::span<const uint8_t> bytes) {
-  const uint8_t* p = bytes.data();
-  size_t left = bytes.size();
-  while (left > 0) {
-    ssize_t n = ::write(fd_, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw_file_error(errno, "cannot write", path_);
-    }
-    if (n == 0) throw_file_error(ENOSPC, "cannot write", path_);
-    p += n;
-    left -= static_cast<size_t>(n);
-  }
+  const fd_io::IoResult r = fd_io::write_full(fd_, bytes.data(), bytes.size());
+  if (!r.ok()) throw_file_error(r.error, "cannot write", path_);
 }
 
 void ScratchFile::pwrite(std::span<const uint8_t> bytes, uint64_t offset) {
-  const uint8_t* p = bytes.data();
-  size_t left = bytes.size();
-  while (left > 0) {
-    ssize_t n = ::pwrite(fd_, p, left, static_cast<off_t>(offset));
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw_file_error(errno, "cannot write", path_);
-    }
-    if (n == 0) throw_file_error(ENOSPC, "cannot write", path_);
-    p += n;
-    offset += static_cast<uint64_t>(n);
-    left -= static_cast<size_t>(n);
-  }
+  const fd_io::IoResult r = fd_io::pwrite_full(fd_, bytes.data(), bytes.size(), offset);
+  if (!r.ok()) throw_file_error(r.error, "cannot write", path_);
 }
 
 size_t ScratchFile::read(std::span<uint8_t> out) {
-  size_t got = 0;
-  while (got < out.size()) {
-    ssize_t n = ::read(fd_, out.data() + got, out.size() - got);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw_file_error(errno, "cannot read", path_);
-    }
-    if (n == 0) break;
-    got += static_cast<size_t>(n);
-  }
-  return got;
+  const fd_io::IoResult r = fd_io::read_full(fd_, out.data(), out.size());
+  if (!r.ok()) throw_file_error(r.error, "cannot read", path_);
+  return r.bytes;
 }
 
 void ScratchFile::pread(std::span<uint8_t> out, uint64_t offset) const {
-  size_t got = 0;
-  while (got < out.size()) {
-    ssize_t n = ::pread(fd_, out.data() + got, out.size() - got, static_cast<off_t>(offset + got));
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw_file_error(errno, "cannot read", path_);
-    }
-    if (n == 0) throw_file_error(EIO, "unexpected end of scratch file", path_);
-    got += static_cast<size_t>(n);
-  }
+  const fd_io::IoResult r = fd_io::pread_full(fd_, out.data(), out.size(), offset);
+  if (!r.ok()) throw_file_error(r.error, "cannot read", path_);
+  if (r.bytes != out.size()) throw_file_error(EIO, "unexpected end of scratch file", path_);
 }
 
 void ScratchFile::fsync() {

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 
+#include "cfdtiles/fd_io.hpp"
 #include "cfdtiles/foam/case.hpp"
 #include "mesh_files.hpp"
 
@@ -30,17 +31,9 @@ TempFile::~TempFile() {
 }
 
 void TempFile::append(const void* data, size_t bytes) {
-  const char* p = static_cast<const char*>(data);
-  while (bytes > 0) {
-    ssize_t w = ::pwrite(fd_, p, bytes, static_cast<off_t>(size_));
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      throw FoamError(std::string("writing a temp file failed (disk full?): ") + std::strerror(errno));
-    }
-    p += w;
-    bytes -= static_cast<size_t>(w);
-    size_ += static_cast<uint64_t>(w);
-  }
+  const fd_io::IoResult r = fd_io::pwrite_full(fd_, data, bytes, size_);
+  size_ += r.bytes;
+  if (!r.ok()) throw FoamError(std::string("writing a temp file failed (disk full?): ") + std::strerror(r.error));
 }
 
 void TempFile::clear() {
@@ -49,17 +42,8 @@ void TempFile::clear() {
 }
 
 void TempFile::read_at(uint64_t offset, void* dst, size_t bytes) const {
-  char* p = static_cast<char*>(dst);
-  while (bytes > 0) {
-    ssize_t r = ::pread(fd_, p, bytes, static_cast<off_t>(offset));
-    if (r <= 0) {
-      if (r < 0 && errno == EINTR) continue;
-      throw FoamError("reading a temp file failed");
-    }
-    p += r;
-    bytes -= static_cast<size_t>(r);
-    offset += static_cast<uint64_t>(r);
-  }
+  const fd_io::IoResult r = fd_io::pread_full(fd_, dst, bytes, offset);
+  if (!r.ok() || r.bytes != bytes) throw FoamError("reading a temp file failed");
 }
 
 PointStore::PointStore(const std::filesystem::path& points_file, uint64_t memory_budget,

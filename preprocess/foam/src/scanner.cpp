@@ -5,13 +5,14 @@
 #include <zlib.h>
 
 #include <cerrno>
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <utility>
 #include <vector>
 
+#include "cfdtiles/fd_io.hpp"
 #include "cfdtiles/foam/case.hpp"
 
 namespace cfdtiles::foam {
@@ -108,11 +109,9 @@ size_t Scanner::read_some(char* dst, size_t n) {
     }
     return static_cast<size_t>(got);
   }
-  for (;;) {
-    ssize_t got = ::read(fd_, dst, n);
-    if (got >= 0) return static_cast<size_t>(got);
-    if (errno != EINTR) throw FoamError(path_.string() + ": read error: " + std::strerror(errno));
-  }
+  const fd_io::IoResult r = fd_io::read_some(fd_, dst, n);
+  if (!r.ok()) throw FoamError(path_.string() + ": read error: " + std::strerror(r.error));
+  return r.bytes;
 }
 
 size_t Scanner::ensure(size_t n) {

@@ -1,5 +1,6 @@
 #pragma once
-// Command line of cfdtiles-serve (parsed without exceptions; errors name the option).
+// Command line of cfdtiles-serve (CLI11, as every command: cfdtiles/cli_app.hpp); errors name
+// the option.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -33,10 +34,8 @@ struct Config {
   bool help = false;
 };
 
-// "256M", "1G", "64k", "4096" → bytes (K/M/G/T, powers of 1024, optional trailing "B"/"iB").
-std::optional<uint64_t> parse_size(std::string_view s);
-
+// nullopt with `error` set on bad arguments; help set (and nothing else checked) for --help.
 std::optional<Config> parse_args(const std::vector<std::string>& args, std::string& error);
-std::string usage();
+std::string usage();  // the generated --help text
 
 }  // namespace cfdtiles::server

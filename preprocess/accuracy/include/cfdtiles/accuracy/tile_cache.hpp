@@ -27,7 +27,7 @@ class TileCache {
   uint64_t peak_bytes() const { return peak_; }
 
  private:
-  struct Slot {
+  struct Entry {
     DecodedTile tile;
     std::list<TileKey>::iterator lru;
   };
@@ -35,7 +35,7 @@ class TileCache {
   uint64_t cap_;
   uint64_t bytes_ = 0, peak_ = 0, hits_ = 0, misses_ = 0;
   std::list<TileKey> lru_;  // front = most recent
-  std::unordered_map<TileKey, Slot, TileKeyHash> slots_;
+  std::unordered_map<TileKey, Entry, TileKeyHash> entries_;
   std::vector<uint8_t> frame_;
 };
 
