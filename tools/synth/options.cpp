@@ -61,6 +61,15 @@ std::function<void(const std::string&, const std::string&)> number_into(T& out) 
   return [&out](const std::string& option, const std::string& v) { out = parse_number<T>(option, v); };
 }
 
+// A number that must pass `ok`; otherwise "option --name: what".
+template <class T>
+std::function<void(const std::string&, const std::string&)> checked_into(T& out, bool (*ok)(T), const char* what) {
+  return [&out, ok, what](const std::string& option, const std::string& v) {
+    out = parse_number<T>(option, v);
+    if (!ok(out)) bad(option, what);
+  };
+}
+
 template <class T, size_t N>
 std::function<void(const std::string&, const std::string&)> tuple_into(std::array<T, N>& out) {
   return [&out](const std::string& option, const std::string& v) { out = parse_tuple<T, N>(option, v); };
@@ -122,26 +131,17 @@ void declare(CLI::App& app, Options& o, std::vector<std::string>& positional) {
         o.binary = v == "binary";
       },
       format);
-  add(
-      app, "--label-bits", "32|64", "binary label width (default 32)",
-      [&o](const std::string& option, const std::string& v) {
-        o.label_bits = parse_number<int>(option, v);
-        if (o.label_bits != 32 && o.label_bits != 64) bad(option, "expected 32 or 64");
-      },
+  add(app, "--label-bits", "32|64", "binary label width (default 32)",
+      checked_into<int>(
+          o.label_bits, [](int v) { return v == 32 || v == 64; }, "expected 32 or 64"),
       format);
-  add(
-      app, "--scalar-bits", "32|64", "binary scalar width; 32 also rounds ASCII values to float (default 64)",
-      [&o](const std::string& option, const std::string& v) {
-        o.scalar_bits = parse_number<int>(option, v);
-        if (o.scalar_bits != 32 && o.scalar_bits != 64) bad(option, "expected 32 or 64");
-      },
+  add(app, "--scalar-bits", "32|64", "binary scalar width; 32 also rounds ASCII values to float (default 64)",
+      checked_into<int>(
+          o.scalar_bits, [](int v) { return v == 32 || v == 64; }, "expected 32 or 64"),
       format);
-  add(
-      app, "--precision", "P", "ASCII significant digits (default: shortest exact round-trip)",
-      [&o](const std::string& option, const std::string& v) {
-        o.precision = parse_number<int>(option, v);
-        if (o.precision < 1 || o.precision > 17) bad(option, "expected 1..17 significant digits");
-      },
+  add(app, "--precision", "P", "ASCII significant digits (default: shortest exact round-trip)",
+      checked_into<int>(
+          o.precision, [](int v) { return v >= 1 && v <= 17; }, "expected 1..17 significant digits"),
       format);
   app.add_flag("--gzip", o.gzip, "compress every file (name.gz)")->group(format);
   add(
@@ -152,12 +152,9 @@ void declare(CLI::App& app, Options& o, std::vector<std::string>& positional) {
         if (o.gzip_level < 1 || o.gzip_level > 9) bad(option, "expected 1..9");
       },
       format);
-  add(
-      app, "--decompose", "N", "write processor0..N-1 (slabs along the axis with most cells), like decomposePar",
-      [&o](const std::string& option, const std::string& v) {
-        o.decompose = parse_number<int>(option, v);
-        if (o.decompose < 1) bad(option, "expected a processor count >= 1");
-      },
+  add(app, "--decompose", "N", "write processor0..N-1 (slabs along the axis with most cells), like decomposePar",
+      checked_into<int>(
+          o.decompose, [](int v) { return v >= 1; }, "expected a processor count >= 1"),
       format);
 
   add(
@@ -170,35 +167,26 @@ void declare(CLI::App& app, Options& o, std::vector<std::string>& positional) {
           bad(option, "expected a non-negative time such as 1, 0.5 or 400, got '" + v + "'");
       },
       fields);
-  add(
-      app, "--times", "N",
+  add(app, "--times", "N",
       "write N time directories T, T+1, ..., T+N-1, each with its own p and U (the pattern moves and the wind "
       "grows from one to the next; default 1)",
-      [&o](const std::string& option, const std::string& v) {
-        o.times = parse_number<int>(option, v);
-        if (o.times < 1 || o.times > 10000) bad(option, "expected a count of times 1..10000");
-      },
+      checked_into<int>(
+          o.times, [](int v) { return v >= 1 && v <= 10000; }, "expected a count of times 1..10000"),
       fields);
   app.add_flag("--zero-dir", o.zero_dir, "also write 0/ with uniform p 0 and U (0 0 0)")->group(fields);
   app.add_flag_callback(
          "--no-fields", [&o] { o.fields = false; }, "mesh only")
       ->group(fields);
-  add(
-      app, "--nan-cells", "K",
+  add(app, "--nan-cells", "K",
       "put NaN into p of K cells chosen from --seed (written 'nan' in ASCII, as OpenFOAM writes a diverged "
       "field; OpenFOAM itself refuses to read such files back)",
-      [&o](const std::string& option, const std::string& v) {
-        o.nan_cells = parse_number<int64_t>(option, v);
-        if (o.nan_cells < 0) bad(option, "expected a count >= 0");
-      },
+      checked_into<int64_t>(
+          o.nan_cells, [](int64_t v) { return v >= 0; }, "expected a count >= 0"),
       fields);
 
-  add(
-      app, "--threads", "N", "files written in parallel (default: all cores)",
-      [&o](const std::string& option, const std::string& v) {
-        o.threads = parse_number<int>(option, v);
-        if (o.threads < 1) bad(option, "expected >= 1");
-      },
+  add(app, "--threads", "N", "files written in parallel (default: all cores)",
+      checked_into<int>(
+          o.threads, [](int v) { return v >= 1; }, "expected >= 1"),
       other);
   app.add_flag("--force", o.force, "replace the mesh, system, time and processor folders of an existing CASE_DIR")
       ->group(other);
