@@ -19,18 +19,9 @@
 
 namespace fs = std::filesystem;
 using cfdtiles::bench::Child;
+using cfdtiles::bench::median;
 using cfdtiles::bench::run;
 using cfdtiles::bench::slurp;
-
-namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n == 0 ? 0 : n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   const cfdtiles::bench::Args options(

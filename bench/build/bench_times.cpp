@@ -20,31 +20,13 @@
 #include <vector>
 
 #include "bench_util.hpp"
+#include "cfdtiles/byte_size.hpp"
 
 namespace fs = std::filesystem;
 using cfdtiles::bench::Child;
+using cfdtiles::bench::median;
 using cfdtiles::bench::run;
 using cfdtiles::bench::slurp;
-
-namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n == 0 ? 0 : n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
-}
-
-double parse_bytes(const std::string& s) {
-  const double v = std::atof(s.c_str());
-  switch (s.empty() ? ' ' : s.back()) {
-    case 'k': case 'K': return v * 1024;
-    case 'M': return v * 1048576;
-    case 'G': return v * 1073741824;
-    default: return v;
-  }
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   const cfdtiles::bench::Args options(
@@ -146,7 +128,7 @@ int main(int argc, char** argv) {
       "time after the first costs; extra/1st: goal <= 0.5; CPU ratio: the same in CPU seconds (user + system of\n"
       "the children), the figure to trust when other jobs share the cores. RSS MiB: peak RSS of the series build\n"
       "(budget %s = %.0f MiB, goal: within it and no higher than one time's).\n",
-      times, times, budget.c_str(), parse_bytes(budget) / 1048576.0);
+      times, times, budget.c_str(), static_cast<double>(cfdtiles::parse_byte_size(budget).value_or(0)) / 1048576.0);
   fs::remove_all(work / "series.ds");
   fs::remove_all(work / "single.ds");
   return 0;

@@ -1,5 +1,5 @@
 #pragma once
-// What the build benchmarks share: their command line (--name value options and flags), a
+// What the build benchmarks share: their command line (CLI11, as every command's), a
 // program of the build run as a child process (output to a log file) with its wall and CPU
 // seconds and peak RSS (wait4), and small text helpers.
 #include <fcntl.h>
@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +19,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "cfdtiles/cli_app.hpp"
 
 namespace cfdtiles::bench {
 
@@ -55,39 +58,45 @@ inline Child run(std::vector<std::string> argv, const std::filesystem::path& log
   return c;
 }
 
-// "--name value" for the names in `valued`, "--name" for those in `flags`; anything else
-// prints `usage` and exits 2.
+// "--name value" (or "--name=value") for the names in `valued`, "--name" for those in `flags`,
+// parsed as every command does (cfdtiles/cli_app.hpp); --help prints the options, anything else
+// prints the error and exits 2.
 class Args {
  public:
   Args(int argc, char** argv, const std::set<std::string>& valued, const std::set<std::string>& flags,
-       const char* usage) {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      const std::string name = a.rfind("--", 0) == 0 ? a.substr(2) : std::string();
-      if (flags.count(name)) {
-        flags_.insert(name);
-      } else if (valued.count(name) && i + 1 < argc) {
-        values_[name] = argv[++i];
-      } else {
-        std::cerr << usage;
-        std::exit(2);
+       const char* usage)
+      : app_(usage, argc > 0 ? argv[0] : "bench") {
+    cli::configure(app_);
+    for (const auto& name : valued) app_.add_option("--" + name, values_[name]);
+    for (const auto& name : flags) app_.add_flag("--" + name);
+    try {
+      if (!cli::parse(app_, std::vector<std::string>(argv + std::min(argc, 1), argv + argc))) {
+        std::cout << app_.help();
+        std::exit(0);
       }
+    } catch (const cli::UsageError& e) {
+      std::cerr << e.what() << "\n" << app_.help();
+      std::exit(2);
     }
   }
   std::string get(const std::string& name, const std::string& fallback) const {
-    auto it = values_.find(name);
-    return it == values_.end() ? fallback : it->second;
+    return app_.count("--" + name) ? values_.at(name) : fallback;
   }
   int get_int(const std::string& name, int fallback) const {
-    auto it = values_.find(name);
-    return it == values_.end() ? fallback : std::atoi(it->second.c_str());
+    return app_.count("--" + name) ? std::atoi(values_.at(name).c_str()) : fallback;
   }
-  bool flag(const std::string& name) const { return flags_.count(name) > 0; }
+  bool flag(const std::string& name) const { return app_.count("--" + name) > 0; }
 
  private:
-  std::map<std::string, std::string> values_;
-  std::set<std::string> flags_;
+  CLI::App app_;
+  std::map<std::string, std::string> values_;  // CLI11 writes here; std::map keeps addresses
 };
+
+inline double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n == 0 ? 0 : n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
 
 inline std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
