@@ -18,3 +18,6 @@ target_link_libraries(shared_manifest_test PRIVATE cfdtiles_shared)
 cfdtiles_add_gtest(shared_plan_cli_test plan_cli_test.cpp)
 target_link_libraries(shared_plan_cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(shared_plan_cli_test cfdtiles-preprocess)
+
+cfdtiles_add_gtest(shared_cli_app_test cli_app_test.cpp)
+target_link_libraries(shared_cli_app_test PRIVATE cfdtiles_cli cfdtiles_fd_io)

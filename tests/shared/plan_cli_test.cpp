@@ -132,3 +132,14 @@ TEST_F(PlanCli, BoundsFromARealCase) {
 }
 
 }  // namespace
+
+TEST_F(PlanCli, BothOptionSpellingsGiveTheSamePlanAndHelpListsTheOptions) {
+  const Result a = run("plan --bounds 0,0,0,10,10,10 --region-size 5 --json", false);
+  const Result b = run("plan --bounds=0,0,0,10,10,10 --region-size=5 --json", false);
+  ASSERT_EQ(a.status, 0) << a.out;
+  EXPECT_EQ(a.out, b.out);
+  const Result help = run("plan --help");
+  EXPECT_EQ(help.status, 0) << help.out;
+  for (const char* option : {"--bounds B", "--region-size M", "--max-lod L", "--halo H", "--json"})
+    EXPECT_TRUE(contains(help.out, option)) << option << "\n" << help.out;
+}
