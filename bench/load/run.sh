@@ -10,6 +10,8 @@ set -euo pipefail
 build=${1:-build}
 bin=$(cd "$build/bin" && pwd)
 here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck source=../serve_lib.sh
+source "$here/../serve_lib.sh"
 duration=${DURATION:-60}
 conns=${CONNECTIONS:-256}
 cache=${CACHE:-4M}
@@ -35,12 +37,9 @@ export URLS="$tmp/data/urls.txt"
 data_mib=$(du -sm "$tmp/data/bench" | cut -f1)
 
 start() {  # start the server; sets pid and url
-  "$bin/cfdtiles-serve" --data "$tmp/data/bench" --port 0 --threads "$threads" --cache "$cache" \
-    --max-connections $((idle + 512)) "$@" >"$tmp/serve.out" 2>"$tmp/serve.err" &
-  pid=$!
-  for _ in $(seq 200); do grep -q '^listening on ' "$tmp/serve.out" && break; sleep 0.05; done
-  url=$(sed -n 's|^listening on \(http://[^/]*\)/$|\1|p' "$tmp/serve.out")
-  [[ -n $url ]] || { echo "cfdtiles-serve did not start: $(cat "$tmp/serve.err")" >&2; exit 1; }
+  start_serve --data "$tmp/data/bench" --threads "$threads" --cache "$cache" --max-connections $((idle + 512)) "$@"
+  pid=$serve_pid
+  url=$serve_url
 }
 rss_kib() { awk '/^VmRSS:/ {print $2; f = 1} END {if (!f) print 0}' "/proc/$1/status" 2>/dev/null || echo 0; }
 wrk_errors() {  # non-2xx/3xx + socket errors from wrk's output

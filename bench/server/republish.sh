@@ -10,6 +10,8 @@ set -euo pipefail
 build=${1:-build}
 bin=$(cd "$build/bin" && pwd)
 here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck source=../serve_lib.sh
+source "$here/../serve_lib.sh"
 duration=${DURATION:-10}
 conns=${CONNECTIONS:-64}
 threads=${THREADS:-2}
@@ -32,11 +34,8 @@ trap cleanup EXIT
 export URLS="$tmp/data/urls.txt"
 mkdir -p "$tmp/root"
 cp -r "$tmp/data/bench" "$tmp/root/bench"
-"$bin/cfdtiles-serve" --data-root "$tmp/root" --port 0 --threads "$threads" --cache 1G >"$tmp/serve.out" 2>"$tmp/serve.err" &
-serve_pid=$!
-for _ in $(seq 200); do grep -q '^listening on ' "$tmp/serve.out" && break; sleep 0.05; done
-url=$(sed -n 's|^listening on \(http://[^/]*\)/$|\1|p' "$tmp/serve.out")
-[[ -n $url ]] || { echo "cfdtiles-serve did not start: $(cat "$tmp/serve.err")" >&2; exit 1; }
+start_serve --data-root "$tmp/root" --threads "$threads" --cache 1G
+url=$serve_url
 
 republish() {
   local n=0

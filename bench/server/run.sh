@@ -9,6 +9,8 @@ set -euo pipefail
 build=${1:-build}
 bin=$(cd "$build/bin" && pwd)
 here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck source=../serve_lib.sh
+source "$here/../serve_lib.sh"
 duration=${DURATION:-10}
 conns=${CONNECTIONS:-64}
 threads=${THREADS:-2}
@@ -34,11 +36,7 @@ trap cleanup EXIT
 export URLS="$tmp/data/urls.txt"
 tiles=$(wc -l <"$URLS")
 
-"$bin/cfdtiles-serve" --data "$tmp/data/bench" --port 0 --threads "$threads" --cache 1G >"$tmp/serve.out" 2>"$tmp/serve.err" &
-serve_pid=$!
-for _ in $(seq 200); do grep -q '^listening on ' "$tmp/serve.out" && break; sleep 0.05; done
-serve_url=$(sed -n 's|^listening on \(http://[^/]*\)/$|\1|p' "$tmp/serve.out")
-[[ -n $serve_url ]] || { echo "cfdtiles-serve did not start: $(cat "$tmp/serve.err")" >&2; exit 1; }
+start_serve --data "$tmp/data/bench" --threads "$threads" --cache 1G
 
 nginx_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 mkdir -p "$tmp/nginx/logs"
