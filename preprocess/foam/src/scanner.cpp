@@ -6,13 +6,14 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <utility>
 #include <vector>
 
+#include "cfdtiles/fd_io.hpp"
 #include "cfdtiles/foam/case.hpp"
 #include "collated.hpp"
 
@@ -169,14 +170,9 @@ size_t Scanner::read_some(char* dst, size_t n) {
     }
     got = static_cast<size_t>(r);
   } else {
-    for (;;) {
-      ssize_t r = ::read(fd_, dst, n);
-      if (r >= 0) {
-        got = static_cast<size_t>(r);
-        break;
-      }
-      if (errno != EINTR) throw FoamError(source_name() + ": read error: " + std::strerror(errno));
-    }
+    const fd_io::IoResult r = fd_io::read_some(fd_, dst, n);
+    if (!r.ok()) throw FoamError(source_name() + ": read error: " + std::strerror(r.error));
+    got = r.bytes;
   }
   if (left_ != UINT64_MAX) left_ -= got;
   return got;
