@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <stdexcept>
 #include <vector>
 
@@ -45,6 +47,11 @@ TEST(WorkLoop, TheFirstExceptionStopsTheOthersAndReachesTheCaller) {
                    [&](int64_t i) {
                      started.fetch_add(1);
                      if (i == 10) throw std::runtime_error("item 10");
+                     // Items are handed out in order: a worker past item 10 waits until the
+                     // failure is seen, so a loaded machine cannot let it run through them all.
+                     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+                     while (i > 10 && !loop.failed() && std::chrono::steady_clock::now() < until)
+                       std::this_thread::yield();
                    },
                    [] {}),
                std::runtime_error);

@@ -83,7 +83,7 @@ TEST(DeriveVoxelMeans, BuiltQEqualsTheMeansOfOpenFoamsQ) {
     ASSERT_TRUE(m) << err;
     auto pack = PackReader::open(out, err);
     ASSERT_TRUE(pack) << err;
-    accuracy::TileCache tiles(*pack, 64ull << 20);
+    accuracy::TileCache tiles(*pack, *m, 64ull << 20);
     const int qi = m->quantity_index("Q");
     ASSERT_GE(qi, 0);
 
