@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "cfdtiles/build/build_pipeline.hpp"
+#include "cfdtiles/tiler/build_pipeline.hpp"
 #include "cfdtiles/isosurface/extract.hpp"
 #include "cfdtiles/isosurface/iso_glb.hpp"
 

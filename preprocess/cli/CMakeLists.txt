@@ -3,5 +3,5 @@
 file(GLOB cmd_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(cfdtiles-preprocess main.cpp args.cpp build_args.cpp ${cmd_sources})
 target_include_directories(cfdtiles-preprocess PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cfdtiles-preprocess PRIVATE cfdtiles_warnings cfdtiles_cli cfdtiles_shared cfdtiles_foam cfdtiles_build
+target_link_libraries(cfdtiles-preprocess PRIVATE cfdtiles_warnings cfdtiles_cli cfdtiles_shared cfdtiles_foam cfdtiles_tiler
                       cfdtiles_accuracy cfdtiles_iso Threads::Threads)

@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "cfdtiles/build/append_base.hpp"
+#include "cfdtiles/tiler/append_base.hpp"
 #include "cfdtiles/foam/derive.hpp"
 #include "command.hpp"
 

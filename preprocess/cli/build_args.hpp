@@ -6,8 +6,8 @@
 #include <string>
 
 #include "args.hpp"
-#include "cfdtiles/build/options.hpp"
-#include "cfdtiles/build/time_plan.hpp"
+#include "cfdtiles/tiler/options.hpp"
+#include "cfdtiles/tiler/time_plan.hpp"
 
 namespace cfdtiles::cli {
 

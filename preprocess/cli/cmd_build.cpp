@@ -1,6 +1,6 @@
 // `cfdtiles-preprocess build CASE OUT ...`: the LoD tile builder. Parses the options
 // (build_args), opens the case with the streaming reader, chooses the times (time_plan) and
-// runs the pipeline of preprocess/build; prints a summary (thesis Table 4.3 reduction,
+// runs the pipeline of preprocess/tiler; prints a summary (thesis Table 4.3 reduction,
 // Fig. 4.1 phases, the times built).
 #include <unistd.h>
 
@@ -10,11 +10,11 @@
 #include <thread>
 
 #include "build_args.hpp"
-#include "cfdtiles/build/build_pipeline.hpp"
-#include "cfdtiles/build/cancel.hpp"
-#include "cfdtiles/build/foam_source.hpp"
-#include "cfdtiles/build/progress.hpp"
-#include "cfdtiles/build/time_plan.hpp"
+#include "cfdtiles/tiler/build_pipeline.hpp"
+#include "cfdtiles/tiler/cancel.hpp"
+#include "cfdtiles/tiler/foam_source.hpp"
+#include "cfdtiles/tiler/progress.hpp"
+#include "cfdtiles/tiler/time_plan.hpp"
 #include "command.hpp"
 
 namespace cfdtiles::cli {

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "args.hpp"
-#include "cfdtiles/build/tile_text.hpp"
+#include "cfdtiles/tiler/tile_text.hpp"
 #include "command.hpp"
 
 namespace cfdtiles::cli {

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   // The builder allocates and frees per-region arrays of a few MB hundreds of times. glibc
   // would hand each one back to the kernel (munmap or heap trim) and fault it in afresh for the
   // next region: 60% of the page faults and a third of the CPU time of a build. Keeping freed
-  // memory for reuse costs ~1 MiB of peak RSS (bench/build measures both).
+  // memory for reuse costs ~1 MiB of peak RSS (bench/tiler measures both).
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   std::vector<std::string> args(argv + 1, argv + argc);

@@ -22,7 +22,7 @@ foreach(t test_accuracy_extremes test_accuracy_values test_accuracy_accumulation
   target_link_libraries(${t} PRIVATE cfdtiles_accuracy_testing cfdtiles_shared)
   add_dependencies(${t} ${accuracy_tools})
 endforeach()
-# analytic.hpp: the exact fields cfdtiles-synth writes; cfdtiles_build: the accumulator fed
+# analytic.hpp: the exact fields cfdtiles-synth writes; cfdtiles_tiler: the accumulator fed
 # directly with 10^7 values.
 target_include_directories(test_accuracy_accumulation PRIVATE ${CMAKE_SOURCE_DIR}/tools/synth)
-target_link_libraries(test_accuracy_accumulation PRIVATE cfdtiles_build)
+target_link_libraries(test_accuracy_accumulation PRIVATE cfdtiles_tiler)

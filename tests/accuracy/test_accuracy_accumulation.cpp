@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "analytic.hpp"
-#include "cfdtiles/build/lod_builder.hpp"
+#include "cfdtiles/tiler/lod_builder.hpp"
 #include "cfdtiles/codec.hpp"
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"

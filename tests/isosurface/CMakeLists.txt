@@ -2,7 +2,7 @@
 # vtkFlyingEdges3D (Debian python3-vtk9) is the peer for area and bounds; the Khronos glTF
 # validator (npm gltf-validator in web/node_modules) checks the files.
 add_library(cfdtiles_iso_testkit STATIC iso_testkit.cpp)
-target_link_libraries(cfdtiles_iso_testkit PUBLIC cfdtiles_iso cfdtiles_build cfdtiles_test_subprocess PRIVATE cfdtiles_warnings)
+target_link_libraries(cfdtiles_iso_testkit PUBLIC cfdtiles_iso cfdtiles_tiler cfdtiles_test_subprocess PRIVATE cfdtiles_warnings)
 target_compile_definitions(cfdtiles_iso_testkit PRIVATE
   CFDTILES_BIN_DIR="${CMAKE_BINARY_DIR}/bin" CFDTILES_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_include_directories(cfdtiles_iso_testkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

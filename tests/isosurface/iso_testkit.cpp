@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cfdtiles/build/build_pipeline.hpp"
+#include "cfdtiles/tiler/build_pipeline.hpp"
 #include "cfdtiles/isosurface/tile_store.hpp"
 #include "subprocess.hpp"
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "cfdtiles/build/options.hpp"
+#include "cfdtiles/tiler/options.hpp"
 #include "cfdtiles/isosurface/extract.hpp"
 
 namespace cfdtiles::iso::testing {
