@@ -6,7 +6,7 @@
 # Environment: CASES (default "thesis8m synth1m wind"), RUNS (default 1: best of RUNS), THREADS.
 # Cases: thesis8m = 8 M target cells over the thesis' study area (4757 x 7048 x 720 m at a UTM
 # offset, graded 4x in z, 30 buildings), m = 200, LoD 0-5; synth1m = 1 M target cells, 200 x 160
-# x 100 m, m = 50, LoD 0-5; wind = windAroundBuildings (../shared/testdata), m = 50, LoD 0-5.
+# x 100 m, m = 50, LoD 0-5; wind = windAroundBuildings ($CFDTILES_TESTDATA, default ../shared/testdata), m = 50, LoD 0-5.
 # Goals (8 M case): build <= 1.0 x VTK's read, tiles <= half of --no-predict's, peak RSS <= 512 MiB.
 set -euo pipefail
 build=${1:-build}
@@ -37,7 +37,7 @@ make_case() {  # $1 name -> prints "DIR M LOD"
       echo "$work/synth1m 50 5" ;;
     wind)
       local tar
-      tar="$(cd "$here/../.." && pwd)/../shared/testdata/windAroundBuildings.tar.zst"
+      tar="${CFDTILES_TESTDATA:-$(cd "$here/../.." && pwd)/../shared/testdata}/windAroundBuildings.tar.zst"
       [ -f "$tar" ] || { echo "skip"; return; }
       if [ ! -d "$work/wind" ]; then
         mkdir -p "$work/wind" && tar --zstd -xf "$tar" -C "$work/wind"

@@ -9,7 +9,8 @@
 // LoD 0-4), and a generated large domain: 4.8 x 7 km x 720 m at a UTM offset, region 200 m, LoD
 // 0-5 (8 M cells; --quick: 194k cells). --keep DIR writes every picture there as PNG. --sweep
 // adds `sse` pictures at those pixel errors (the trade-off of quality against bytes).
-// --only NAME,... limits the datasets, --cameras default,street the cameras.
+// --only NAME,... limits the datasets, --cameras default,street the cameras. --build "ARGS" adds
+// options to both builds (e.g. --build --no-predict: every voxel stored, the version 1 tiles).
 import {spawnSync} from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -34,6 +35,7 @@ const keep = opt('--keep') ? path.resolve(opt('--keep')) : null;
 const sweep = opt('--sweep') ? opt('--sweep').split(',').map(Number) : [];
 const only = opt('--only') ? opt('--only').split(',') : null;
 const cameras = opt('--cameras', 'default,street').split(',');
+const buildArgs = opt('--build') ? opt('--build').split(' ').filter(Boolean) : [];
 const variants = [
   {key: 'finest', strategy: 'finest'},
   {key: 'sse', strategy: 'sse'},
@@ -54,7 +56,8 @@ function windAroundBuildings() {
   const caseDir = path.join(root, 'windAroundBuildings');
   const dir = path.join(root, 'wab');
   const b = spawnSync(path.join(BIN_DIR, 'cfdtiles-preprocess'),
-                      ['build', caseDir, dir, '--region-size', '50', '--max-lod', '4', '--quiet'], {encoding: 'utf8'});
+                      ['build', caseDir, dir, '--region-size', '50', '--max-lod', '4', '--quiet', ...buildArgs],
+                      {encoding: 'utf8'});
   if (b.status !== 0) throw new Error(`cfdtiles-preprocess build: ${b.stderr}`);
   return {name: 'windAroundBuildings', dir, cleanup: () => fs.rmSync(root, {recursive: true, force: true})};
 }
@@ -72,6 +75,7 @@ if (wanted('largeDomain')) datasets.push(await makeDataset({
   ],
   regionSize: 200,
   maxLod: 5,
+  build: buildArgs,
 }));
 console.log(`datasets ready in ${((Date.now() - t0) / 1000).toFixed(0)} s`);
 const server = await startServer({datasetDirs: Object.fromEntries(datasets.map((d) => [d.name, d.dir]))});
