@@ -46,7 +46,7 @@ void init_range(const ValueLayout& layout, std::vector<std::vector<double>>& min
 }  // namespace
 
 BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const ValueLayout& layout,
-                    const Partitioning& parts, const MemoryPlan& plan, const BinSettings& settings,
+                    const Partitioning& partitions, const MemoryPlan& plan, const BinSettings& settings,
                     const std::filesystem::path& scratch, Progress& progress) {
   const size_t pieces = source.piece_count();
   const size_t nq = layout.components.size();
@@ -66,7 +66,7 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
     st.region_cells.assign(regions, 0);
     st.invalid.assign(nq, 0);
     init_range(layout, st.min, st.max);
-    BucketWriter writer(scratch, piece, parts, layout.record_slots(), plan.bucket_buffer);
+    BucketWriter writer(scratch, piece, partitions, layout.record_slots(), plan.bucket_buffer);
     const bool replay = settings.placing == Placing::replay;
     // Read ahead on another thread: the read and the binning overlap (same chunks, same order).
     PrefetchReader reader(replay ? source.open_values(piece, settings.time, plan.reader_budget, plan.reader_threads)
@@ -170,7 +170,7 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
                                " has fewer cells than the first time");
     if (record) record->finish();
     writer.finish();
-    st.records = writer.records_per_part();
+    st.records = writer.records_per_partition();
     st.bytes = writer.bytes_written();
     st.busy_seconds = std::chrono::duration<double>(clock::now() - t0).count();
     // Counts are order-independent sums: merge now so only the running pieces hold a

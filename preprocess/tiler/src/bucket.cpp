@@ -15,24 +15,24 @@ namespace cfdtiles::build {
 namespace {
 // Past this many partitions a writer does not keep one descriptor per partition open
 // (the default RLIMIT_NOFILE is 1024 and other stages need descriptors too).
-constexpr int64_t kMaxOpenParts = 256;
+constexpr int64_t kMaxOpenPartitions = 256;
 constexpr size_t kMaxPartBuffer = size_t{1} << 20;
 }  // namespace
 
-std::filesystem::path bucket_path(const std::filesystem::path& dir, size_t piece, int64_t part) {
-  return dir / ("bucket-" + std::to_string(piece) + "-" + std::to_string(part) + ".bin");
+std::filesystem::path bucket_path(const std::filesystem::path& dir, size_t piece, int64_t partition) {
+  return dir / ("bucket-" + std::to_string(piece) + "-" + std::to_string(partition) + ".bin");
 }
 
 BucketWriter::BucketWriter(std::filesystem::path dir, size_t piece, const Partitioning& parts, int values,
                            size_t buffer_bytes)
-    : dir_(std::move(dir)), piece_(piece), parts_(parts), record_(record_size(values)) {
-  const auto n = static_cast<size_t>(parts_.parts());
+    : dir_(std::move(dir)), piece_(piece), partitions_(parts), record_(record_size(values)) {
+  const auto n = static_cast<size_t>(partitions_.count());
   // At most 1 MiB per partition: that already makes the writes large, and every byte of the
   // arena is fresh memory the kernel zeroes on first touch (docs/performance.md).
   size_t per = std::min(buffer_bytes / std::max<size_t>(1, n), kMaxPartBuffer);
   per = std::max(per - per % record_, record_);
-  per_part_capacity_ = per;
-  keep_open_ = parts_.parts() <= kMaxOpenParts;
+  per_partition_capacity_ = per;
+  keep_open_ = partitions_.count() <= kMaxOpenPartitions;
   arena_bytes_ = std::max<size_t>(1, n * per);
   void* m = ::mmap(nullptr, arena_bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (m == MAP_FAILED) throw std::bad_alloc();
@@ -46,43 +46,44 @@ BucketWriter::BucketWriter(std::filesystem::path dir, size_t piece, const Partit
 BucketWriter::~BucketWriter() { ::munmap(arena_, arena_bytes_); }
 
 void BucketWriter::add(uint32_t region, const std::array<uint16_t, 3>& voxel, const double* values) {
-  const auto part = static_cast<size_t>(parts_.part_of(region));
-  uint8_t* p = arena_ + part * per_part_capacity_ + fill_[part];
+  const auto partition = static_cast<size_t>(partitions_.partition_of(region));
+  uint8_t* p = arena_ + partition * per_partition_capacity_ + fill_[partition];
   std::memcpy(p, &region, 4);
   std::memcpy(p + 4, voxel.data(), 6);
   std::memcpy(p + kRecordHeader, values, record_ - kRecordHeader);
-  fill_[part] += record_;
-  ++records_[part];
-  if (fill_[part] + record_ > per_part_capacity_) flush(static_cast<int64_t>(part));
+  fill_[partition] += record_;
+  ++records_[partition];
+  if (fill_[partition] + record_ > per_partition_capacity_) flush(static_cast<int64_t>(partition));
 }
 
-void BucketWriter::flush(int64_t part) {
-  const auto k = static_cast<size_t>(part);
+void BucketWriter::flush(int64_t partition) {
+  const auto k = static_cast<size_t>(partition);
   if (fill_[k] == 0) return;
   auto& file = files_[k];
-  if (!file.is_open()) file = ScratchFile(bucket_path(dir_, piece_, part), ScratchFile::Mode::append);
-  file.write(std::span<const uint8_t>(arena_ + k * per_part_capacity_, fill_[k]));
+  if (!file.is_open()) file = ScratchFile(bucket_path(dir_, piece_, partition), ScratchFile::Mode::append);
+  file.write(std::span<const uint8_t>(arena_ + k * per_partition_capacity_, fill_[k]));
   bytes_written_ += fill_[k];
   fill_[k] = 0;
   if (!keep_open_) file.close();
 }
 
 void BucketWriter::finish() {
-  for (int64_t part = 0; part < parts_.parts(); ++part) {
-    flush(part);
-    files_[static_cast<size_t>(part)].close();
+  for (int64_t partition = 0; partition < partitions_.count(); ++partition) {
+    flush(partition);
+    files_[static_cast<size_t>(partition)].close();
   }
   // The buffers' memory goes back now (the writer may live on while the next pass runs).
   ::madvise(arena_, arena_bytes_, MADV_DONTNEED);
 }
 
-void remove_buckets(const std::filesystem::path& dir, size_t pieces, const Partitioning& parts) {
+void remove_buckets(const std::filesystem::path& dir, size_t pieces, const Partitioning& partitions) {
   std::error_code ec;
   for (size_t piece = 0; piece < pieces; ++piece)
-    for (int64_t part = 0; part < parts.parts(); ++part) std::filesystem::remove(bucket_path(dir, piece, part), ec);
+    for (int64_t partition = 0; partition < partitions.count(); ++partition)
+      std::filesystem::remove(bucket_path(dir, piece, partition), ec);
 }
 
-void scan_partition(const std::filesystem::path& dir, const std::vector<std::vector<uint64_t>>& records, int64_t part,
+void scan_partition(const std::filesystem::path& dir, const std::vector<std::vector<uint64_t>>& records, int64_t partition,
                     int values, size_t chunk_bytes, const std::function<void(const BucketRecord&)>& fn) {
   const size_t rec = record_size(values);
   const size_t chunk = std::max(rec, chunk_bytes - chunk_bytes % rec);
@@ -91,9 +92,9 @@ void scan_partition(const std::filesystem::path& dir, const std::vector<std::vec
   std::unique_ptr<uint8_t[]> storage(new uint8_t[chunk]);
   const std::span<uint8_t> buf(storage.get(), chunk);
   for (size_t piece = 0; piece < records.size(); ++piece) {
-    const uint64_t expected = records[piece][static_cast<size_t>(part)];
+    const uint64_t expected = records[piece][static_cast<size_t>(partition)];
     if (expected == 0) continue;
-    const auto path = bucket_path(dir, piece, part);
+    const auto path = bucket_path(dir, piece, partition);
     ScratchFile file(path, ScratchFile::Mode::read);
     uint64_t seen = 0;
     for (;;) {

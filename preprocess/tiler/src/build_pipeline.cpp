@@ -171,11 +171,11 @@ std::vector<Quantity> manifest_quantities(const std::vector<QuantitySpec>& qs, c
 struct Series {
   const RegionGrid* grid;
   const ValueLayout* layout;
-  const Partitioning* parts;
+  const Partitioning* partitions;
   const MemoryPlan* plan;
   const fs::path* scratch;
   TileSettings settings;
-  std::vector<int64_t> slot_of;  // from the first time (or the extended dataset)
+  std::vector<int64_t> nonempty_index;  // from the first time (or the extended dataset)
   int64_t nonempty = 0;
   uint64_t derive_memory = 0;  // what the source's preparation may use (the passes are idle then)
   unsigned derive_threads = 1;
@@ -201,7 +201,7 @@ void build_time(const CellSource& cells, size_t t, const std::string& name, Seri
   }
   BinSettings bs{o.max_lod, o.bounds.has_value(), Placing::locate, t, name};
   if (times > 1) bs.placing = t == 0 ? Placing::locate_and_record : Placing::replay;
-  const BinResult bins = bin_cells(cells, *s.grid, *s.layout, *s.parts, *s.plan, bs, *s.scratch, progress);
+  const BinResult bins = bin_cells(cells, *s.grid, *s.layout, *s.partitions, *s.plan, bs, *s.scratch, progress);
   r.cells_skipped += bins.cells_skipped;
   r.bucket_bytes = std::max(r.bucket_bytes, bins.bucket_bytes);
   r.seconds_read += bins.read_seconds;
@@ -223,18 +223,18 @@ void build_time(const CellSource& cells, size_t t, const std::string& name, Seri
   }
   if (bins.cells_binned == 0) throw std::runtime_error(at + "no cell centre lies inside the study area");
 
-  RegionPassContext ctx{s.grid, s.layout, s.parts, s.plan, &bins, *s.scratch, o.max_lod, {}, 0};
-  if (s.slot_of.empty()) {
-    s.slot_of.assign(static_cast<size_t>(s.grid->count()), -1);
+  RegionPassContext ctx{s.grid, s.layout, s.partitions, s.plan, &bins, *s.scratch, o.max_lod, {}, 0};
+  if (s.nonempty_index.empty()) {
+    s.nonempty_index.assign(static_cast<size_t>(s.grid->count()), -1);
     for (int64_t id = 0; id < s.grid->count(); ++id)
-      if (bins.region_cells[static_cast<size_t>(id)] > 0) s.slot_of[static_cast<size_t>(id)] = s.nonempty++;
+      if (bins.region_cells[static_cast<size_t>(id)] > 0) s.nonempty_index[static_cast<size_t>(id)] = s.nonempty++;
   }
   // Every time has the regions of the first (the halo pass finds neighbours by their slot).
   std::vector<int64_t> ids;
   for (int64_t id = 0; id < s.grid->count(); ++id)
     if (bins.region_cells[static_cast<size_t>(id)] > 0) ids.push_back(id);
   series.check_regions(name, ids);
-  ctx.slot_of = s.slot_of;
+  ctx.nonempty_index = s.nonempty_index;
   ctx.nonempty = s.nonempty;
 
   std::optional<PartStore> store;
@@ -247,7 +247,7 @@ void build_time(const CellSource& cells, size_t t, const std::string& name, Seri
   }
   TilePassResult tiles = write_tiles(ctx, store ? &*store : nullptr, s.settings, pack, progress);
   store.reset();
-  remove_buckets(*s.scratch, cells.piece_count(), *s.parts);
+  remove_buckets(*s.scratch, cells.piece_count(), *s.partitions);
   // The heap the time's passes freed stays with the allocator, fragmented: the next time's
   // passes then take more, up to a steady state. Handing it back (malloc_trim) costs its page
   // faults again at every time (docs/performance.md, "Figures behind design choices"), so it
@@ -285,13 +285,13 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   const MemoryPlan plan =
       plan_memory(o.memory_budget, threads, cells.piece_count(), grid.count(), o.max_lod, layout.record_slots(), o.halo,
                   cells.computes());
-  const Partitioning parts{grid.count(), plan.regions_per_part};
+  const Partitioning partitions{grid.count(), plan.regions_per_partition};
 
   BuildResult r;
   r.regions = grid.count();
   r.read_threads = plan.read_threads;
   r.lod_threads = plan.lod_threads;
-  r.regions_per_part = plan.regions_per_part;
+  r.regions_per_partition = plan.regions_per_partition;
   r.input_bytes = info.input_bytes;
   r.cells = cells.cell_count();
 
@@ -319,7 +319,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   }
   SeriesStats series = base ? SeriesStats(*base) : SeriesStats(qs.size());
 
-  Series s{&grid, &layout, &parts, &plan, &scratch.path(), {}, {}, 0, o.memory_budget / 2,
+  Series s{&grid, &layout, &partitions, &plan, &scratch.path(), {}, {}, 0, o.memory_budget / 2,
            static_cast<unsigned>(threads)};
   for (const auto& q : qs) s.settings.names.push_back(q.name);
   s.settings.encoding = o.encoding;
@@ -328,8 +328,8 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   s.settings.zstd_level = o.zstd_level;
   s.settings.halo = o.halo;
   if (base) {
-    s.slot_of.assign(static_cast<size_t>(grid.count()), -1);
-    for (const Region& reg : base->regions) s.slot_of[static_cast<size_t>(reg.id)] = s.nonempty++;
+    s.nonempty_index.assign(static_cast<size_t>(grid.count()), -1);
+    for (const Region& reg : base->regions) s.nonempty_index[static_cast<size_t>(reg.id)] = s.nonempty++;
   }
   for (size_t t = 0; t < cells.time_count(); ++t) {
     const size_t index = r.times_kept + t;
@@ -369,7 +369,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   series.fill(m);
   m.index_entries = m.regions.size() * m.quantities.size() * (static_cast<uint64_t>(o.max_lod) + 1) * m.times.size();
   for (int64_t id = 0; id < grid.count(); ++id)
-    if (s.slot_of[static_cast<size_t>(id)] < 0) m.empty_regions.push_back(id);
+    if (s.nonempty_index[static_cast<size_t>(id)] < 0) m.empty_regions.push_back(id);
 
   std::error_code ec;
   const uint64_t idx_bytes = fs::file_size(dataset.temp_dir() / "tiles.idx", ec);

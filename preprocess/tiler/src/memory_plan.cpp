@@ -55,10 +55,10 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
         human_bytes(static_cast<double>(budget)) + "); raise --memory-budget or lower --max-lod");
   p.lod_threads = static_cast<int>(std::min<uint64_t>(static_cast<uint64_t>(threads), pass2 / one));
   const uint64_t per_worker = pass2 / static_cast<uint64_t>(p.lod_threads);
-  int64_t per_part = static_cast<int64_t>((per_worker - p.worker_fixed_bytes) / p.region_bytes);
+  int64_t per_partition = static_cast<int64_t>((per_worker - p.worker_fixed_bytes) / p.region_bytes);
   // Enough partitions that the workers share the load; partitioning does not change output.
   const int64_t balanced = (regions + 4 * p.lod_threads - 1) / (4 * p.lod_threads);
-  p.regions_per_part = std::clamp<int64_t>(std::min(per_part, balanced), 1, std::max<int64_t>(1, regions));
+  p.regions_per_partition = std::clamp<int64_t>(std::min(per_partition, balanced), 1, std::max<int64_t>(1, regions));
   p.pyramid_cache_bytes = halo ? budget / 4 : 0;
   return p;
 }

@@ -10,15 +10,15 @@ PartStore::PartStore(const std::filesystem::path& path, int max_lod, int slots)
       slots_(slots),
       record_bytes_(region_parts_bytes(max_lod, slots)) {}
 
-void PartStore::put(int64_t slot, const std::vector<uint8_t>& record) {
+void PartStore::put(int64_t index, const std::vector<uint8_t>& record) {
   if (record.size() != record_bytes_) throw std::logic_error("PartStore::put: wrong record size");
-  file_.pwrite(record, static_cast<uint64_t>(slot) * record_bytes_);
+  file_.pwrite(record, static_cast<uint64_t>(index) * record_bytes_);
 }
 
-void PartStore::get_facing(int64_t slot, int t, std::vector<uint8_t>& out) const {
+void PartStore::get_facing(int64_t index, int t, std::vector<uint8_t>& out) const {
   const int facing = 26 - t;
   out.resize(part_record_bytes(max_lod_, facing, slots_));
-  file_.pread(out, static_cast<uint64_t>(slot) * record_bytes_ + part_record_offset(max_lod_, facing, slots_));
+  file_.pread(out, static_cast<uint64_t>(index) * record_bytes_ + part_record_offset(max_lod_, facing, slots_));
 }
 
 }  // namespace cfdtiles::build

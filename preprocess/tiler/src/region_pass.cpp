@@ -37,15 +37,15 @@ struct AccumulatorPool {
 thread_local AccumulatorPool pool;
 
 // Accumulators of one partition's non-empty regions, filled from its bucket files.
-std::vector<std::unique_ptr<RegionAccumulator>> accumulate(const RegionPassContext& ctx, int64_t part) {
-  const int64_t first = ctx.parts->first_region(part), end = ctx.parts->end_region(part);
+std::vector<std::unique_ptr<RegionAccumulator>> accumulate(const RegionPassContext& ctx, int64_t partition) {
+  const int64_t first = ctx.partitions->first_region(partition), end = ctx.partitions->end_region(partition);
   std::vector<std::unique_ptr<RegionAccumulator>> acc(static_cast<size_t>(end - first));
   for (int64_t r = first; r < end; ++r)
     if (ctx.bins->region_cells[static_cast<size_t>(r)] > 0)
       acc[static_cast<size_t>(r - first)] = pool.take(ctx.max_lod, ctx.layout->record_slots());
   int64_t seen = 0;
   std::vector<double> vals(static_cast<size_t>(ctx.layout->record_slots()));
-  scan_partition(ctx.scratch, ctx.bins->records, part, ctx.layout->record_slots(), ctx.plan->scan_chunk_bytes,
+  scan_partition(ctx.scratch, ctx.bins->records, partition, ctx.layout->record_slots(), ctx.plan->scan_chunk_bytes,
                  [&](const BucketRecord& rec) {
                    std::memcpy(vals.data(), rec.values, 8 * vals.size());
                    acc[rec.region - static_cast<size_t>(first)]->add(rec.voxel, vals.data());
@@ -54,8 +54,8 @@ std::vector<std::unique_ptr<RegionAccumulator>> accumulate(const RegionPassConte
   return acc;
 }
 
-bool partition_empty(const RegionPassContext& ctx, int64_t part) {
-  for (int64_t r = ctx.parts->first_region(part); r < ctx.parts->end_region(part); ++r)
+bool partition_empty(const RegionPassContext& ctx, int64_t partition) {
+  for (int64_t r = ctx.partitions->first_region(partition); r < ctx.partitions->end_region(partition); ++r)
     if (ctx.bins->region_cells[static_cast<size_t>(r)] > 0) return false;
   return true;
 }
@@ -74,8 +74,8 @@ void load_neighbours(const RegionPassContext& ctx, const PartStore& store, int64
       in_grid &= n[static_cast<size_t>(a)] >= 0 && n[static_cast<size_t>(a)] < ctx.grid->dims[static_cast<size_t>(a)];
     }
     if (!in_grid) continue;
-    const int64_t slot = ctx.slot_of[static_cast<size_t>(ctx.grid->id(n[0], n[1], n[2]))];
-    if (slot >= 0) store.get_facing(slot, t, part);
+    const int64_t index = ctx.nonempty_index[static_cast<size_t>(ctx.grid->id(n[0], n[1], n[2]))];
+    if (index >= 0) store.get_facing(index, t, part);
   }
 }
 
@@ -87,11 +87,11 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
   progress.begin("halo", static_cast<uint64_t>(ctx.nonempty), "regions");
   WorkLoop loop;
   loop.run(
-      ctx.plan->lod_threads, ctx.parts->parts(),
-      [&](int64_t part) {
-        if (partition_empty(ctx, part)) return;
-        auto acc = accumulate(ctx, part);
-        const int64_t first = ctx.parts->first_region(part);
+      ctx.plan->lod_threads, ctx.partitions->count(),
+      [&](int64_t partition) {
+        if (partition_empty(ctx, partition)) return;
+        auto acc = accumulate(ctx, partition);
+        const int64_t first = ctx.partitions->first_region(partition);
         const uint64_t keep_bytes =
             static_cast<uint64_t>(std::count_if(acc.begin(), acc.end(), [](const auto& a) { return a != nullptr; })) *
             pyramid_bytes(ctx.max_lod, ctx.layout->slots);
@@ -103,11 +103,11 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
           const int64_t region = first + static_cast<int64_t>(i);
           RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
           pool.give(acc[i]);
-          store.put(ctx.slot_of[static_cast<size_t>(region)], extract_parts(pyr, *ctx.layout));
+          store.put(ctx.nonempty_index[static_cast<size_t>(region)], extract_parts(pyr, *ctx.layout));
           if (keep) kept.emplace_back(region, std::move(pyr));
           done.fetch_add(1);
         }
-        if (keep) ctx.cache->put(part, keep_bytes, std::move(kept));
+        if (keep) ctx.cache->put(partition, keep_bytes, std::move(kept));
       },
       [&] { progress.update(static_cast<uint64_t>(done.load())); });
   progress.end();
@@ -131,10 +131,10 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
   progress.begin("lod+write", static_cast<uint64_t>(ctx.nonempty), "regions");
   WorkLoop loop;
   loop.run(
-      ctx.plan->lod_threads, ctx.parts->parts(),
-      [&](int64_t part) {
+      ctx.plan->lod_threads, ctx.partitions->count(),
+      [&](int64_t partition) {
         std::vector<EncodedRegion> encoded;
-        if (!partition_empty(ctx, part)) {
+        if (!partition_empty(ctx, partition)) {
           NeighbourParts nb;
           double lod = 0, write = 0;
           auto encode = [&](int64_t region, const RegionPyramid& pyr) {
@@ -143,7 +143,7 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
             encoded.push_back(encode_region(region, *ctx.grid, pyr, *ctx.layout, nb, settings));
             write += since(t0);
           };
-          if (auto kept = ctx.cache ? ctx.cache->take(part) : std::nullopt) {
+          if (auto kept = ctx.cache ? ctx.cache->take(partition) : std::nullopt) {
             for (auto& [region, pyr] : *kept) {
               if (loop.failed()) break;
               throw_if_cancelled();
@@ -152,9 +152,9 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
             }
           } else {
             auto t0 = clock::now();
-            auto acc = accumulate(ctx, part);
+            auto acc = accumulate(ctx, partition);
             lod += since(t0);
-            const int64_t first = ctx.parts->first_region(part);
+            const int64_t first = ctx.partitions->first_region(partition);
             for (size_t i = 0; i < acc.size(); ++i) {
               if (!acc[i] || loop.failed()) continue;
               throw_if_cancelled();
@@ -170,7 +170,7 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
         }
         // Wait for this partition's turn; the pack gets regions in id order.
         std::unique_lock lock(turn_mu);
-        turn_cv.wait(lock, [&] { return turn == part || loop.failed(); });
+        turn_cv.wait(lock, [&] { return turn == partition || loop.failed(); });
         if (loop.failed()) return;
         const auto t0 = clock::now();
         try {

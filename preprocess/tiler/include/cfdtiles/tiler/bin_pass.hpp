@@ -42,7 +42,7 @@ struct BinSettings {
 };
 
 BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const ValueLayout& layout,
-                    const Partitioning& parts, const MemoryPlan& plan, const BinSettings& settings,
+                    const Partitioning& partitions, const MemoryPlan& plan, const BinSettings& settings,
                     const std::filesystem::path& scratch, Progress& progress);
 
 }  // namespace cfdtiles::build

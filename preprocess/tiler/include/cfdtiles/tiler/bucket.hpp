@@ -19,11 +19,11 @@ namespace cfdtiles::build {
 
 struct Partitioning {
   int64_t regions = 1;
-  int64_t per_part = 1;  // regions per partition
-  int64_t parts() const { return (regions + per_part - 1) / per_part; }
-  int64_t part_of(int64_t region) const { return region / per_part; }
-  int64_t first_region(int64_t part) const { return part * per_part; }
-  int64_t end_region(int64_t part) const { return std::min(regions, (part + 1) * per_part); }
+  int64_t per_partition = 1;  // regions per partition
+  int64_t count() const { return (regions + per_partition - 1) / per_partition; }
+  int64_t partition_of(int64_t region) const { return region / per_partition; }
+  int64_t first_region(int64_t partition) const { return partition * per_partition; }
+  int64_t end_region(int64_t partition) const { return std::min(regions, (partition + 1) * per_partition); }
 };
 
 // Record: u32 region, u16 voxel x/y/z at max LoD, then `values` doubles (unaligned).
@@ -41,7 +41,7 @@ struct BucketRecord {
   }
 };
 
-std::filesystem::path bucket_path(const std::filesystem::path& dir, size_t piece, int64_t part);
+std::filesystem::path bucket_path(const std::filesystem::path& dir, size_t piece, int64_t partition);
 
 class BucketWriter {
  public:
@@ -52,24 +52,24 @@ class BucketWriter {
   BucketWriter& operator=(const BucketWriter&) = delete;
   void add(uint32_t region, const std::array<uint16_t, 3>& voxel, const double* values);
   void finish();  // flushes every buffer and closes the files
-  const std::vector<uint64_t>& records_per_part() const { return records_; }
+  const std::vector<uint64_t>& records_per_partition() const { return records_; }
   uint64_t bytes_written() const { return bytes_written_; }
 
  private:
-  void flush(int64_t part);
+  void flush(int64_t partition);
 
   std::filesystem::path dir_;
   size_t piece_;
-  Partitioning parts_;
+  Partitioning partitions_;
   size_t record_;
-  size_t per_part_capacity_;  // bytes
+  size_t per_partition_capacity_;  // bytes
   bool keep_open_;
-  // One mapping holds every partition's buffer (part p at p * per_part_capacity_), on huge
-  // pages: tens of MB of small per-part vectors cost thousands of page faults the first time
+  // One mapping holds every partition's buffer (partition p at p * per_partition_capacity_), on huge
+  // pages: tens of MB of small per-partition vectors cost thousands of page faults the first time
   // they fill (docs/performance.md, "Figures behind design choices").
   uint8_t* arena_ = nullptr;
   size_t arena_bytes_ = 0;
-  std::vector<size_t> fill_;  // bytes used per part
+  std::vector<size_t> fill_;  // bytes used per partition
   std::vector<ScratchFile> files_;
   std::vector<uint64_t> records_;
   uint64_t bytes_written_ = 0;
@@ -77,11 +77,11 @@ class BucketWriter {
 
 // Removes the bucket files of `pieces` pieces (the writers append: the next time of a series
 // starts with none).
-void remove_buckets(const std::filesystem::path& dir, size_t pieces, const Partitioning& parts);
+void remove_buckets(const std::filesystem::path& dir, size_t pieces, const Partitioning& partitions);
 
-// Reads partition `part` back: piece 0's file, then piece 1's, ..., each in write order.
-// records[piece][part] says how many records each file holds (empty files are skipped).
-void scan_partition(const std::filesystem::path& dir, const std::vector<std::vector<uint64_t>>& records, int64_t part,
+// Reads partition `partition` back: piece 0's file, then piece 1's, ..., each in write order.
+// records[piece][partition] says how many records each file holds (empty files are skipped).
+void scan_partition(const std::filesystem::path& dir, const std::vector<std::vector<uint64_t>>& records, int64_t partition,
                     int values, size_t chunk_bytes, const std::function<void(const BucketRecord&)>& fn);
 
 }  // namespace cfdtiles::build

@@ -37,7 +37,7 @@ struct BuildResult {
   double seconds_read = 0, seconds_bin = 0, seconds_lod = 0, seconds_write = 0, seconds_geometry = 0, seconds_total = 0;
   double seconds_derive = 0;  // derived quantities (CellSource::prepare_time), before each time's read
   int read_threads = 1, lod_threads = 1;
-  int64_t regions_per_part = 1;
+  int64_t regions_per_partition = 1;
   uint64_t peak_rss = 0;        // at the end
   uint64_t peak_rss_bin = 0;    // after pass 1 (reader + bucket buffers)
   uint64_t peak_rss_tiles = 0;  // after the tile passes

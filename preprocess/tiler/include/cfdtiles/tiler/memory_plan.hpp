@@ -21,7 +21,7 @@ struct MemoryPlan {
   uint64_t bucket_buffer = 0;   // write buffer per piece being binned
   size_t chunk_cells = 0;       // cells per read chunk
   size_t scan_chunk_bytes = 0;  // read buffer when scanning a partition
-  int64_t regions_per_part = 1;
+  int64_t regions_per_partition = 1;
   uint64_t region_bytes = 0;         // pass-2 memory per region of a partition
   uint64_t worker_fixed_bytes = 0;   // pass-2 memory per worker besides the partition
   uint64_t pyramid_cache_bytes = 0;  // pyramids kept from the halo pass for the tile pass

@@ -29,30 +29,30 @@ class PyramidCache {
     return true;
   }
   // Stores the pyramids of a partition whose bytes were reserved.
-  void put(int64_t part, uint64_t bytes, std::vector<Entry> pyramids) {
+  void put(int64_t partition, uint64_t bytes, std::vector<Entry> pyramids) {
     std::lock_guard lock(mu_);
-    parts_[part] = Part{bytes, std::move(pyramids)};
+    partitions_[partition] = Held{bytes, std::move(pyramids)};
   }
   // The stored pyramids of a partition (removed, their bytes released); nullopt if not kept.
-  std::optional<std::vector<Entry>> take(int64_t part) {
+  std::optional<std::vector<Entry>> take(int64_t partition) {
     std::lock_guard lock(mu_);
-    auto it = parts_.find(part);
-    if (it == parts_.end()) return std::nullopt;
+    auto it = partitions_.find(partition);
+    if (it == partitions_.end()) return std::nullopt;
     std::vector<Entry> out = std::move(it->second.pyramids);
     used_ -= it->second.bytes;
-    parts_.erase(it);
+    partitions_.erase(it);
     return out;
   }
 
  private:
-  struct Part {
+  struct Held {
     uint64_t bytes = 0;
     std::vector<Entry> pyramids;
   };
   std::mutex mu_;
   uint64_t cap_;
   uint64_t used_ = 0;
-  std::map<int64_t, Part> parts_;
+  std::map<int64_t, Held> partitions_;
 };
 
 }  // namespace cfdtiles::build

@@ -20,12 +20,12 @@ namespace cfdtiles::build {
 struct RegionPassContext {
   const RegionGrid* grid;
   const ValueLayout* layout;
-  const Partitioning* parts;
+  const Partitioning* partitions;
   const MemoryPlan* plan;
   const BinResult* bins;
   std::filesystem::path scratch;
   int max_lod = 0;
-  std::vector<int64_t> slot_of;  // per region id: index among non-empty regions, -1 if empty
+  std::vector<int64_t> nonempty_index;  // per region id: index among non-empty regions, -1 if empty
   int64_t nonempty = 0;
   PyramidCache* cache = nullptr;  // publish_parts keeps pyramids there for write_tiles
 };
