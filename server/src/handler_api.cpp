@@ -43,14 +43,16 @@ std::string number(double v) {
 DecodeResult decode_raw(const Dataset& d, const IndexEntry& e, const std::vector<uint8_t>& frame,
                         std::vector<uint8_t>& out) {
   const auto enc = static_cast<Encoding>(e.encoding);
-  const bool shuffled = (e.flags & kEntryShuffled) != 0;
-  if (enc == Encoding::u8) return decompress_elements(frame, e.raw_size, 1, shuffled, out);
-  std::vector<float> values;
-  if (e.flags & kEntryPredicted) {
-    if (DecodeResult r = decode_values(*d.pack, d.manifest, e, values); !r.ok()) return r;
-  } else if (DecodeResult r = decode_tile(frame, e.raw_size, enc, shuffled, e.min, e.max, values); !r.ok()) {
+  const Manifest& m = d.manifest;
+  if (e.quantity >= m.quantities.size()) return {std::errc::invalid_argument, "quantity index past the manifest's"};
+  std::vector<uint8_t> elements;
+  if (DecodeResult r = decode_frame_elements(*d.pack, tile_context(m), e, m.quantities[e.quantity].components, frame,
+                                             enc == Encoding::u8 ? out : elements);
+      !r.ok())
     return r;
-  }
+  if (enc == Encoding::u8) return {};
+  std::vector<float> values;
+  if (DecodeResult r = dequantise(elements, enc, e.min, e.max, values); !r.ok()) return r;
   out.resize(values.size() * sizeof(float));
   std::memcpy(out.data(), values.data(), out.size());
   return {};

@@ -14,11 +14,16 @@ DecodeResult read_frame(const PackReader& pack, const IndexEntry& e, std::vector
 
 DecodeResult decode_elements(const PackReader& pack, const TileContext& ctx, const IndexEntry& e, int components,
                              std::vector<uint8_t>& out) {
+  std::vector<uint8_t> frame;
+  if (DecodeResult r = read_frame(pack, e, frame); !r.ok()) return r;
+  return decode_frame_elements(pack, ctx, e, components, frame, out);
+}
+
+DecodeResult decode_frame_elements(const PackReader& pack, const TileContext& ctx, const IndexEntry& e, int components,
+                                   std::span<const uint8_t> frame, std::vector<uint8_t>& out) {
   const auto enc = static_cast<Encoding>(e.encoding);
   const size_t elem = element_size(enc);
   const bool shuffled = (e.flags & kEntryShuffled) != 0;
-  std::vector<uint8_t> frame;
-  if (DecodeResult r = read_frame(pack, e, frame); !r.ok()) return r;
   if (!(e.flags & kEntryPredicted)) return decompress_elements(frame, e.raw_size, elem, shuffled, out);
 
   if (e.lod == 0 || components < 1) return {std::errc::invalid_argument, "predicted tile at LoD 0"};

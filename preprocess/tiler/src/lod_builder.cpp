@@ -85,19 +85,6 @@ struct Sums {
   std::vector<uint32_t> voxels;  // with cells, ascending
 };
 
-}  // namespace
-
-void value_range(const float* values, size_t voxels, int components, std::vector<double>& min,
-                 std::vector<double>& max) {
-  const double inf = std::numeric_limits<double>::infinity();
-  const size_t k = components == 1 ? 1 : static_cast<size_t>(components) + 1;
-  min.assign(k, inf);
-  max.assign(k, -inf);
-  for (size_t v = 0; v < voxels; ++v) include(values + v * static_cast<size_t>(components), components, min.data(), max.data());
-}
-
-namespace {
-
 // dst (n^3 voxels of c floats) = src (the parent level, (n/2)^3) repeated 2 x 2 x 2: one row
 // per parent row, then the row and the plane copied, so the cost is that of copying memory.
 void upsample(const float* src, int64_t n, size_t c, float* dst) {

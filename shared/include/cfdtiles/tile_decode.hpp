@@ -4,6 +4,7 @@
 // the same pack (tile_predict.hpp). Every frame read is checked against its entry's XXH64.
 // Never throws on bad files: a DecodeResult names the check that failed.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "cfdtiles/codec.hpp"
@@ -24,6 +25,9 @@ DecodeResult decode_values(const PackReader& pack, const Manifest& m, const Inde
 // The tile's dense stored elements (unshuffled, little-endian), N^3 * components of them.
 DecodeResult decode_elements(const PackReader& pack, const TileContext& ctx, const IndexEntry& e, int components,
                              std::vector<uint8_t>& out);
+// The same from the entry's frame, already read and checked (the server has it in its cache).
+DecodeResult decode_frame_elements(const PackReader& pack, const TileContext& ctx, const IndexEntry& e, int components,
+                                   std::span<const uint8_t> frame, std::vector<uint8_t>& out);
 // The tile's values (dequantised; a `_flags` tile's bytes as floats).
 DecodeResult decode_values(const PackReader& pack, const TileContext& ctx, const IndexEntry& e, int components,
                            std::vector<float>& out);

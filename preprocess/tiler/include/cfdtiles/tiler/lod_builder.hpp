@@ -86,8 +86,5 @@ uint64_t pyramid_bytes(int max_lod, int slots);
 // (dense) float levels.
 RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout);
 
-// {v} for scalars, {x, y, z, |v|} for vectors: min and max over `values` (n voxels).
-void value_range(const float* values, size_t voxels, int components, std::vector<double>& min,
-                 std::vector<double>& max);
 
 }  // namespace cfdtiles::build
