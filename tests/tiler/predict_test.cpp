@@ -51,8 +51,10 @@ Case mixed(glm::dvec3 offset) {
   return c;
 }
 
-BuildOptions options(const fs::path& out, Encoding e, bool shuffle, int halo, bool predict) {
+// min_share 0: every value tile of LoD >= 1 predicted, dense regions' too.
+BuildOptions options(const fs::path& out, Encoding e, bool shuffle, int halo, bool predict, double min_share = 0) {
   BuildOptions o;
+  o.predict_min_inferred = min_share;
   o.out = out;
   o.region_size = 10;
   o.max_lod = 3;
@@ -126,6 +128,40 @@ TEST(PredictedTiles, DecodeToTheTilesOfEveryVoxelForEveryEncodingShuffleAndHalo)
           fs::remove_all(pred);
         }
   }
+}
+
+// By default only the tiles whose region is mostly inferred at that LoD are predicted (the rest
+// would cost a client more in parent and flags tiles than they save), and they still decode to
+// the tiles of every voxel.
+TEST(PredictedTiles, ByDefaultOnlyTilesWithEnoughInferredVoxels) {
+  testing::TempDir tmp;
+  const Case c = mixed(glm::dvec3(0));
+  const testing::MemorySource src(testing::p_and_u(), {c.cells});
+  const SourceInfo info{.path = std::string("/memory/case"), .times = {"1"}, .point_bounds = c.area};
+  const auto dense = tmp.path() / "dense", pred = tmp.path() / "pred";
+  run_build(src, nullptr, info, options(dense, Encoding::f32, false, 1, false));
+  run_build(src, nullptr, info, options(pred, Encoding::f32, false, 1, true, kPredictMinInferred));
+  const Opened d = open(dense), p = open(pred);
+  ASSERT_TRUE(d.pack && p.pack);
+  size_t want = 0, dense_tiles = 0;
+  for (const Region& r : p.manifest->regions)
+    for (int lod = 1; lod <= 3; ++lod) {
+      const bool predicted = worth_predicting(lod, r.tiles[2].inferred[static_cast<size_t>(lod)]);
+      for (uint16_t q = 0; q < 2; ++q) {
+        const IndexEntry* e = p.pack->find(TileKey{0, static_cast<uint32_t>(r.id), q, static_cast<uint8_t>(lod)});
+        ASSERT_NE(e, nullptr);
+        EXPECT_EQ((e->flags & kEntryPredicted) != 0, predicted) << "region " << r.id << " lod " << lod;
+      }
+      (predicted ? want : dense_tiles) += 2;
+    }
+  EXPECT_GT(want, 0u);         // the sparse regions' fine LoDs
+  EXPECT_GT(dense_tiles, 0u);  // the dense region, the coarse LoDs
+  EXPECT_EQ(expect_same_tiles(d, p), want);
+  // Only an LoD with at least that share of inferred voxels is predicted.
+  EXPECT_FALSE(worth_predicting(0, 0));
+  EXPECT_FALSE(worth_predicting(2, 22));
+  EXPECT_TRUE(worth_predicting(2, 23));
+  EXPECT_TRUE(worth_predicting(1, 1, 0.0));
 }
 
 void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }

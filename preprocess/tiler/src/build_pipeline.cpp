@@ -325,6 +325,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   s.settings.encoding = o.encoding;
   s.settings.shuffle = o.shuffle;
   s.settings.predict = o.predict;
+  s.settings.predict_min_inferred = o.predict_min_inferred;
   s.settings.zstd_level = o.zstd_level;
   s.settings.halo = o.halo;
   if (base) {

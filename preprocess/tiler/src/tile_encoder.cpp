@@ -21,7 +21,8 @@ EncodedRegion encode_region(int64_t region, const RegionGrid& grid, const Region
   auto key = [&](size_t q, int lod) {
     return TileKey{settings.time, static_cast<uint32_t>(region), static_cast<uint16_t>(q), static_cast<uint8_t>(lod)};
   };
-  // Flags first: the value tiles of LoD >= 1 are predicted from them and from their parent.
+  // Flags first: value tiles of LoD >= 1 with enough inferred voxels are predicted from them and
+  // from their parent.
   std::vector<std::vector<uint8_t>> flags(static_cast<size_t>(max_lod) + 1);
   for (int lod = 0; lod <= max_lod; ++lod)
     assemble_flags(pyr, layout, nb, lod, settings.halo, flags[static_cast<size_t>(lod)]);
@@ -35,7 +36,7 @@ EncodedRegion encode_region(int64_t region, const RegionGrid& grid, const Region
       EncodedTile tile;
       try {
         ElementTile el = encode_elements(values, settings.encoding);
-        if (settings.predict && lod > 0) {
+        if (settings.predict && worth_predicting(lod, lv.inferred, settings.predict_min_inferred)) {
           PredictLayout t;
           t.n = lv.n;
           t.halo = settings.halo;

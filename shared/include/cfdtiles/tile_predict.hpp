@@ -16,7 +16,11 @@
 //   stream = those elements in voxel order (then shuffled if the entry says so, and one zstd
 //   frame like any tile; the entry's raw size is the stream's size). q16 and q8 store their
 //   inferred voxels too: a parent's element is in the parent's range, not the tile's.
-// LoD 0 tiles and `_flags` tiles are never predicted.
+// LoD 0 tiles and `_flags` tiles are never predicted. The writer predicts a tile only where at
+// least kPredictMinInferred of its region's voxels at that LoD are inferred (worth_predicting):
+// below that share the stream saves less than the parent and flags tiles a client must then
+// fetch as well (docs/performance.md, "Storage and the LoD pass"). Readers follow each entry's
+// predicted bit, so the choice is the writer's alone and can change without a format change.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -38,6 +42,15 @@ struct PredictLayout {
 };
 // f32 and f16 tiles skip inferred voxels; quantised ones store them.
 bool skips_inferred(Encoding e);
+
+inline constexpr double kPredictMinInferred = 0.35;
+// Whether the writer predicts a value tile of this LoD whose region has `inferred` inferred
+// voxels of (2^lod)^3 (min_share 0: every tile of LoD >= 1).
+constexpr bool worth_predicting(int lod, int64_t inferred, double min_share = kPredictMinInferred) {
+  if (lod < 1) return false;
+  const double voxels = static_cast<double>(int64_t{1} << (3 * lod));
+  return static_cast<double>(inferred) >= min_share * voxels;
+}
 
 // Encoder (trusted input): the dense elements of a tile -> its stream. Throws std::logic_error
 // when an inferred voxel does not equal its parent (a builder bug, never silently stored).

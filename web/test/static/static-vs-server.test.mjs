@@ -9,6 +9,7 @@ import path from 'node:path';
 import {after, before, describe, it} from 'node:test';
 
 import {launchBrowser, makeDataset, missingPrerequisites, startServer, WEB_DIR} from '../browser/launch.mjs';
+import {parseIndex} from '../../src/core/static-source.js';
 
 import {missingNginx, startNginx} from './nginx.mjs';
 
@@ -32,9 +33,12 @@ describe(
       const tileKeys = [];
 
       before(async () => {
-        // 200 x 160 x 100 m box, 3 buildings, regions of 50 m: 4 x 4 x 2 regions, LoDs 0-3.
+        // 200 x 160 x 100 m box, 3 buildings, regions of 50 m: 4 x 4 x 2 regions, LoDs 0-4 (LoD 4
+        // mostly inferred, so its tiles are predicted: the workers rebuild them from their chains).
         ds = await makeDataset(
-            {name: 'town', synth: ['--cells', '40,32,16', '--buildings', '3'], regionSize: 50, maxLod: 3});
+            {name: 'town', synth: ['--cells', '40,32,16', '--buildings', '3'], regionSize: 50, maxLod: 4});
+        const index = parseIndex(fs.readFileSync(path.join(ds.dir, 'tiles.idx')));
+        assert.ok(index.ok && index.entries.some((e) => e.predicted), 'the dataset holds predicted tiles');
         server = await startServer({datasetDirs: {town: ds.dir}});
         nginx = await startNginx(
             'static-pack.conf', {'/srv/cfdtiles/web': WEB_DIR, '/srv/cfdtiles/datasets/': `${ds.root}/`});
