@@ -66,7 +66,7 @@ void declare(Args& a) {
       .flag("no-shuffle", "the default, stated explicitly")
       .flag("no-predict",
             "store every voxel of every tile (format version 1's tiles); by default a tile of LoD >= 1 stores "
-            "only what its parent tile and flags do not say, where over a third of its voxels are inferred (lossless; about a third of the bytes on large graded cases)")
+            "only what its parent tile and flags do not say, where at least 35 % of its voxels are inferred (lossless; about a third of the bytes on large graded cases)")
       .value("zstd-level", "K", "1..22 (default 3)")
       .value("halo", "0|1", "one-voxel halo copied from neighbouring regions (default 1)")
       .value("centres", "openfoam|vertex", "cell centre definition (default openfoam)")

@@ -143,8 +143,9 @@ TEST(Pipeline, PackAndManifestRoundTripAndMatchTheCells) {
         const IndexEntry* e = pack->find(TileKey{0, uint32_t(reg.id), q, uint8_t(lod)});
         ASSERT_NE(e, nullptr);
         EXPECT_EQ(e->stored_size, reg.tiles[q].bytes[static_cast<size_t>(lod)]);
-        EXPECT_EQ((e->flags & kEntryPredicted) != 0,
-                  q < 2 && worth_predicting(lod, reg.tiles[2].inferred[static_cast<size_t>(lod)]));
+        if (e->flags & kEntryPredicted) {
+          EXPECT_TRUE(lod > 0 && q < 2);  // which ones: predict_test.cpp
+        }
         ASSERT_TRUE(decode_values(*pack, *m, *e, vals).ok());
         const size_t c = q == 1 ? 3 : 1;
         const int64_t N = tile_edge(lod, 1);

@@ -13,6 +13,7 @@
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
 #include "cfdtiles/tile_decode.hpp"
+#include "cfdtiles/tile_predict.hpp"
 #include "test_cells.hpp"
 
 namespace cfdtiles::build {
@@ -51,10 +52,10 @@ Case mixed(glm::dvec3 offset) {
   return c;
 }
 
-// min_share 0: every value tile of LoD >= 1 predicted, dense regions' too.
-BuildOptions options(const fs::path& out, Encoding e, bool shuffle, int halo, bool predict, double min_share = 0) {
+// every: every value tile of LoD >= 1 predicted, dense regions' too (else the writer's choice).
+BuildOptions options(const fs::path& out, Encoding e, bool shuffle, int halo, bool predict, bool every = true) {
   BuildOptions o;
-  o.predict_min_inferred = min_share;
+  o.predict_every = every;
   o.out = out;
   o.region_size = 10;
   o.max_lod = 3;
@@ -130,38 +131,56 @@ TEST(PredictedTiles, DecodeToTheTilesOfEveryVoxelForEveryEncodingShuffleAndHalo)
   }
 }
 
-// By default only the tiles whose region is mostly inferred at that LoD are predicted (the rest
-// would cost a client more in parent and flags tiles than they save), and they still decode to
-// the tiles of every voxel.
-TEST(PredictedTiles, ByDefaultOnlyTilesWithEnoughInferredVoxels) {
+// By default a tile is predicted where that pays for a client holding nothing of the region
+// (tile_predict.hpp): up to kPredictMeasuredMaxLod by the frames' sizes, finer by the share of
+// inferred voxels. The chosen mix decodes to the tiles of every voxel.
+TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
   testing::TempDir tmp;
   const Case c = mixed(glm::dvec3(0));
   const testing::MemorySource src(testing::p_and_u(), {c.cells});
   const SourceInfo info{.path = std::string("/memory/case"), .times = {"1"}, .point_bounds = c.area};
-  const auto dense = tmp.path() / "dense", pred = tmp.path() / "pred";
-  run_build(src, nullptr, info, options(dense, Encoding::f32, false, 1, false));
-  run_build(src, nullptr, info, options(pred, Encoding::f32, false, 1, true, kPredictMinInferred));
-  const Opened d = open(dense), p = open(pred);
-  ASSERT_TRUE(d.pack && p.pack);
-  size_t want = 0, dense_tiles = 0;
+  const auto dense = tmp.path() / "dense", every = tmp.path() / "every", chosen = tmp.path() / "chosen";
+  auto opts = [&](const fs::path& out, bool predict, bool all) {
+    BuildOptions o = options(out, Encoding::f32, false, 1, predict, all);
+    o.max_lod = 4;
+    return o;
+  };
+  run_build(src, nullptr, info, opts(dense, false, false));
+  run_build(src, nullptr, info, opts(every, true, true));
+  run_build(src, nullptr, info, opts(chosen, true, false));
+  const Opened d = open(dense), e = open(every), p = open(chosen);
+  ASSERT_TRUE(d.pack && e.pack && p.pack);
+  auto entry = [](const Opened& o, int64_t r, uint16_t q, int lod) {
+    const IndexEntry* x = o.pack->find(TileKey{0, static_cast<uint32_t>(r), q, static_cast<uint8_t>(lod)});
+    EXPECT_NE(x, nullptr);
+    return x;
+  };
+  size_t predicted = 0, stored_dense = 0, measured_predicted = 0, measured_dense = 0;
   for (const Region& r : p.manifest->regions)
-    for (int lod = 1; lod <= 3; ++lod) {
-      const bool predicted = worth_predicting(lod, r.tiles[2].inferred[static_cast<size_t>(lod)]);
-      for (uint16_t q = 0; q < 2; ++q) {
-        const IndexEntry* e = p.pack->find(TileKey{0, static_cast<uint32_t>(r.id), q, static_cast<uint8_t>(lod)});
-        ASSERT_NE(e, nullptr);
-        EXPECT_EQ((e->flags & kEntryPredicted) != 0, predicted) << "region " << r.id << " lod " << lod;
+    for (uint16_t q = 0; q < 2; ++q) {
+      uint64_t chain = entry(p, r.id, q, 0)->stored_size;
+      EXPECT_FALSE(entry(p, r.id, q, 0)->flags & kEntryPredicted);
+      for (int lod = 1; lod <= 4; ++lod) {
+        const IndexEntry* x = entry(p, r.id, q, lod);
+        const uint64_t flags = entry(p, r.id, 2, lod)->stored_size;
+        const bool want = lod <= kPredictMeasuredMaxLod
+                              ? prediction_pays(entry(e, r.id, q, lod)->stored_size, flags, chain,
+                                                entry(d, r.id, q, lod)->stored_size)
+                              : enough_inferred(lod, r.tiles[2].inferred[static_cast<size_t>(lod)]);
+        const bool got = (x->flags & kEntryPredicted) != 0;
+        EXPECT_EQ(got, want) << "region " << r.id << " quantity " << q << " lod " << lod;
+        (got ? predicted : stored_dense) += 1;
+        if (lod <= kPredictMeasuredMaxLod) (got ? measured_predicted : measured_dense) += 1;
+        chain = x->stored_size + (got ? flags + chain : 0);
       }
-      (predicted ? want : dense_tiles) += 2;
     }
-  EXPECT_GT(want, 0u);         // the sparse regions' fine LoDs
-  EXPECT_GT(dense_tiles, 0u);  // the dense region, the coarse LoDs
-  EXPECT_EQ(expect_same_tiles(d, p), want);
-  // Only an LoD with at least that share of inferred voxels is predicted.
-  EXPECT_FALSE(worth_predicting(0, 0));
-  EXPECT_FALSE(worth_predicting(2, 22));
-  EXPECT_TRUE(worth_predicting(2, 23));
-  EXPECT_TRUE(worth_predicting(1, 1, 0.0));
+  // The case has both kinds on both sides of the measured LoDs (sparse and dense regions).
+  EXPECT_GT(measured_predicted, 0u);
+  EXPECT_GT(measured_dense, 0u);
+  EXPECT_GT(predicted - measured_predicted, 0u);
+  EXPECT_EQ(expect_same_tiles(d, p), predicted);
+  EXPECT_FALSE(enough_inferred(2, 22));
+  EXPECT_TRUE(enough_inferred(2, 23));
 }
 
 void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }

@@ -325,7 +325,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   s.settings.encoding = o.encoding;
   s.settings.shuffle = o.shuffle;
   s.settings.predict = o.predict;
-  s.settings.predict_min_inferred = o.predict_min_inferred;
+  s.settings.predict_every = o.predict_every;
   s.settings.zstd_level = o.zstd_level;
   s.settings.halo = o.halo;
   if (base) {

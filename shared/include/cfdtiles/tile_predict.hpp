@@ -16,11 +16,8 @@
 //   stream = those elements in voxel order (then shuffled if the entry says so, and one zstd
 //   frame like any tile; the entry's raw size is the stream's size). q16 and q8 store their
 //   inferred voxels too: a parent's element is in the parent's range, not the tile's.
-// LoD 0 tiles and `_flags` tiles are never predicted. The writer predicts a tile only where at
-// least kPredictMinInferred of its region's voxels at that LoD are inferred (worth_predicting):
-// below that share the stream saves less than the parent and flags tiles a client must then
-// fetch as well (docs/performance.md, "Storage and the LoD pass"). Readers follow each entry's
-// predicted bit, so the choice is the writer's alone and can change without a format change.
+// LoD 0 tiles and `_flags` tiles are never predicted. Readers follow each entry's predicted
+// bit, so which tiles are predicted is the writer's choice alone (choose_prediction below).
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -43,13 +40,24 @@ struct PredictLayout {
 // f32 and f16 tiles skip inferred voxels; quantised ones store them.
 bool skips_inferred(Encoding e);
 
+// The writer's choice. A client that holds nothing of a region fetches, for a predicted tile,
+// its flags tile and its parent with the parent's own chain as well: prediction pays where the
+// stream with those is smaller than the dense tile. Up to kPredictMeasuredMaxLod both frames are
+// small enough to compress and compare (`chain`: the bytes the parent costs with its chain,
+// `flags`: the flags tile's); finer tiles, whose dense frames are most of a build's compression
+// time, are predicted where at least kPredictMinInferred of the region's voxels at that LoD are
+// inferred (docs/performance.md, "Storage and the LoD pass").
+inline constexpr int kPredictMeasuredMaxLod = 3;
 inline constexpr double kPredictMinInferred = 0.35;
-// Whether the writer predicts a value tile of this LoD whose region has `inferred` inferred
-// voxels of (2^lod)^3 (min_share 0: every tile of LoD >= 1).
-constexpr bool worth_predicting(int lod, int64_t inferred, double min_share = kPredictMinInferred) {
-  if (lod < 1) return false;
+// Whether a tile of LoD > kPredictMeasuredMaxLod with `inferred` of its (2^lod)^3 voxels inferred
+// is predicted.
+constexpr bool enough_inferred(int lod, int64_t inferred) {
   const double voxels = static_cast<double>(int64_t{1} << (3 * lod));
-  return static_cast<double>(inferred) >= min_share * voxels;
+  return static_cast<double>(inferred) >= kPredictMinInferred * voxels;
+}
+// Whether a tile of LoD <= kPredictMeasuredMaxLod is predicted, from the frames' sizes.
+constexpr bool prediction_pays(uint64_t predicted, uint64_t flags, uint64_t chain, uint64_t dense) {
+  return predicted + flags + chain < dense;
 }
 
 // Encoder (trusted input): the dense elements of a tile -> its stream. Throws std::logic_error

@@ -10,7 +10,6 @@
 #include "cfdtiles/codec.hpp"
 #include "cfdtiles/grid.hpp"
 #include "cfdtiles/manifest.hpp"
-#include "cfdtiles/tile_predict.hpp"
 
 namespace cfdtiles::build {
 
@@ -23,7 +22,7 @@ struct BuildOptions {
   Encoding encoding = Encoding::f32;
   bool shuffle = false;  // measured: shuffled real tiles compress worse
   bool predict = true;   // value tiles of LoD >= 1 predicted (tile_predict.hpp)
-  double predict_min_inferred = kPredictMinInferred;  // where this share of voxels is inferred
+  bool predict_every = false;  // every value tile of LoD >= 1 (else where that pays: tile_predict.hpp)
   int zstd_level = 3;
   int threads = 0;  // 0: hardware threads
   uint64_t memory_budget = 512ull << 20;

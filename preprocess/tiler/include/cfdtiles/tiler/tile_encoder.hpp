@@ -1,7 +1,7 @@
 #pragma once
 // Turns one region's pyramid (plus its neighbours' parts) into stored tiles: halo
 // assembled, values encoded (f32/f16/q16/q8), optionally byte-shuffled, one zstd frame per
-// tile (LoD >= 1, where worth_predicting, predicted from the parent tile and the flags); `_flags` last as u8. Also fills the region's manifest entry (per-LoD bytes,
+// tile (LoD >= 1, where that pays, predicted from the parent tile and the flags); `_flags` last as u8. Also fills the region's manifest entry (per-LoD bytes,
 // min/max over the region's own voxels, inferred counts).
 #include <cstdint>
 #include <vector>
@@ -10,7 +10,6 @@
 #include "cfdtiles/codec.hpp"
 #include "cfdtiles/grid.hpp"
 #include "cfdtiles/manifest.hpp"
-#include "cfdtiles/tile_predict.hpp"
 #include "cfdtiles/tile_key.hpp"
 
 namespace cfdtiles::build {
@@ -21,8 +20,8 @@ struct TileSettings {
   bool shuffle = false;  // measured: shuffled real tiles compress worse
   int zstd_level = 3;
   int halo = 1;
-  bool predict = true;  // value tiles of LoD >= 1 as predicted streams where worth_predicting (tile_predict.hpp)
-  double predict_min_inferred = kPredictMinInferred;
+  bool predict = true;         // value tiles of LoD >= 1 predicted where that pays (tile_predict.hpp)
+  bool predict_every = false;  // every value tile of LoD >= 1 predicted (tests of the decoders)
   uint32_t time = 0;  // the tiles' time index (position in the dataset's times)
 };
 
