@@ -47,7 +47,7 @@ bool skips_inferred(Encoding e);
 // `flags`: the flags tile's); finer tiles, whose dense frames are most of a build's compression
 // time, are predicted where at least kPredictMinInferred of the region's voxels at that LoD are
 // inferred (docs/performance.md, "Storage and the LoD pass").
-inline constexpr int kPredictMeasuredMaxLod = 3;
+inline constexpr int kPredictMeasuredMaxLod = 4;
 inline constexpr double kPredictMinInferred = 0.35;
 // Whether a tile of LoD > kPredictMeasuredMaxLod with `inferred` of its (2^lod)^3 voxels inferred
 // is predicted.
