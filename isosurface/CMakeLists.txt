@@ -14,4 +14,4 @@ add_library(cfdtiles_iso STATIC
   src/request.cpp
   src/iso_glb.cpp)
 target_include_directories(cfdtiles_iso PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cfdtiles_iso PUBLIC cfdtiles_shared Threads::Threads PRIVATE cfdtiles_warnings)
+target_link_libraries(cfdtiles_iso PUBLIC cfdtiles_shared Threads::Threads PRIVATE cfdtiles_work_team cfdtiles_warnings)

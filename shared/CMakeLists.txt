@@ -16,3 +16,9 @@ target_link_libraries(cfdtiles_cli PUBLIC CLI11::CLI11 PRIVATE cfdtiles_warnings
 add_library(cfdtiles_fd_io STATIC io/fd_io.cpp)
 target_include_directories(cfdtiles_fd_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cfdtiles_fd_io PRIVATE cfdtiles_warnings)
+
+# cfdtiles_work_team: the thread team of every parallel loop (the reader links it without the
+# rest of shared/).
+add_library(cfdtiles_work_team STATIC parallel/work_team.cpp)
+target_include_directories(cfdtiles_work_team PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cfdtiles_work_team PUBLIC Threads::Threads PRIVATE cfdtiles_warnings)

@@ -1,37 +1,17 @@
 #include "cfdtiles/isosurface/extract.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <mutex>
 #include <optional>
-#include <thread>
 
 #include "cfdtiles/isosurface/sample_block.hpp"
 #include "cfdtiles/isosurface/tile_store.hpp"
+#include "cfdtiles/work_team.hpp"
 
 namespace cfdtiles::iso {
 namespace {
-
-size_t worker_count(size_t count, int threads) { return std::min<size_t>(count, static_cast<size_t>(std::max(1, threads))); }
-
-// fn(i, w) for i in [0, count) on worker_count() threads (the caller's among them), w the
-// worker's number.
-template <class Fn>
-void parallel_for(size_t count, int threads, Fn fn) {
-  const size_t workers = worker_count(count, threads);
-  if (workers <= 1) {
-    for (size_t i = 0; i < count; ++i) fn(i, size_t{0});
-    return;
-  }
-  std::atomic<size_t> next{0};
-  auto loop = [&](size_t w) {
-    for (size_t i; (i = next.fetch_add(1)) < count;) fn(i, w);
-  };
-  std::vector<std::thread> pool;
-  for (size_t w = 1; w < workers; ++w) pool.emplace_back(loop, w);
-  loop(0);
-  for (auto& t : pool) t.join();
-}
 
 // The range of the quantity's values (vectors: magnitudes) over a region's voxels at `lod`,
 // over all times.
@@ -148,7 +128,8 @@ ExtractResult extract(const Manifest& m, const PackReader& pack, const ResolvedI
   auto cancelled = [&] { return stop.load() || (options.cancel && options.cancel->load()); };
 
   std::vector<RegionMesh> meshes;  // of one layer, merged in order
-  std::vector<SampleBlock> blocks;  // values and colours, per worker
+  WorkTeam team(static_cast<unsigned>(std::max(1, options.threads)));
+  std::vector<SampleBlock> blocks(2 * team.threads());  // values and colours, per thread
   for (size_t o = 0; o < layers.size() && !cancelled(); ++o) {
     const auto& layer = layers[o];
     if (layer.empty()) continue;
@@ -166,7 +147,7 @@ ExtractResult extract(const Manifest& m, const PackReader& pack, const ResolvedI
     if (colors)
       for (int64_t id : colors->unfilled()) todo.emplace_back(&*colors, id);
     std::sort(todo.begin(), todo.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
-    parallel_for(todo.size(), options.threads, [&](size_t i, size_t) {
+    team.for_each(todo.size(), [&](size_t i, size_t) {
       std::string why;
       if (!cancelled() && !todo[i].first->fill(todo[i].second, why)) fail(ExtractStatus::damaged, why);
     });
@@ -175,8 +156,7 @@ ExtractResult extract(const Manifest& m, const PackReader& pack, const ResolvedI
     if (cancelled()) break;
 
     meshes.resize(std::max(meshes.size(), layer.size()));
-    blocks.resize(std::max(blocks.size(), 2 * worker_count(layer.size(), options.threads)));
-    parallel_for(layer.size(), options.threads, [&](size_t i, size_t w) {
+    team.for_each(layer.size(), [&](size_t i, size_t w) {
       if (cancelled()) return;
       SampleBlock& block = blocks[2 * w];
       SampleBlock& color_block = blocks[2 * w + 1];

@@ -29,4 +29,4 @@ add_library(cfdtiles_foam STATIC
   src/units.cpp)
 target_include_directories(cfdtiles_foam PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(cfdtiles_foam PUBLIC glm::glm Threads::Threads PRIVATE cfdtiles_fd_io ZLIB::ZLIB cfdtiles_warnings)
+target_link_libraries(cfdtiles_foam PUBLIC glm::glm Threads::Threads PRIVATE cfdtiles_fd_io cfdtiles_work_team ZLIB::ZLIB cfdtiles_warnings)

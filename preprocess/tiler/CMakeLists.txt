@@ -30,4 +30,4 @@ set(build_core_sources
   src/time_plan.cpp)
 add_library(cfdtiles_tiler STATIC ${build_core_sources})
 target_include_directories(cfdtiles_tiler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(cfdtiles_tiler PUBLIC cfdtiles_shared cfdtiles_foam Threads::Threads PRIVATE cfdtiles_warnings)
+target_link_libraries(cfdtiles_tiler PUBLIC cfdtiles_shared cfdtiles_foam Threads::Threads PRIVATE cfdtiles_work_team cfdtiles_warnings)

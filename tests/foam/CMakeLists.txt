@@ -1,6 +1,6 @@
 # Reader tests: parser pieces, error messages, hand-written cases in every format variant,
 # and (when ../shared/testdata is there) the real OpenFOAM cases against OpenFOAM's own C field.
-cfdtiles_add_gtest(foam_parser_test scanner_test.cpp dict_test.cpp lists_test.cpp errors_test.cpp parallel_for_test.cpp
+cfdtiles_add_gtest(foam_parser_test scanner_test.cpp dict_test.cpp lists_test.cpp errors_test.cpp
                    point_store_test.cpp)
 target_link_libraries(foam_parser_test PRIVATE cfdtiles_foam ZLIB::ZLIB)
 # The parser pieces are tested through their internal headers.

@@ -1,4 +1,4 @@
-# Tests of cfdtiles_shared (grid maths, codecs, hash, pack, manifest) and of `plan`.
+# Tests of cfdtiles_shared (grid maths, codecs, hash, pack, manifest), of the work team and of `plan`.
 cfdtiles_add_gtest(shared_grid_test grid_test.cpp grid_translation_test.cpp)
 target_link_libraries(shared_grid_test PRIVATE cfdtiles_shared)
 
@@ -21,3 +21,6 @@ add_dependencies(shared_plan_cli_test cfdtiles-preprocess)
 
 cfdtiles_add_gtest(shared_cli_app_test cli_app_test.cpp)
 target_link_libraries(shared_cli_app_test PRIVATE cfdtiles_cli cfdtiles_fd_io)
+
+cfdtiles_add_gtest(shared_work_team_test work_team_test.cpp)
+target_link_libraries(shared_work_team_test PRIVATE cfdtiles_work_team)

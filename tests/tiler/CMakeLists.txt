@@ -1,7 +1,7 @@
 # Tests of the LoD builder. The core tests run on cells held in memory; the CLI
 # tests drive cfdtiles-preprocess on cases written by cfdtiles-synth.
 cfdtiles_add_gtest(build_core_test lod_builder_test.cpp halo_test.cpp bucket_test.cpp glb_writer_test.cpp
-                   prefetch_reader_test.cpp work_loop_test.cpp)
+                   prefetch_reader_test.cpp)
 target_link_libraries(build_core_test PRIVATE cfdtiles_tiler)
 target_include_directories(build_core_test PRIVATE ${PROJECT_SOURCE_DIR}/preprocess/tiler/src)
 

@@ -24,9 +24,9 @@
 #include <string>
 
 #include "centres.hpp"
+#include "cfdtiles/work_team.hpp"
 #include "face_records.hpp"
 #include "mesh_files.hpp"
-#include "parallel_for.hpp"
 #include "point_store.hpp"
 #include "range_records.hpp"
 #include "shared_faces.hpp"
@@ -229,7 +229,7 @@ class OrderedCentreStream : public CentreStream {
     make_room(*internal_, chunk_, true);
     start_geometry(chunk_, true);
     {
-      ParallelFor::Join join(team_);
+      WorkTeam::Join join(team_);
       ahead_ = parse_internal(ahead_chunk_);
       join.wait();
     }
@@ -294,7 +294,7 @@ class OrderedCentreStream : public CentreStream {
   std::filesystem::path mesh_dir_;
   MeshInfo mesh_;
   ReadOptions opt_;
-  ParallelFor team_;
+  WorkTeam team_;
   bool started_ = false;
   std::unique_ptr<PointStore> points_;
   int64_t per_range_ = 1;

@@ -4,9 +4,9 @@
 #include <algorithm>
 
 #include "cell_table.hpp"
+#include "cfdtiles/work_team.hpp"
 #include "geometry.hpp"
 #include "grad_io.hpp"
-#include "parallel_for.hpp"
 #include "grad_strategies.hpp"
 
 namespace cfdtiles::foam {
@@ -179,7 +179,7 @@ class TablePasses : public GradStrategyImpl {
   const MeshInfo& mesh_;
   RowLayout layout_;
   GradOps ops_;
-  ParallelFor team_;
+  WorkTeam team_;
   std::unique_ptr<PointStore> points_;
   bool computed_ = false;
   int64_t next_ = 0;  // next cell to write

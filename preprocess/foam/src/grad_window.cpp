@@ -12,10 +12,10 @@
 #include <algorithm>
 #include <deque>
 
+#include "cfdtiles/work_team.hpp"
 #include "geometry.hpp"
 #include "grad_io.hpp"
 #include "grad_strategies.hpp"
-#include "parallel_for.hpp"
 
 namespace cfdtiles::foam {
 namespace {
@@ -314,7 +314,7 @@ class WindowPasses : public GradStrategyImpl {
   const MeshInfo& mesh_;
   RowLayout layout_;
   GradOps ops_;
-  ParallelFor team_;
+  WorkTeam team_;
   RowSource rows_;
   CellOutput* out_ = nullptr;
   std::unique_ptr<PointStore> points_;

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "cfdtiles/tiler/cancel.hpp"
-#include "cfdtiles/tiler/parallel.hpp"
 #include "cfdtiles/tiler/placement_file.hpp"
+#include "cfdtiles/work_team.hpp"
 #include "prefetch_reader.hpp"
 
 namespace cfdtiles::build {
@@ -182,9 +182,9 @@ BinResult bin_cells(const CellSource& source, const RegionGrid& grid, const Valu
   };
 
   progress.begin("read+bin", static_cast<uint64_t>(source.cell_count()), "cells");
-  WorkLoop loop;
-  loop.run(plan.read_threads, static_cast<int64_t>(pieces), bin_piece,
-           [&] { progress.update(static_cast<uint64_t>(cells_done.load())); });
+  WorkTeam team(static_cast<unsigned>(plan.read_threads), WorkTeam::Caller::reports);
+  team.run_reporting(static_cast<int64_t>(pieces), bin_piece,
+                     [&] { progress.update(static_cast<uint64_t>(cells_done.load())); });
   progress.end();
 
   BinResult out;

@@ -9,7 +9,7 @@
 #include <mutex>
 
 #include "cfdtiles/tiler/cancel.hpp"
-#include "cfdtiles/tiler/parallel.hpp"
+#include "cfdtiles/work_team.hpp"
 
 namespace cfdtiles::build {
 namespace {
@@ -85,9 +85,9 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
   const auto start = clock::now();
   std::atomic<int64_t> done{0};
   progress.begin("halo", static_cast<uint64_t>(ctx.nonempty), "regions");
-  WorkLoop loop;
-  loop.run(
-      ctx.plan->lod_threads, ctx.partitions->count(),
+  WorkTeam team(static_cast<unsigned>(ctx.plan->lod_threads), WorkTeam::Caller::reports);
+  team.run_reporting(
+      ctx.partitions->count(),
       [&](int64_t partition) {
         if (partition_empty(ctx, partition)) return;
         auto acc = accumulate(ctx, partition);
@@ -98,7 +98,7 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
         const bool keep = ctx.cache && ctx.cache->reserve(keep_bytes);
         std::vector<PyramidCache::Entry> kept;
         for (size_t i = 0; i < acc.size(); ++i) {
-          if (!acc[i] || loop.failed()) continue;
+          if (!acc[i] || team.failed()) continue;
           throw_if_cancelled();
           const int64_t region = first + static_cast<int64_t>(i);
           RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
@@ -129,9 +129,9 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
     }
   };
   progress.begin("lod+write", static_cast<uint64_t>(ctx.nonempty), "regions");
-  WorkLoop loop;
-  loop.run(
-      ctx.plan->lod_threads, ctx.partitions->count(),
+  WorkTeam team(static_cast<unsigned>(ctx.plan->lod_threads), WorkTeam::Caller::reports);
+  team.run_reporting(
+      ctx.partitions->count(),
       [&](int64_t partition) {
         std::vector<EncodedRegion> encoded;
         if (!partition_empty(ctx, partition)) {
@@ -145,7 +145,7 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
           };
           if (auto kept = ctx.cache ? ctx.cache->take(partition) : std::nullopt) {
             for (auto& [region, pyr] : *kept) {
-              if (loop.failed()) break;
+              if (team.failed()) break;
               throw_if_cancelled();
               encode(region, pyr);
               pyr = RegionPyramid{};  // freed as soon as it is encoded
@@ -156,7 +156,7 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
             lod += since(t0);
             const int64_t first = ctx.partitions->first_region(partition);
             for (size_t i = 0; i < acc.size(); ++i) {
-              if (!acc[i] || loop.failed()) continue;
+              if (!acc[i] || team.failed()) continue;
               throw_if_cancelled();
               t0 = clock::now();
               RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
@@ -170,8 +170,8 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
         }
         // Wait for this partition's turn; the pack gets regions in id order.
         std::unique_lock lock(turn_mu);
-        turn_cv.wait(lock, [&] { return turn == partition || loop.failed(); });
-        if (loop.failed()) return;
+        turn_cv.wait(lock, [&] { return turn == partition || team.failed(); });
+        if (team.failed()) return;
         const auto t0 = clock::now();
         try {
           for (EncodedRegion& er : encoded) {
