@@ -13,5 +13,5 @@ add_executable(cfdtiles-synth
   mesh_files.cpp
   field_files.cpp
   case_writer.cpp)
-target_link_libraries(cfdtiles-synth PRIVATE cfdtiles_warnings cfdtiles_cli cfdtiles_synth_analytic ZLIB::ZLIB glm::glm
-                                             Threads::Threads)
+target_link_libraries(cfdtiles-synth PRIVATE cfdtiles_warnings cfdtiles_cli cfdtiles_synth_analytic cfdtiles_work_team
+                                             ZLIB::ZLIB glm::glm Threads::Threads)

@@ -1,10 +1,9 @@
 #include "case_writer.hpp"
 
-#include <atomic>
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
-#include <exception>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -13,6 +12,7 @@
 #include <thread>
 
 #include "case_files.hpp"
+#include "cfdtiles/work_team.hpp"
 #include "grid.hpp"
 #include "submesh.hpp"
 
@@ -25,39 +25,23 @@ struct Job {
   int files = 1;  // how many files the job writes
 };
 
-// Runs jobs on `threads` workers; rethrows the first failure after all workers stopped.
+// Runs jobs on `threads` threads (the caller's among them); after the first failure no job
+// starts, and it is rethrown once the running ones ended.
 void run_jobs(const std::vector<Job>& jobs, int threads, bool progress, CaseSummary& summary) {
-  std::atomic<size_t> next{0};
   std::mutex mutex;
-  std::exception_ptr failure;
   const auto start = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    for (size_t i; (i = next++) < jobs.size();) {
-      {
-        std::lock_guard lock(mutex);
-        if (failure) return;
-      }
-      try {
-        const uint64_t bytes = jobs[i].run();
-        std::lock_guard lock(mutex);
-        summary.bytes += bytes;
-        summary.files += jobs[i].files;
-        if (progress) {
-          const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          std::fprintf(stderr, "cfdtiles-synth: [%zu/%zu] %s (%.1f MB, %.1f s)\n", i + 1, jobs.size(),
-                       jobs[i].name.c_str(), bytes / 1e6, s);
-        }
-      } catch (...) {
-        std::lock_guard lock(mutex);
-        if (!failure) failure = std::current_exception();
-      }
+  WorkTeam team(static_cast<unsigned>(std::max(1, threads)));
+  team.for_each(jobs.size(), [&](size_t i, size_t) {
+    const uint64_t bytes = jobs[i].run();
+    std::lock_guard lock(mutex);
+    summary.bytes += bytes;
+    summary.files += jobs[i].files;
+    if (progress) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "cfdtiles-synth: [%zu/%zu] %s (%.1f MB, %.1f s)\n", i + 1, jobs.size(), jobs[i].name.c_str(),
+                   bytes / 1e6, s);
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  });
 }
 
 int64_t plane_cells(const Grid& g, int axis, int plane) {
