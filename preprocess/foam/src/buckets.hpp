@@ -7,17 +7,18 @@
 #include <memory>
 #include <vector>
 
+#include "cell_ranges.hpp"
 #include "huge_pages.hpp"
 #include "point_store.hpp"
 
 namespace cfdtiles::foam {
 
-template <class Rec>  // Rec refers to cells by their index local to the range (see local())
+template <class Rec>  // Rec refers to cells by their index local to the range (CellRanges::local)
 class Buckets {
  public:
   Buckets(int64_t n_cells, int64_t cells_per_range, uint64_t buffer_bytes, const std::filesystem::path& temp_dir)
-      : n_cells_(n_cells), per_range_(std::max<int64_t>(1, cells_per_range)) {
-    size_t ranges = static_cast<size_t>(std::max<int64_t>(1, (n_cells + per_range_ - 1) / per_range_));
+      : cells_{n_cells, std::max<int64_t>(1, cells_per_range)} {
+    size_t ranges = std::max<size_t>(1, cells_.count());
     recs_.resize(ranges);
     if (ranges > 1) {
       buffer_recs_ = std::max<size_t>(1024, static_cast<size_t>(buffer_bytes / sizeof(Rec) / ranges));
@@ -32,13 +33,7 @@ class Buckets {
     if (files_.empty()) recs_[0].reserve(static_cast<size_t>(total));
   }
   size_t ranges() const { return recs_.size(); }
-  int64_t begin(size_t r) const { return static_cast<int64_t>(r) * per_range_; }
-  int64_t end(size_t r) const { return std::min(n_cells_, begin(r) + per_range_); }
-
-  size_t range_of(int64_t cell) const { return static_cast<size_t>(cell / per_range_); }
-  uint32_t local(int64_t cell, size_t r) const {
-    return static_cast<uint32_t>(cell - static_cast<int64_t>(r) * per_range_);
-  }
+  const CellRanges& cells() const { return cells_; }
   void add(size_t r, const Rec& rec) {
     HugeVector<Rec>& v = recs_[r];
     v.push_back(rec);
@@ -76,8 +71,7 @@ class Buckets {
     v.clear();
   }
 
-  int64_t n_cells_;
-  int64_t per_range_;
+  CellRanges cells_;
   size_t buffer_recs_ = 0;
   std::vector<HugeVector<Rec>> recs_;
   std::vector<std::unique_ptr<TempFile>> files_;

@@ -67,29 +67,15 @@ int64_t cells_per_range(const MeshInfo& mesh, uint64_t avail, double rec_bytes, 
   return std::clamp<int64_t>(static_cast<int64_t>(per_range), 16, int64_t{1} << 31);
 }
 
-class CentreStreamImpl : public CentreStream {
+class CentreStreamImpl : public RangeCentreStream {
  public:
   CentreStreamImpl(std::filesystem::path mesh_dir, MeshInfo mesh, ReadOptions opt)
       : mesh_dir_(std::move(mesh_dir)), mesh_(std::move(mesh)), opt_(std::move(opt)) {}
 
-  bool next(std::vector<glm::dvec3>& out, size_t max_cells) override {
-    out.clear();
-    if (!started_) start();
-    while (out_.done()) {
-      if (next_range_ >= range_count()) return false;
-      finalize(next_range_++);
-    }
-    out_.hand_out(out, max_cells);
-    return true;
-  }
-  int64_t first_cell() const override { return out_.handed; }
-  const std::vector<double>& volumes() const override { return out_.chunk_volumes; }
-
  private:
-  size_t range_count() const { return faces_ ? faces_->ranges() : point_recs_ ? point_recs_->ranges() : 0; }
+  size_t ranges() const override { return faces_ ? faces_->ranges() : point_recs_ ? point_recs_->ranges() : 0; }
 
-  void start() {
-    started_ = true;
+  void start() override {
     if (mesh_.n_cells == 0) return;
     points_ = open_points(mesh_dir_, mesh_, opt_);
     const glm::dvec3* pts = points_->data();
@@ -104,21 +90,7 @@ class CentreStreamImpl : public CentreStream {
         points_->touch(f, n);
         FaceRec r;
         face_centre_area(pts, f, n, r.centre, r.area);
-        size_t ro = faces_->range_of(own);
-        r.own = faces_->local(own, ro);
-        r.nei = kNoCell;
-        if (nei >= 0) {
-          size_t rn = faces_->range_of(nei);
-          if (rn == ro) {
-            r.nei = faces_->local(nei, rn);
-          } else {
-            FaceRec other = r;
-            other.own = kNoCell;
-            other.nei = faces_->local(nei, rn);
-            faces_->add(rn, other);
-          }
-        }
-        faces_->add(ro, r);
+        place_face(r, own, nei, faces_->cells(), [&](size_t range, const FaceRec& rec, bool) { faces_->add(range, rec); });
       });
       faces_->seal();
       points_.reset();  // the records hold all that the ranges need
@@ -126,13 +98,14 @@ class CentreStreamImpl : public CentreStream {
       auto records = 2.0 * 4.0 * static_cast<double>(mesh_.n_faces);  // ~4 points a face, 2 sides
       point_recs_ = std::make_unique<Buckets<PointRec>>(
           mesh_.n_cells, cells_per_range(mesh_, avail, sizeof(PointRec), records), buffers, opt_.temp_dir);
+      const CellRanges& cells = point_recs_->cells();
       face_pass(mesh_dir_, mesh_, [&](int64_t, int64_t own, int64_t nei, const int64_t* f, size_t n) {
         points_->touch(f, n);
-        size_t ro = point_recs_->range_of(own);
-        size_t rn = nei >= 0 ? point_recs_->range_of(nei) : 0;
+        size_t ro = cells.range_of(own);
+        size_t rn = nei >= 0 ? cells.range_of(nei) : 0;
         for (size_t i = 0; i < n; ++i) {
-          point_recs_->add(ro, PointRec{point_recs_->local(own, ro), 0, f[i]});
-          if (nei >= 0) point_recs_->add(rn, PointRec{point_recs_->local(nei, rn), 0, f[i]});
+          point_recs_->add(ro, PointRec{cells.local(own, ro), 0, f[i]});
+          if (nei >= 0) point_recs_->add(rn, PointRec{cells.local(nei, rn), 0, f[i]});
         }
       });
       point_recs_->seal();
@@ -140,13 +113,7 @@ class CentreStreamImpl : public CentreStream {
     }
   }
 
-  [[noreturn]] void fail_empty_cell(int64_t cell) const {
-    throw FoamError(mesh_dir_.string() + ": cell " + std::to_string(cell) +
-                    " has no faces (owner/neighbour never name it), expected every cell below " +
-                    std::to_string(mesh_.n_cells) + " to have faces");
-  }
-
-  void finalize(size_t r) {
+  void finalize(size_t r) override {
     if (faces_) {
       finalize_openfoam(r);
     } else {
@@ -158,20 +125,20 @@ class CentreStreamImpl : public CentreStream {
     out_.cells = {};  // the previous range was handed out: not part of this one's peak
     out_.volumes = {};
     out_.pos = 0;
-    out_.first = faces_->begin(r);
-    size_t n = static_cast<size_t>(faces_->end(r) - out_.first);
+    out_.first = faces_->cells().begin(r);
+    size_t n = static_cast<size_t>(faces_->cells().end(r) - out_.first);
     HugeVector<FaceRec> recs = faces_->take(r);
     size_for_range(n, out_, scratch_);
     int64_t empty = centres_from_records({std::span<const FaceRec>(recs)}, 0, n, out_.cells, out_.volumes, scratch_);
-    if (empty >= 0) fail_empty_cell(out_.first + empty);
+    if (empty >= 0) fail_empty_cell(mesh_dir_, out_.first + empty, mesh_.n_cells);
   }
 
   void finalize_vertex_average(size_t r) {
     out_.cells = {};
     out_.volumes = {};
     out_.pos = 0;
-    out_.first = point_recs_->begin(r);
-    size_t n = static_cast<size_t>(point_recs_->end(r) - out_.first);
+    out_.first = point_recs_->cells().begin(r);
+    size_t n = static_cast<size_t>(point_recs_->cells().end(r) - out_.first);
     HugeVector<PointRec> recs = point_recs_->take(r);
     std::sort(recs.begin(), recs.end(), [](const PointRec& a, const PointRec& b) {
       return a.cell != b.cell ? a.cell < b.cell : a.point < b.point;
@@ -186,7 +153,7 @@ class CentreStreamImpl : public CentreStream {
       ++count[recs[i].cell];
     }
     for (size_t c = 0; c < n; ++c) {
-      if (count[c] == 0) fail_empty_cell(out_.first + static_cast<int64_t>(c));
+      if (count[c] == 0) fail_empty_cell(mesh_dir_, out_.first + static_cast<int64_t>(c), mesh_.n_cells);
       out_.cells[c] /= static_cast<double>(count[c]);
     }
     points_->release_pages();
@@ -195,12 +162,9 @@ class CentreStreamImpl : public CentreStream {
   std::filesystem::path mesh_dir_;
   MeshInfo mesh_;
   ReadOptions opt_;
-  bool started_ = false;
   std::unique_ptr<PointStore> points_;
   std::unique_ptr<Buckets<FaceRec>> faces_;
   std::unique_ptr<Buckets<PointRec>> point_recs_;
-  size_t next_range_ = 0;
-  RangeOutput out_;
   CentreScratch scratch_;
 };
 

@@ -45,7 +45,7 @@ struct FaceChunk {
   int64_t last_owner = 0;
 };
 
-class OrderedCentreStream : public CentreStream {
+class OrderedCentreStream : public RangeCentreStream {
  public:
   OrderedCentreStream(std::filesystem::path mesh_dir, MeshInfo mesh, ReadOptions opt, SharedFaces* share)
       : mesh_dir_(std::move(mesh_dir)), mesh_(std::move(mesh)), opt_(std::move(opt)), team_(opt_.threads), share_(share) {
@@ -55,38 +55,26 @@ class OrderedCentreStream : public CentreStream {
     if (share_) share_->attach(nullptr);
   }
 
-  bool next(std::vector<glm::dvec3>& out, size_t max_cells) override {
-    out.clear();
-    if (!started_) start();
-    while (out_.done()) {
-      if (next_range_ >= n_ranges_) return false;
-      while (owner_range_ <= next_range_ && read_internal_chunk()) {
-      }
-      finalize(next_range_++);
-    }
-    out_.hand_out(out, max_cells);
-    return true;
-  }
-  int64_t first_cell() const override { return out_.handed; }
-  const std::vector<double>& volumes() const override { return out_.chunk_volumes; }
 
  private:
   // The consumer of the shared faces wants the next chunk before the centres need it.
   bool read_ahead() {
-    if (!started_) start();
+    start_once();
     return mesh_.n_cells > 0 && read_internal_chunk();
   }
 
-  void start() {
-    started_ = true;
+  size_t ranges() const override { return n_ranges_; }
+
+  void start() override {
     if (mesh_.n_cells == 0) return;
     points_ = open_points(mesh_dir_, mesh_, opt_);
     const uint64_t avail = record_budget(opt_.memory_budget, points_->resident_bytes());
     // A range's records (about 2 per face) in an eighth of what records may use.
     double per_cell = 2.0 * sizeof(FaceRec) * static_cast<double>(mesh_.n_faces) / static_cast<double>(mesh_.n_cells);
-    per_range_ = std::clamp<int64_t>(static_cast<int64_t>(static_cast<double>(avail) / 8 / std::max(per_cell, 1.0)), 64,
-                                     int64_t{1} << 22);
-    n_ranges_ = static_cast<size_t>((mesh_.n_cells + per_range_ - 1) / per_range_);
+    cells_ = CellRanges{mesh_.n_cells,
+                        std::clamp<int64_t>(static_cast<int64_t>(static_cast<double>(avail) / 8 / std::max(per_cell, 1.0)),
+                                            64, int64_t{1} << 22)};
+    n_ranges_ = cells_.count();
     count_.assign(n_ranges_, 0);
     dest_.assign(n_ranges_, nullptr);
     // Expected records per range: its share of the faces, and a fifth more for the internal
@@ -121,10 +109,10 @@ class OrderedCentreStream : public CentreStream {
       return count_[r]++;
     };
     for (size_t i = 0; i < n; ++i) {
-      const size_t ro = range_of(c.own[i]);
+      const size_t ro = cells_.range_of(c.own[i]);
       c.slot_own[i] = count(ro);
       if (internal) {
-        const size_t rn = range_of(c.nei[i]);
+        const size_t rn = cells_.range_of(c.nei[i]);
         c.slot_nei[i] = rn == ro ? 0 : count(rn);
       }
     }
@@ -149,19 +137,11 @@ class OrderedCentreStream : public CentreStream {
         FaceRec rec;
         face_centre_area(pts, c.labels.data() + c.offsets[i], static_cast<size_t>(c.offsets[i + 1] - c.offsets[i]),
                          rec.centre, rec.area);
-        const size_t ro = range_of(c.own[i]);
-        rec.own = local(c.own[i], ro);
-        rec.nei = kNoCell;
-        if (internal) {
-          const size_t rn = range_of(c.nei[i]);
-          if (rn == ro) {
-            rec.nei = local(c.nei[i], ro);
-          } else {
-            dest_[rn][c.slot_nei[i]] = FaceRec{rec.centre, rec.area, kNoCell, local(c.nei[i], rn)};
-          }
-        }
-        dest_[ro][c.slot_own[i]] = rec;
-        if (shared) shared[i] = SharedFace{rec.centre, rec.area, c.own[i], internal ? c.nei[i] : int64_t{-1}};
+        const int64_t nei = internal ? c.nei[i] : int64_t{-1};
+        place_face(rec, c.own[i], nei, cells_, [&](size_t range, const FaceRec& r, bool owner_side) {
+          dest_[range][owner_side ? c.slot_own[i] : c.slot_nei[i]] = r;
+        });
+        if (shared) shared[i] = SharedFace{rec.centre, rec.area, c.own[i], nei};
       }
     };
     if (points_->mapped()) {
@@ -235,7 +215,7 @@ class OrderedCentreStream : public CentreStream {
     }
     internal_->settle();
     if (share_ && share_->enabled()) share_->push(shared_.data(), chunk_.n);
-    owner_range_ = range_of(chunk_.last_owner);
+    owner_range_ = cells_.range_of(chunk_.last_owner);
     return true;
   }
 
@@ -259,12 +239,14 @@ class OrderedCentreStream : public CentreStream {
     return true;
   }
 
-  void finalize(size_t r) {
+  void finalize(size_t r) override {
+    while (owner_range_ <= r && read_internal_chunk()) {  // until the owners have passed range r
+    }
     // out_.cells keeps its capacity: the previous range was copied out by next(), and a fresh
     // buffer per range would be faulted in and zeroed again.
     out_.pos = 0;
-    out_.first = static_cast<int64_t>(r) * per_range_;
-    size_t n = static_cast<size_t>(std::min(mesh_.n_cells, out_.first + per_range_) - out_.first);
+    out_.first = cells_.begin(r);
+    size_t n = static_cast<size_t>(cells_.end(r) - out_.first);
     internal_->take(r, recs_);
     boundary_->take(r, brecs_);
     size_for_range(n, out_, scratch_);
@@ -279,26 +261,17 @@ class OrderedCentreStream : public CentreStream {
           if (e >= 0) empty.compare_exchange_strong(none, e);
         },
         4096, 1);
-    if (empty >= 0)
-      throw FoamError(mesh_dir_.string() + ": cell " + std::to_string(out_.first + empty.load()) +
-                      " has no faces (owner/neighbour never name it), expected every cell below " +
-                      std::to_string(mesh_.n_cells) + " to have faces");
+    if (empty >= 0) fail_empty_cell(mesh_dir_, out_.first + empty.load(), mesh_.n_cells);
     if (r + 1 == n_ranges_) points_.reset();
-  }
-
-  size_t range_of(int64_t cell) const { return static_cast<size_t>(cell / per_range_); }
-  uint32_t local(int64_t cell, size_t r) const {
-    return static_cast<uint32_t>(cell - static_cast<int64_t>(r) * per_range_);
   }
 
   std::filesystem::path mesh_dir_;
   MeshInfo mesh_;
   ReadOptions opt_;
   WorkTeam team_;
-  bool started_ = false;
   std::unique_ptr<PointStore> points_;
-  int64_t per_range_ = 1;
-  size_t n_ranges_ = 0;
+  CellRanges cells_;
+  size_t n_ranges_ = 0;  // cells_.count() once started
   std::unique_ptr<RangeRecords<FaceRec>> boundary_, internal_;
   std::unique_ptr<FaceReader> faces_;
   std::unique_ptr<ListFile> owner_, neighbour_;
@@ -319,8 +292,6 @@ class OrderedCentreStream : public CentreStream {
   std::vector<FaceRec*> dest_;
   HugeVector<FaceRec> recs_, brecs_;
   CentreScratch scratch_;
-  size_t next_range_ = 0;
-  RangeOutput out_;
 };
 
 }  // namespace

@@ -1,12 +1,18 @@
 #pragma once
 // Face records and the last step of OpenFOAM's cell-centre computation, shared by the two
-// centre streams (centres.cpp: any face order; centres_ordered.cpp: upper-triangular order).
+// centre streams (centres.cpp: any face order; centres_ordered.cpp: upper-triangular order):
+// how a face becomes records, the centres of a range from its records, and the stream's loop
+// that computes the ranges in cell order and hands out their centres.
 #include <algorithm>
 #include <cstdint>
+#include <filesystem>
 #include <glm/vec3.hpp>
 #include <span>
+#include <string>
 #include <vector>
 
+#include "cell_ranges.hpp"
+#include "cfdtiles/foam/case.hpp"
 #include "geometry.hpp"
 #include "huge_pages.hpp"
 
@@ -23,6 +29,24 @@ struct FaceRec {
   uint32_t nei;     // local to the range, or kNoCell
 };
 static_assert(sizeof(FaceRec) == 56, "the spill files and the memory plan assume 56 B per record");
+
+// The records of a face whose centre and area `rec` holds, between `own` and `nei` (-1: a
+// boundary face): put(range, record, owner_side) gets one for the owner's range, naming the
+// neighbour too when it lies in the same range, and else one more for the neighbour's range.
+template <class Put>
+inline void place_face(FaceRec rec, int64_t own, int64_t nei, const CellRanges& ranges, Put&& put) {
+  const size_t ro = ranges.range_of(own);
+  rec.own = ranges.local(own, ro);
+  rec.nei = kNoCell;
+  if (nei >= 0) {
+    const size_t rn = ranges.range_of(nei);
+    if (rn == ro)
+      rec.nei = ranges.local(nei, ro);
+    else
+      put(rn, FaceRec{rec.centre, rec.area, kNoCell, ranges.local(nei, rn)}, false);
+  }
+  put(ro, rec, true);
+}
 
 // Read buffers of the files open during a face pass (faces and its second cursor, owner,
 // neighbour, and in the ordered stream a second faces/owner pair for the boundary; 1 MiB each),
@@ -58,6 +82,46 @@ struct RangeOutput {
     pos += n;
   }
 };
+
+// The loop of both streams: the ranges are finalised (their centres computed) one at a time in
+// cell order, each when the last was handed out, and handed out in chunks of at most max_cells.
+class RangeCentreStream : public CentreStream {
+ public:
+  bool next(std::vector<glm::dvec3>& out, size_t max_cells) final {
+    out.clear();
+    start_once();
+    while (out_.done()) {
+      if (next_range_ >= ranges()) return false;
+      finalize(next_range_++);
+    }
+    out_.hand_out(out, max_cells);
+    return true;
+  }
+  int64_t first_cell() const final { return out_.handed; }
+  const std::vector<double>& volumes() const final { return out_.chunk_volumes; }
+
+ protected:
+  void start_once() {
+    if (started_) return;
+    started_ = true;
+    start();
+  }
+  virtual void start() = 0;                // opens the files (once, before the first range)
+  virtual size_t ranges() const = 0;       // valid after start()
+  virtual void finalize(size_t range) = 0;  // out_ := the range's centres
+
+  RangeOutput out_;
+
+ private:
+  bool started_ = false;
+  size_t next_range_ = 0;
+};
+
+[[noreturn]] inline void fail_empty_cell(const std::filesystem::path& mesh_dir, int64_t cell, int64_t n_cells) {
+  throw FoamError(mesh_dir.string() + ": cell " + std::to_string(cell) +
+                  " has no faces (owner/neighbour never name it), expected every cell below " +
+                  std::to_string(n_cells) + " to have faces");
+}
 
 // Per-range work arrays, kept between ranges so that their pages are faulted in once.
 struct CentreScratch {
