@@ -3,8 +3,10 @@
 // checks the type (and range) first and reports the first failure as
 // "<property path>: <what is wrong>", so nothing here throws.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -55,6 +57,25 @@ class Checker {
 
   bool object(const json& j, const std::string& path) {
     return j.is_object() || fail(path, std::string("expected an object, got ") + j.type_name());
+  }
+
+  // The required members `keys` of the object j, in the order given (bind them with
+  // `const auto [a, b] = *found`); nothing when j is no object or a member is missing (the
+  // first one missing is reported).
+  template <class... Keys>
+  std::optional<std::array<const json*, sizeof...(Keys)>> members(const json& j, const std::string& path, Keys... keys) {
+    if (!object(j, path)) return std::nullopt;
+    const std::array<const json*, sizeof...(Keys)> found{member(j, path, keys)...};  // braces: left to right
+    if (std::find(found.begin(), found.end(), nullptr) != found.end()) return std::nullopt;
+    return found;
+  }
+  // members() of the object that is obj's member `key`.
+  template <class... Keys>
+  std::optional<std::array<const json*, sizeof...(Keys)>> members_of(const json& obj, const std::string& path,
+                                                                     std::string_view key, Keys... keys) {
+    const json* j = member(obj, path, key);
+    if (!j) return std::nullopt;
+    return members(*j, join(path, key), keys...);
   }
 
   bool array(const json& j, const std::string& path, size_t expected = npos, const char* why = "") {

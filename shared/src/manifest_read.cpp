@@ -26,13 +26,9 @@ using namespace manifest_json;
   if (!var) return false
 
 bool read_source(Checker& c, const json& root, Manifest& m) {
-  CFD_MEMBER(s, root, "", "source");
-  if (!c.object(*s, "source")) return false;
-  CFD_MEMBER(path, *s, "source", "path");
-  CFD_MEMBER(time, *s, "source", "time");
-  CFD_MEMBER(cells, *s, "source", "cells");
-  CFD_MEMBER(dec, *s, "source", "decomposed");
-  CFD_MEMBER(input, *s, "source", "input_bytes");
+  const auto source = c.members_of(root, "", "source", "path", "time", "cells", "decomposed", "input_bytes");
+  if (!source) return false;
+  const auto [path, time, cells, dec, input] = *source;
   return c.string(*path, "source.path", m.source_path) && c.string(*time, "source.time", m.source_time) &&
          c.integer(*cells, "source.cells", m.source_cells) &&
          c.boolean(*dec, "source.decomposed", m.source_decomposed) &&
@@ -49,11 +45,9 @@ bool read_grid(Checker& c, const json& root, Manifest& m) {
   for (int d = 0; d < 3; ++d)
     if (!nearly_equal(o[d], b.centre()[d]))
       return c.fail("origin", "is not the centre of bounds " + vec_text(b.centre()));
-  CFD_MEMBER(grid, root, "", "grid");
-  if (!c.object(*grid, "grid")) return false;
-  CFD_MEMBER(req, *grid, "grid", "requested_size");
-  CFD_MEMBER(dims, *grid, "grid", "dims");
-  CFD_MEMBER(size, *grid, "grid", "region_size");
+  const auto grid = c.members_of(root, "", "grid", "requested_size", "dims", "region_size");
+  if (!grid) return false;
+  const auto [req, dims, size] = *grid;
   double m_req = 0;
   if (!c.number(*req, "grid.requested_size", m_req)) return false;
   try {
@@ -110,18 +104,15 @@ bool read_files(Checker& c, const json& root, Manifest& m) {
     previous = value;
   }
   std::string name;
-  CFD_MEMBER(pack, root, "", "pack");
-  if (!c.object(*pack, "pack")) return false;
-  CFD_MEMBER(pack_file, *pack, "pack", "file");
-  CFD_MEMBER(pack_bytes, *pack, "pack", "bytes");
+  const auto pack = c.members_of(root, "", "pack", "file", "bytes");
+  if (!pack) return false;
+  const auto [pack_file, pack_bytes] = *pack;
   if (!c.file_name(*pack_file, "pack.file", name) || !c.unsigned_int(*pack_bytes, "pack.bytes", m.pack_bytes))
     return false;
   if (m.pack_bytes < sizeof(PackHeader)) return c.fail("pack.bytes", "smaller than the 64-byte pack header");
-  CFD_MEMBER(index, root, "", "index");
-  if (!c.object(*index, "index")) return false;
-  CFD_MEMBER(index_file, *index, "index", "file");
-  CFD_MEMBER(entries, *index, "index", "entries");
-  CFD_MEMBER(entry_bytes, *index, "index", "entry_bytes");
+  const auto index = c.members_of(root, "", "index", "file", "entries", "entry_bytes");
+  if (!index) return false;
+  const auto [index_file, entries, entry_bytes] = *index;
   uint64_t eb = 0;
   if (!c.file_name(*index_file, "index.file", name) || !c.unsigned_int(*entries, "index.entries", m.index_entries) ||
       !c.unsigned_int(*entry_bytes, "index.entry_bytes", eb))
@@ -164,10 +155,9 @@ bool read_time_ranges(Checker& c, const json& j, const std::string& path, size_t
     const std::string tpath = at(rpath, t);
     const json& r = (*ranges)[t];
     TimeRange& out = q.time_ranges[t];
-    if (!c.object(r, tpath)) return false;
-    CFD_MEMBER(mn, r, tpath, "min");
-    CFD_MEMBER(mx, r, tpath, "max");
-    CFD_MEMBER(inv, r, tpath, "invalid_cells");
+    const auto range = c.members(r, tpath, "min", "max", "invalid_cells");
+    if (!range) return false;
+    const auto [mn, mx, inv] = *range;
     if (!read_stat(c, *mn, join(tpath, "min"), q, out.min) || !read_stat(c, *mx, join(tpath, "max"), q, out.max) ||
         !ordered(c, out.min, out.max, join(tpath, "min")) ||
         !c.integer(*inv, join(tpath, "invalid_cells"), out.invalid_cells))
@@ -185,12 +175,9 @@ bool read_time_ranges(Checker& c, const json& j, const std::string& path, size_t
 }
 
 bool read_quantity(Checker& c, const json& j, const std::string& path, size_t times, Quantity& q) {
-  if (!c.object(j, path)) return false;
-  CFD_MEMBER(name, j, path, "name");
-  CFD_MEMBER(kind, j, path, "kind");
-  CFD_MEMBER(comp, j, path, "components");
-  CFD_MEMBER(enc, j, path, "encoding");
-  CFD_MEMBER(shuffle, j, path, "shuffle");
+  const auto head = c.members(j, path, "name", "kind", "components", "encoding", "shuffle");
+  if (!head) return false;
+  const auto [name, kind, comp, enc, shuffle] = *head;
   int64_t components = 0;
   std::string enc_name;
   if (!c.string(*name, join(path, "name"), q.name) || !c.string(*kind, join(path, "kind"), q.kind) ||
@@ -217,11 +204,9 @@ bool read_quantity(Checker& c, const json& j, const std::string& path, size_t ti
   if (q.encoding == Encoding::u8) return c.fail(join(path, "encoding"), "u8 is for _flags only");
   if (const auto it = j.find("predicted"); it != j.end() && !c.boolean(*it, join(path, "predicted"), q.predicted))
     return false;
-  CFD_MEMBER(dims, j, path, "dimensions");
-  CFD_MEMBER(units, j, path, "units");
-  CFD_MEMBER(mn, j, path, "min");
-  CFD_MEMBER(mx, j, path, "max");
-  CFD_MEMBER(invalid, j, path, "invalid_cells");
+  const auto stats = c.members(j, path, "dimensions", "units", "min", "max", "invalid_cells");
+  if (!stats) return false;
+  const auto [dims, units, mn, mx, invalid] = *stats;
   return c.numbers(*dims, join(path, "dimensions"), q.dimensions, 7) &&
          c.string(*units, join(path, "units"), q.units) && read_stat(c, *mn, join(path, "min"), q, q.min) &&
          read_stat(c, *mx, join(path, "max"), q, q.max) &&
@@ -282,12 +267,9 @@ bool read_tiles(Checker& c, const json& j, const std::string& path, const Manife
 }
 
 bool read_region(Checker& c, const json& j, const std::string& path, const Manifest& m, Region& r) {
-  if (!c.object(j, path)) return false;
-  CFD_MEMBER(id, j, path, "id");
-  CFD_MEMBER(index, j, path, "index");
-  CFD_MEMBER(bounds, j, path, "bounds");
-  CFD_MEMBER(cells, j, path, "cells");
-  CFD_MEMBER(tiles, j, path, "tiles");
+  const auto region = c.members(j, path, "id", "index", "bounds", "cells", "tiles");
+  if (!region) return false;
+  const auto [id, index, bounds, cells, tiles] = *region;
   if (!c.integer(*id, join(path, "id"), r.id, 0, m.grid.count() - 1)) return false;
   const auto expected = m.grid.index(r.id);
   if (!c.array(*index, join(path, "index"), 3)) return false;
@@ -370,12 +352,9 @@ bool read_geometry(Checker& c, const json& root, Manifest& m) {
     const std::string path = at("geometry", i);
     const json& g = (*geometry)[i];
     GeometryFile& out = m.geometry[i];
-    if (!c.object(g, path)) return false;
-    CFD_MEMBER(file, g, path, "file");
-    CFD_MEMBER(bytes, g, path, "bytes");
-    CFD_MEMBER(patches, g, path, "patches");
-    CFD_MEMBER(triangles, g, path, "triangles");
-    CFD_MEMBER(origin, g, path, "origin");
+    const auto file_info = c.members(g, path, "file", "bytes", "patches", "triangles", "origin");
+    if (!file_info) return false;
+    const auto [file, bytes, patches, triangles, origin] = *file_info;
     if (!c.file_name(*file, join(path, "file"), out.file) || !c.unsigned_int(*bytes, join(path, "bytes"), out.bytes) ||
         !c.array(*patches, join(path, "patches")) || !c.integer(*triangles, join(path, "triangles"), out.triangles) ||
         !c.vec3(*origin, join(path, "origin"), out.origin))

@@ -34,15 +34,10 @@ int64_t SubMesh::faces() const {
 
 void SubMesh::number_cells() {
   first_cell_.assign(sx_ * sy_ * sz_, -1);
-  size_t q = 0;
-  for (int k = box_.lo[2]; k < box_.hi[2]; ++k)
-    for (int j = box_.lo[1]; j < box_.hi[1]; ++j)
-      for (int i = box_.lo[0]; i < box_.hi[0]; ++i, ++q) {
-        const CellState s = g_->at(i, j, k);
-        if (s == CellState::kRemoved) continue;
-        first_cell_[q] = n_cells_;
-        n_cells_ += s == CellState::kRefined ? 8 : 1;
-      }
+  for_each_base_cell([&](int i, int j, int k, CellState s) {
+    first_cell_[base_slot(i, j, k)] = n_cells_;
+    n_cells_ += s == CellState::kRefined ? 8 : 1;
+  });
   if (n_cells_ == 0) throw std::invalid_argument("processor " + std::to_string(proc_) + " would have no cells");
 }
 
@@ -111,27 +106,19 @@ void SubMesh::collect_boundary_and_points() {
       }
     }
   };
-  for (int k = box_.lo[2]; k < box_.hi[2]; ++k)
-    for (int j = box_.lo[1]; j < box_.hi[1]; ++j)
-      for (int i = box_.lo[0]; i < box_.hi[0]; ++i) {
-        const CellState s = g.at(i, j, k);
-        if (s == CellState::kRemoved) continue;
-        const int children = s == CellState::kRefined ? 8 : 1;
-        for (int ch = 0; ch < children; ++ch) {
-          const int64_t id = first_cell(i, j, k) + ch;
-          cell_faces<true>(
-              i, j, k, s == CellState::kRefined ? ch : -1, id,
-              [&](Face& f) {
-                ++n_internal_;
-                mark(f);
-              },
-              [&](int patch, Face& f) {
-                f.owner = id;
-                mark(f);
-                patches_[patch].faces.push_back(f);
-              });
-        }
-      }
+  for_each_cell_id([&](int i, int j, int k, int child, int64_t id) {
+    cell_faces<true>(
+        i, j, k, child, id,
+        [&](Face& f) {
+          ++n_internal_;
+          mark(f);
+        },
+        [&](int patch, Face& f) {
+          f.owner = id;
+          mark(f);
+          patches_[patch].faces.push_back(f);
+        });
+  });
   for (int64_t& id : base_pid_)
     if (id == 0) id = n_points_++;
   for (int64_t& id : refine_pid_)

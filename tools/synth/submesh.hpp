@@ -84,9 +84,17 @@ class SubMesh {
   void cell_faces(int i, int j, int k, int child, int64_t id, Internal&& internal, Boundary&& boundary) const;
   Face make_face(int axis, int plane, int u0, int u1, int v0, int v1, bool positive) const;
   bool mine(int i, int j, int k) const { return box_.contains(i, j, k); }
-  int64_t first_cell(int i, int j, int k) const {
-    return first_cell_[((static_cast<size_t>(k - box_.lo[2]) * sy_) + (j - box_.lo[1])) * sx_ + (i - box_.lo[0])];
+  size_t base_slot(int i, int j, int k) const {  // of a base cell of the slab, in cell order
+    return ((static_cast<size_t>(k - box_.lo[2]) * sy_) + (j - box_.lo[1])) * sx_ + (i - box_.lo[0]);
   }
+  int64_t first_cell(int i, int j, int k) const { return first_cell_[base_slot(i, j, k)]; }
+  // Calls f(i, j, k, state) for every base cell of the slab that is not removed, in cell order.
+  template <class F>
+  void for_each_base_cell(F&& f) const;
+  // Calls f(i, j, k, child, id) for every cell in cell order: a fluid base cell once (child
+  // -1), a refined one as its 8 children (child 0..7); id is the cell's number.
+  template <class F>
+  void for_each_cell_id(F&& f) const;
   void number_cells();
   void collect_boundary_and_points();
 
@@ -105,6 +113,28 @@ class SubMesh {
 };
 
 // ---- template implementations ----
+
+template <class F>
+void SubMesh::for_each_base_cell(F&& f) const {
+  for (int k = box_.lo[2]; k < box_.hi[2]; ++k)
+    for (int j = box_.lo[1]; j < box_.hi[1]; ++j)
+      for (int i = box_.lo[0]; i < box_.hi[0]; ++i) {
+        const CellState s = g_->at(i, j, k);
+        if (s != CellState::kRemoved) f(i, j, k, s);
+      }
+}
+
+template <class F>
+void SubMesh::for_each_cell_id(F&& f) const {
+  for_each_base_cell([&](int i, int j, int k, CellState s) {
+    const int64_t first = first_cell(i, j, k);
+    if (s != CellState::kRefined) {
+      f(i, j, k, -1, first);
+      return;
+    }
+    for (int ch = 0; ch < 8; ++ch) f(i, j, k, ch, first + ch);
+  });
+}
 
 template <bool kBoundary, class Internal, class Boundary>
 void SubMesh::cell_faces(int i, int j, int k, int child, int64_t id, Internal&& internal, Boundary&& boundary) const {
@@ -187,57 +217,40 @@ void SubMesh::cell_faces(int i, int j, int k, int child, int64_t id, Internal&& 
 template <class F>
 void SubMesh::for_each_internal_face(F&& f) const {
   std::array<Face, 12> owned;
-  const auto& bx = box_;
-  for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-    for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-      for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-        const CellState s = g_->at(i, j, k);
-        if (s == CellState::kRemoved) continue;
-        const int64_t first = first_cell(i, j, k);
-        const int children = s == CellState::kRefined ? 8 : 1;
-        for (int ch = 0; ch < children; ++ch) {
-          int count = 0;
-          const int64_t id = first + ch;
-          cell_faces<false>(
-              i, j, k, s == CellState::kRefined ? ch : -1, id,
-              [&](Face& face) {
-                face.owner = id;
-                owned[count++] = face;
-              },
-              [](int, const Face&) {});
-          // Insertion sort of at most 12 indices, by neighbour: the upper-triangular order within a row.
-          std::array<int, 12> order;
-          for (int q = 0; q < count; ++q) {
-            int at = q;
-            while (at > 0 && owned[order[at - 1]].neighbour > owned[q].neighbour) {
-              order[at] = order[at - 1];
-              --at;
-            }
-            order[at] = q;
-          }
-          for (int q = 0; q < count; ++q) f(owned[order[q]]);
-        }
+  for_each_cell_id([&](int i, int j, int k, int child, int64_t id) {
+    int count = 0;
+    cell_faces<false>(
+        i, j, k, child, id,
+        [&](Face& face) {
+          face.owner = id;
+          owned[count++] = face;
+        },
+        [](int, const Face&) {});
+    // Insertion sort of at most 12 indices, by neighbour: the upper-triangular order within a row.
+    std::array<int, 12> order;
+    for (int q = 0; q < count; ++q) {
+      int at = q;
+      while (at > 0 && owned[order[at - 1]].neighbour > owned[q].neighbour) {
+        order[at] = order[at - 1];
+        --at;
       }
+      order[at] = q;
+    }
+    for (int q = 0; q < count; ++q) f(owned[order[q]]);
+  });
 }
 
 template <class F>
 void SubMesh::for_each_cell(F&& f) const {
-  const auto& bx = box_;
-  for (int k = bx.lo[2]; k < bx.hi[2]; ++k)
-    for (int j = bx.lo[1]; j < bx.hi[1]; ++j)
-      for (int i = bx.lo[0]; i < bx.hi[0]; ++i) {
-        const CellState s = g_->at(i, j, k);
-        if (s == CellState::kRemoved) continue;
-        const std::array<int, 3> b{i, j, k};
-        if (s == CellState::kFluid) {
-          f(std::array<int, 3>{2 * i, 2 * j, 2 * k}, std::array<int, 3>{2 * i + 2, 2 * j + 2, 2 * k + 2}, b);
-          continue;
-        }
-        for (int ch = 0; ch < 8; ++ch) {
-          const std::array<int, 3> lo{2 * i + (ch & 1), 2 * j + (ch >> 1 & 1), 2 * k + (ch >> 2 & 1)};
-          f(lo, std::array<int, 3>{lo[0] + 1, lo[1] + 1, lo[2] + 1}, b);
-        }
-      }
+  for_each_cell_id([&](int i, int j, int k, int child, int64_t) {
+    const std::array<int, 3> b{i, j, k};
+    if (child < 0) {
+      f(std::array<int, 3>{2 * i, 2 * j, 2 * k}, std::array<int, 3>{2 * i + 2, 2 * j + 2, 2 * k + 2}, b);
+      return;
+    }
+    const std::array<int, 3> lo{2 * i + (child & 1), 2 * j + (child >> 1 & 1), 2 * k + (child >> 2 & 1)};
+    f(lo, std::array<int, 3>{lo[0] + 1, lo[1] + 1, lo[2] + 1}, b);
+  });
 }
 
 template <class F>
