@@ -23,14 +23,8 @@ command -v wrk >/dev/null || { echo "run.sh: wrk not found" >&2; exit 1; }
 ulimit -n 65536 2>/dev/null || ulimit -n "$(ulimit -Hn)"
 [ "$(ulimit -n)" -ge $((idle + 64)) ] || { echo "run.sh: ulimit -n $(ulimit -n) is too low for $idle sockets" >&2; exit 1; }
 
-tmp=$(mktemp -d)
 pid=
-cleanup() {
-  [[ -n $pid ]] && kill "$pid" 2>/dev/null || true
-  wait 2>/dev/null || true
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
+bench_tmp pid
 
 "$bin/bench_server_dataset" "$tmp/data" "$regions" >/dev/null
 export URLS="$tmp/data/urls.txt"

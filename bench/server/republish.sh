@@ -19,16 +19,9 @@ regions=${REGIONS:-8}
 every=${REPUBLISH_S:-0.5}
 command -v wrk >/dev/null || { echo "republish.sh: wrk not found" >&2; exit 1; }
 
-tmp=$(mktemp -d)
 serve_pid=
 pub_pid=
-cleanup() {
-  [[ -n $pub_pid ]] && kill "$pub_pid" 2>/dev/null || true
-  [[ -n $serve_pid ]] && kill "$serve_pid" 2>/dev/null || true
-  wait 2>/dev/null || true
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
+bench_tmp pub_pid serve_pid
 
 "$bin/bench_server_dataset" "$tmp/data" "$regions"
 export URLS="$tmp/data/urls.txt"

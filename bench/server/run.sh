@@ -21,16 +21,9 @@ for tool in wrk nginx curl python3; do
   command -v $tool >/dev/null || { echo "run.sh: $tool not found" >&2; exit 1; }
 done
 
-tmp=$(mktemp -d)
 serve_pid=
 nginx_pid=
-cleanup() {
-  [[ -n $serve_pid ]] && kill "$serve_pid" 2>/dev/null || true
-  [[ -n $nginx_pid ]] && kill "$nginx_pid" 2>/dev/null || true
-  wait 2>/dev/null || true
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
+bench_tmp serve_pid nginx_pid
 
 "$bin/bench_server_dataset" "$tmp/data" "$regions"
 export URLS="$tmp/data/urls.txt"
