@@ -14,9 +14,9 @@ runs=${RUNS:-7}
 threads=${THREADS:-0}
 format=${FORMAT:-binary}
 bin="$build/bin"
-for b in cfdtiles-synth cfdtiles-bench-read; do
-  [ -x "$bin/$b" ] || { echo "missing $bin/$b: cmake --build $build --target $b" >&2; exit 2; }
-done
+# shellcheck source=../bench_lib.sh
+source "$(dirname "$0")/../bench_lib.sh"
+need_bins "$build" cfdtiles-synth cfdtiles-bench-read
 [ -x /usr/bin/decomposePar ] || { echo "decomposePar is not installed (Debian's openfoam)" >&2; exit 2; }
 export WM_PROJECT_DIR=/usr/share/openfoam FOAM_ETC=/usr/share/openfoam/etc
 base="$work/$format-$cells"

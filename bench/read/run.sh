@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reader benchmark: read + OpenFOAM cell centres + every field of generated cases,
 # binary and ASCII twins, best of N runs each, against VTK's vtkOpenFOAMReader on the same
-# files when python3-vtk9 is installed (the peer; the issue quotes ~0.9 M cells/s binary).
+# files when python3-vtk9 is installed (the peer).
 #   bench/read/run.sh [BUILD_DIR] [WORK_DIR] [CELLS ...]     defaults: build /tmp/cfdtiles-bench-read 1000000
 # Environment: RUNS (default 7), THREADS (default: all cores).
 # Goals on the 2-core machine: binary >= 5 M cells/s, ASCII >= 1 M cells/s.
@@ -14,15 +14,11 @@ sizes=("$@")
 runs=${RUNS:-7}
 threads=${THREADS:-0}
 bin="$build/bin"
-for b in cfdtiles-synth cfdtiles-bench-read; do
-  [ -x "$bin/$b" ] || { echo "missing $bin/$b: cmake --build $build --target $b" >&2; exit 2; }
-done
+# shellcheck source=../bench_lib.sh
+source "$(dirname "$0")/../bench_lib.sh"
+need_bins "$build" cfdtiles-synth cfdtiles-bench-read
 mkdir -p "$work"
-# Debian's own python3 (python3-vtk9 installs there; a pyenv or venv python3 on PATH lacks it).
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
-have_vtk=0
-"$py" -c "import vtk" 2>/dev/null && have_vtk=1
+find_vtk_python
 
 best() {  # best (smallest) "total" seconds of $runs runs of the reader on $1
   for _ in $(seq "$runs"); do

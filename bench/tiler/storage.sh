@@ -16,14 +16,11 @@ runs=${RUNS:-1}
 threads=${THREADS:-0}
 here=$(cd "$(dirname "$0")" && pwd)
 bin="$build/bin"
-for b in cfdtiles-synth cfdtiles-preprocess; do
-  [ -x "$bin/$b" ] || { echo "missing $bin/$b: cmake --build $build --target $b" >&2; exit 2; }
-done
+# shellcheck source=../bench_lib.sh
+source "$here/../bench_lib.sh"
+need_bins "$build" cfdtiles-synth cfdtiles-preprocess
 mkdir -p "$work"
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
-have_vtk=0
-"$py" -c "import vtk" 2>/dev/null && have_vtk=1
+find_vtk_python
 
 make_case() {  # $1 name -> prints "DIR M LOD"
   case "$1" in
