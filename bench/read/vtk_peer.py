@@ -5,9 +5,9 @@ usage: vtk_peer.py CASE [--centres]
 
 Reads the internal mesh and every cell field of the latest time, as ParaView would, and prints
 cells/s and peak RSS in the same form as cfdtiles-bench-read. --centres also runs
-vtkCellCenters (VTK's centres are vertex averages, not OpenFOAM's): the reader alone is the
-figure the issue quotes (about 0.9 M cells/s binary on this machine). Writes CASE/case.foam,
-the empty file vtkOpenFOAMReader opens a case by.
+vtkCellCenters (VTK's centres are vertex averages, not OpenFOAM's); without it, the reader
+alone is the peer's figure. Writes CASE/case.foam, the empty file vtkOpenFOAMReader opens a
+case by.
 """
 import os
 import resource
