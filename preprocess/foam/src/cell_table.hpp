@@ -18,7 +18,6 @@ namespace cfdtiles::foam {
 class CellTable {
  public:
   CellTable(int64_t cells, size_t row_doubles, uint64_t memory_cap, const std::filesystem::path& temp_dir);
-  ~CellTable();
   CellTable(const CellTable&) = delete;
   CellTable& operator=(const CellTable&) = delete;
 
@@ -28,7 +27,7 @@ class CellTable {
 
   double* row(int64_t cell) { return data_ + static_cast<size_t>(cell) * row_; }
   size_t row_doubles() const { return row_; }
-  bool mapped() const { return map_ != nullptr; }
+  bool mapped() const { return static_cast<bool>(map_); }
   // Bytes of process memory the table may hold.
   uint64_t resident_bytes() const { return mapped() ? 2 * cap_blocks_ * kBlock : bytes_; }
 
@@ -58,9 +57,7 @@ class CellTable {
   HugeVector<double> memory_;
   std::unique_ptr<TempFile> file_;
   size_t filled_ = 0;  // rows appended
-  void* reserve_ = nullptr;
-  size_t reserve_bytes_ = 0;
-  void* map_ = nullptr;
+  FileMap map_;
   double* data_ = nullptr;
   std::vector<uint64_t> touched_;
   uint64_t blocks_ = 0, cap_blocks_ = 0, releases_ = 0;

@@ -72,37 +72,43 @@ PointStore::PointStore(const std::filesystem::path& points_file, uint64_t memory
   }
   list.finish();
   if (bytes == 0) return;
-  // The map starts one page past a 2 MiB boundary, so that no fault maps a PMD (a whole 2 MiB
-  // page table entry at once); a fault may still map the whole large folio around the page,
-  // which is why touch() counts 2 MiB blocks of the file.
-  constexpr size_t kPmd = size_t{2} << 20, kSmall = 4096;
-  reserve_bytes_ = bytes + kPmd + kSmall;
-  reserve_ = ::mmap(nullptr, reserve_bytes_, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
-  if (reserve_ == MAP_FAILED) {
-    reserve_ = nullptr;
-    throw FoamError("cannot reserve address space for the points spill file: " + std::string(std::strerror(errno)));
-  }
-  uintptr_t at = (reinterpret_cast<uintptr_t>(reserve_) + kPmd - 1) / kPmd * kPmd + kSmall;
-  map_ = ::mmap(reinterpret_cast<void*>(at), bytes, PROT_READ, MAP_SHARED | MAP_FIXED, spill.fd(), 0);
-  if (map_ == MAP_FAILED) {
-    map_ = nullptr;
-    throw FoamError("cannot mmap the points spill file: " + std::string(std::strerror(errno)));
-  }
-  map_bytes_ = bytes;
+  map_.map(spill.fd(), bytes, false, "points spill file", "points spill file");
   touched_.assign((bytes / kBlock + 64) / 64, 0);
   page_cap_ = std::max<uint64_t>(memory_budget / 8 / kBlock, 8);
-  data_ = static_cast<const glm::dvec3*>(map_);
+  data_ = static_cast<const glm::dvec3*>(map_.data());
 }
 
 void PointStore::release_pages() {
   if (!map_) return;
-  ::madvise(map_, map_bytes_, MADV_DONTNEED);
+  map_.drop_pages();
   ++releases_;
   std::fill(touched_.begin(), touched_.end(), 0);
   pages_ = 0;
 }
 
-PointStore::~PointStore() {
+void FileMap::map(int fd, size_t bytes, bool writable, const std::string& what, const std::string& file) {
+  constexpr size_t kPmd = size_t{2} << 20, kSmall = 4096;
+  reserve_bytes_ = bytes + kPmd + kSmall;
+  reserve_ = ::mmap(nullptr, reserve_bytes_, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (reserve_ == MAP_FAILED) {
+    reserve_ = nullptr;
+    throw FoamError("cannot reserve address space for the " + what + ": " + std::string(std::strerror(errno)));
+  }
+  uintptr_t at = (reinterpret_cast<uintptr_t>(reserve_) + kPmd - 1) / kPmd * kPmd + kSmall;
+  map_ = ::mmap(reinterpret_cast<void*>(at), bytes, writable ? PROT_READ | PROT_WRITE : PROT_READ, MAP_SHARED | MAP_FIXED,
+                fd, 0);
+  if (map_ == MAP_FAILED) {
+    map_ = nullptr;
+    throw FoamError("cannot mmap the " + file + ": " + std::string(std::strerror(errno)));
+  }
+  bytes_ = bytes;
+}
+
+void FileMap::drop_pages() const {
+  if (map_) ::madvise(map_, bytes_, MADV_DONTNEED);
+}
+
+FileMap::~FileMap() {
   if (reserve_) ::munmap(reserve_, reserve_bytes_);  // covers map_
 }
 

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <glm/vec3.hpp>
+#include <string>
 #include <vector>
 
 #include "huge_pages.hpp"
@@ -37,15 +38,40 @@ class TempFile {
 
 std::filesystem::path temp_dir_or_default(const std::filesystem::path& dir);
 
+// A shared mapping of the first `bytes` of a file, placed one page past a 2 MiB boundary so
+// that no fault maps a PMD (a whole 2 MiB page table entry) at once; a fault may still map the
+// whole large folio around the page, which is why the users count 2 MiB blocks of the file.
+// Nothing is mapped until map(); the mapping ends with the object.
+class FileMap {
+ public:
+  FileMap() = default;
+  ~FileMap();
+  FileMap(const FileMap&) = delete;
+  FileMap& operator=(const FileMap&) = delete;
+  // Throws FoamError "cannot reserve address space for the <what>: ..." or "cannot mmap the
+  // <file>: ...".
+  void map(int fd, size_t bytes, bool writable, const std::string& what, const std::string& file);
+  void* data() const { return map_; }
+  explicit operator bool() const { return map_ != nullptr; }
+  // Drops the pages from this process: a shared file mapping keeps what was written in the
+  // page cache, so this loses nothing and a later access is a minor fault.
+  void drop_pages() const;
+
+ private:
+  void* reserve_ = nullptr;  // the address space the map lies in
+  size_t reserve_bytes_ = 0;
+  void* map_ = nullptr;
+  size_t bytes_ = 0;
+};
+
 class PointStore {
  public:
   PointStore(const std::filesystem::path& points_file, uint64_t memory_budget, const std::filesystem::path& temp_dir);
-  ~PointStore();
   PointStore(const PointStore&) = delete;
   PointStore& operator=(const PointStore&) = delete;
   const glm::dvec3* data() const { return data_; }
   size_t size() const { return n_; }
-  bool mapped() const { return map_ != nullptr; }
+  bool mapped() const { return static_cast<bool>(map_); }
   // Bytes of process memory the points may hold: all of them in memory, else twice the page
   // cap (a point may straddle two pages; only the first is counted).
   uint64_t resident_bytes() const { return mapped() ? 2 * page_cap_ * kBlock : memory_.size() * sizeof(glm::dvec3); }
@@ -75,10 +101,7 @@ class PointStore {
   uint64_t pages_ = 0;                                   // bits set in touched_ (blocks)
   uint64_t page_cap_ = 0;
   uint64_t releases_ = 0;
-  void* reserve_ = nullptr;  // address space the map lies in (see the constructor)
-  size_t reserve_bytes_ = 0;
-  void* map_ = nullptr;
-  size_t map_bytes_ = 0;
+  FileMap map_;
   const glm::dvec3* data_ = nullptr;
   size_t n_ = 0;
 };
