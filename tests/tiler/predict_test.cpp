@@ -142,7 +142,7 @@ TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
   const auto dense = tmp.path() / "dense", every = tmp.path() / "every", chosen = tmp.path() / "chosen";
   auto opts = [&](const fs::path& out, bool predict, bool all) {
     BuildOptions o = options(out, Encoding::f32, false, 1, predict, all);
-    o.max_lod = 4;
+    o.max_lod = kPredictMeasuredMaxLod + 1;
     return o;
   };
   run_build(src, nullptr, info, opts(dense, false, false));
@@ -160,7 +160,7 @@ TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
     for (uint16_t q = 0; q < 2; ++q) {
       uint64_t chain = entry(p, r.id, q, 0)->stored_size;
       EXPECT_FALSE(entry(p, r.id, q, 0)->flags & kEntryPredicted);
-      for (int lod = 1; lod <= 4; ++lod) {
+      for (int lod = 1; lod <= kPredictMeasuredMaxLod + 1; ++lod) {
         const IndexEntry* x = entry(p, r.id, q, lod);
         const uint64_t flags = entry(p, r.id, 2, lod)->stored_size;
         const bool want = lod <= kPredictMeasuredMaxLod

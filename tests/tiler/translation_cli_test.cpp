@@ -14,6 +14,7 @@
 
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
+#include "cfdtiles/tile_decode.hpp"
 #include "run_program.hpp"
 #include "test_cells.hpp"
 
@@ -39,13 +40,12 @@ fs::path make_dataset(const fs::path& root, const std::string& name, const std::
   return out;
 }
 
-std::vector<float> tile_values(const PackReader& pack, const IndexEntry& e) {
-  std::vector<uint8_t> frame;
+// The tile's values, a predicted one rebuilt from its chain (which tiles are predicted may differ
+// between the two datasets: the choice follows the frames' sizes).
+std::vector<float> tile_values(const PackReader& pack, const Manifest& m, const IndexEntry& e) {
   std::vector<float> values;
-  EXPECT_EQ(pack.read(e, frame), std::errc());
-  EXPECT_EQ(decode_tile(frame, e.raw_size, static_cast<Encoding>(e.encoding), (e.flags & kEntryShuffled) != 0, e.min,
-                        e.max, values),
-            std::errc());
+  const DecodeResult r = decode_values(pack, m, e, values);
+  EXPECT_TRUE(r.ok()) << r.check;
   return values;
 }
 
@@ -90,7 +90,7 @@ TEST(GridTranslationCli, OffsetOf1e7GivesTheSameGridAndTiles) {
   for (const IndexEntry& ea : pa->entries()) {
     const IndexEntry* eb = pb->find(ea.key());
     ASSERT_NE(eb, nullptr) << "tile " << ea.region << "/" << ea.quantity << "/" << int{ea.lod} << " missing at 1e7";
-    const auto va = tile_values(*pa, ea), vb = tile_values(*pb, *eb);
+    const auto va = tile_values(*pa, *ma, ea), vb = tile_values(*pb, *mb, *eb);
     ASSERT_EQ(vb.size(), va.size());
     for (size_t i = 0; i < va.size(); ++i) {
       if (ea.quantity == flags) {
