@@ -164,8 +164,8 @@ for (const ds of datasets) {
       }
       rows.push(row);
       const r = row;
-      console.log(`${r.dataset} ${r.camera} ${r.mode}: sse ${fmt(r.sse.psnr)} dB ${(r.sse.bytes / MB).toFixed(2)} MB, thesis ${
-          fmt(r.thesis.psnr)} dB ${(r.thesis.bytes / MB).toFixed(2)} MB, finest ${(r.finest.bytes / MB).toFixed(2)} MB`);
+      console.log(`${r.dataset} ${r.camera} ${r.mode}: sse ${fmt(r.sse.psnr)} dB ${(r.sse.bytes / MB).toFixed(3)} MB, thesis ${
+          fmt(r.thesis.psnr)} dB ${(r.thesis.bytes / MB).toFixed(3)} MB, finest ${(r.finest.bytes / MB).toFixed(3)} MB`);
     }
   }
 }
@@ -178,8 +178,8 @@ console.log('MB: tile bytes fetched (zstd frames); GPU: texture MB resident once
 console.log('| dataset | regions | camera | mode | sse PSNR dB | sse MB | thesis PSNR dB | thesis MB | finest MB | sse / finest bytes | sse / finest GPU | drawn by LoD (sse; thesis; finest) |');
 console.log('|---|---|---|---|---|---|---|---|---|---|---|---|');
 for (const r of rows) {
-  console.log(`| ${r.dataset} | ${r.regions} | ${r.camera} | ${r.mode} | ${fmt(r.sse.psnr)} | ${(r.sse.bytes / MB).toFixed(2)} | ${
-      fmt(r.thesis.psnr)} | ${(r.thesis.bytes / MB).toFixed(2)} | ${(r.finest.bytes / MB).toFixed(2)} | ${
+  console.log(`| ${r.dataset} | ${r.regions} | ${r.camera} | ${r.mode} | ${fmt(r.sse.psnr)} | ${(r.sse.bytes / MB).toFixed(3)} | ${
+      fmt(r.thesis.psnr)} | ${(r.thesis.bytes / MB).toFixed(3)} | ${(r.finest.bytes / MB).toFixed(3)} | ${
       (r.sse.bytes / r.finest.bytes).toFixed(3)} | ${(r.sse.gpu / r.finest.gpu).toFixed(3)} | ${r.sse.byLod}; ${r.thesis.byLod}; ${
       r.finest.byLod} |`);
 }
