@@ -5,7 +5,7 @@
 // RGB, infinite when identical), with the tile bytes each fetched for that view. Prints tables;
 // it is not a test.
 //   cd web && node ../bench/web/quality-bench.mjs [--quick] [--bin DIR] [--keep DIR] [--sweep 3,6]
-// Datasets: windAroundBuildings (from $CFDTILES_TESTDATA, default /work/shared/testdata; region 50,
+// Datasets: windAroundBuildings (from $CFDTILES_TESTDATA, default ../shared/testdata beside the checkout; region 50,
 // LoD 0-4), and a generated large domain: 4.8 x 7 km x 720 m at a UTM offset, region 200 m, LoD
 // 0-5 (8 M cells; --quick: 194k cells). --keep DIR writes every picture there as PNG. --sweep
 // adds `sse` pictures at those pixel errors (the trade-off of quality against bytes).
@@ -48,7 +48,7 @@ const H = 600;
 const MB = 1 << 20;
 
 function windAroundBuildings() {
-  const tarball = path.join(process.env.CFDTILES_TESTDATA || '/work/shared/testdata', 'windAroundBuildings.tar.zst');
+  const tarball = path.join(process.env.CFDTILES_TESTDATA || path.resolve(path.dirname(new URL(import.meta.url).pathname), '../../../shared/testdata'), 'windAroundBuildings.tar.zst');
   if (!fs.existsSync(tarball)) return null;
   const root = fs.mkdtempSync(path.join(os.tmpdir(), 'cfdtiles-quality-'));
   const r = spawnSync('tar', ['--zstd', '-xf', tarball, '-C', root]);

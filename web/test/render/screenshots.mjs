@@ -10,7 +10,7 @@
 //   node web/test/render/screenshots.mjs [--out docs/screenshots] [--width 960 --height 540]
 //
 // Needs the binaries (CFDTILES_BIN_DIR, else the newest in build*/bin)
-// and the testdata (CFDTILES_TESTDATA, else /work/shared/testdata). Exits 0
+// and the testdata (CFDTILES_TESTDATA, else ../shared/testdata beside the checkout). Exits 0
 // with a "skipped:" line when either is missing, non-zero on any failure.
 
 import {spawn, spawnSync} from 'node:child_process';
@@ -138,7 +138,7 @@ async function main() {
   };
   const outDir = path.resolve(arg('--out', path.join(REPO, 'docs', 'screenshots')));
   const bin = {preprocess: findBinary('cfdtiles-preprocess'), serve: findBinary('cfdtiles-serve')};
-  const tarball = path.join(process.env.CFDTILES_TESTDATA || '/work/shared/testdata', 'windAroundBuildings.tar.zst');
+  const tarball = path.join(process.env.CFDTILES_TESTDATA || path.resolve(path.dirname(new URL(import.meta.url).pathname), '../../../../shared/testdata'), 'windAroundBuildings.tar.zst');
   const missing = !bin.preprocess || !bin.serve ? 'cfdtiles-preprocess/cfdtiles-serve not built' :
       !existsSync(tarball)                      ? `${tarball} not found` :
                                                   await browserUnavailable();
