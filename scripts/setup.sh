@@ -19,9 +19,11 @@ while [ $# -gt 0 ]; do
   shift
 done
 
-# Build and run-time packages (Debian 12 names).
+# Build and run-time packages (Debian 12 names). libopenmpi-dev + openmpi-bin (mpirun): the MPI build,
+# cfdtiles-preprocess-mpi (CMake skips it where MPI is missing).
 pkgs=(build-essential cmake pkg-config git ca-certificates
-      libboost1.81-dev libcli11-dev nlohmann-json3-dev libzstd-dev libglm-dev libgtest-dev zlib1g-dev zstd)
+      libboost1.81-dev libcli11-dev nlohmann-json3-dev libzstd-dev libglm-dev libgtest-dev zlib1g-dev zstd
+      libopenmpi-dev openmpi-bin)
 # Node.js + npm fetch the web client's few npm packages (pinned by web/package-lock.json). They may
 # come from elsewhere (nodesource's nodejs conflicts with Debian's npm): add Debian's packages only
 # when the commands are missing.

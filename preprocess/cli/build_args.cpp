@@ -161,4 +161,50 @@ BuildCommand parse_build_command(const Args& a) {
   return cmd;
 }
 
+void declare_build_options(Args& a) {
+  a.positional("CASE", "the OpenFOAM case directory")
+      .positional("OUT", "the dataset directory to write")
+      .value("region-size", "M", "requested region edge in metres (> 0)")
+      .value("max-lod", "L", "finest LoD, 0..9")
+      .value("fields", "p,U",
+             "quantities to build (default: every readable volScalarField and volVectorField of the first "
+             "chosen time); every chosen time must have the fields they read. Besides fields: components U.x, "
+             "R.xy, magnitudes mag(U), and derived on the mesh: Q, vorticity, grad(p) (and their components "
+             "and magnitudes: vorticity.z, mag(grad(p)))")
+      .value("grad-scheme", "S",
+             "gradient scheme of every derived quantity instead of the case's gradSchemes: \"Gauss linear\" "
+             "or \"cellLimited Gauss linear K\"")
+      .value("weights", "W",
+             "voxel means by cell count (count, the default) or weighted by the cells' volumes (volume)")
+      .value("times", "SELECTION",
+             "all | latest (default) | T1,T2,... | FROM:TO (numbers, inclusive; \"0.5:\" and \":2\" leave an "
+             "end open); times without fields are left out of all and FROM:TO")
+      .value("time", "T", "one time directory (the same as --times T)")
+      .flag("skip-incomplete-times", "leave out a time that lacks a field (reported) instead of failing")
+      .flag("append",
+            "add the times of CASE that come after OUT's last one (default: all of them, or those of --times) "
+            "to the dataset OUT, whose settings are used; its tiles are kept as they are, and OUT is replaced "
+            "in one rename when the new dataset is complete")
+      .value("bounds", "x0,y0,z0,x1,y1,z1",
+             "study area (default: bounding box of the mesh points); cells whose centre is outside are dropped")
+      .value("memory-budget", "SIZE",
+             "peak memory of the build's own buffers (default 512M; e.g. 1GiB), whatever the number of times")
+      .value("threads", "N", "worker threads (default: hardware threads); output is identical")
+      .value("encoding", "E", "f32 (default, exact means), f16, q16, q8")
+      .flag("shuffle",
+            "byte-shuffle values before zstd (off by default: on real tiles it made packs ~20% larger, "
+            "windAroundBuildings f32/q16)")
+      .flag("no-shuffle", "the default, stated explicitly")
+      .flag("no-predict",
+            "store every voxel of every tile (format version 1's tiles); by default a tile of LoD >= 1 stores "
+            "only what its parent tile and flags do not say (lossless; about half the bytes)")
+      .value("zstd-level", "K", "1..22 (default 3)")
+      .value("halo", "0|1", "one-voxel halo copied from neighbouring regions (default 1)")
+      .value("centres", "openfoam|vertex", "cell centre definition (default openfoam)")
+      .value("temp-dir", "DIR", "scratch files (default: inside OUT.tmp-<pid>)")
+      .flag("skip-invalid", "drop cells with NaN/Inf values instead of failing")
+      .flag("force", "replace an existing dataset at OUT")
+      .flag("quiet", "no progress output");
+}
+
 }  // namespace cfdtiles::cli

@@ -21,4 +21,7 @@ struct BuildCommand {
 // no dataset (or a damaged one) at OUT.
 BuildCommand parse_build_command(const Args& a);
 
+// The options of `build` (also those of the distributed build, cfdtiles-preprocess-mpi build).
+void declare_build_options(Args& a);
+
 }  // namespace cfdtiles::cli

@@ -13,6 +13,7 @@
 
 #include "cfdtiles/tiler/append_base.hpp"
 #include "cfdtiles/tiler/bin_pass.hpp"
+#include "cfdtiles/tiler/build_steps.hpp"
 #include "cfdtiles/tiler/cancel.hpp"
 #include "cfdtiles/tiler/dataset_writer.hpp"
 #include "cfdtiles/tiler/glb_writer.hpp"
@@ -43,6 +44,8 @@ class ScratchDir {
  private:
   fs::path path_;
 };
+
+}  // namespace
 
 void check_options(const BuildOptions& o, const std::vector<QuantitySpec>& qs) {
   if (o.halo != 0 && o.halo != 1) throw std::invalid_argument("--halo must be 0 or 1, got " + std::to_string(o.halo));
@@ -98,6 +101,7 @@ nlohmann::json build_stats(const BuildResult& r, const BuildOptions& o) {
             {"grad_scheme", o.grad_scheme ? nlohmann::json(*o.grad_scheme) : nlohmann::json(nullptr)}}}};
 }
 
+namespace {
 // The dataset being extended must be what this build would make of the source.
 void check_append_base(const Manifest& base, const CellSource& cells, const BuildOptions& o) {
   auto refuse = [&](const std::string& what) {
@@ -119,6 +123,8 @@ void check_append_base(const Manifest& base, const CellSource& cells, const Buil
     refuse("the dataset was built from " + std::to_string(base.source_cells) + " cells, the case has " +
            std::to_string(cells.cell_count()) + " (--append needs the same mesh)");
 }
+
+}  // namespace
 
 void write_geometry(const GeometrySource* geometry, const Box& area, const fs::path& scratch, const fs::path& out_dir,
                     Progress& progress, Manifest& m, BuildResult& r) {
@@ -167,6 +173,7 @@ std::vector<Quantity> manifest_quantities(const std::vector<QuantitySpec>& qs, c
   return out;
 }
 
+namespace {
 // Everything a time needs besides its own cells: built once, shared by the times.
 struct Series {
   const RegionGrid* grid;

@@ -87,8 +87,9 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
   progress.begin("halo", static_cast<uint64_t>(ctx.nonempty), "regions");
   WorkLoop loop;
   loop.run(
-      ctx.plan->lod_threads, ctx.partitions->count(),
-      [&](int64_t partition) {
+      ctx.plan->lod_threads, ctx.partition_end() - ctx.first_partition,
+      [&](int64_t task) {
+        const int64_t partition = ctx.first_partition + task;
         if (partition_empty(ctx, partition)) return;
         auto acc = accumulate(ctx, partition);
         const int64_t first = ctx.partitions->first_region(partition);
@@ -121,7 +122,7 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
   std::atomic<int64_t> done{0};
   std::mutex turn_mu;
   std::condition_variable turn_cv;
-  int64_t turn = 0;  // the next partition allowed to write
+  int64_t turn = ctx.first_partition;  // the next partition allowed to write
   std::atomic<double> lod_time{0}, write_time{0};
   auto add_time = [](std::atomic<double>& a, double v) {
     double cur = a.load();
@@ -131,8 +132,9 @@ TilePassResult write_tiles(const RegionPassContext& ctx, const PartStore* store,
   progress.begin("lod+write", static_cast<uint64_t>(ctx.nonempty), "regions");
   WorkLoop loop;
   loop.run(
-      ctx.plan->lod_threads, ctx.partitions->count(),
-      [&](int64_t partition) {
+      ctx.plan->lod_threads, ctx.partition_end() - ctx.first_partition,
+      [&](int64_t task) {
+        const int64_t partition = ctx.first_partition + task;
         std::vector<EncodedRegion> encoded;
         if (!partition_empty(ctx, partition)) {
           NeighbourParts nb;

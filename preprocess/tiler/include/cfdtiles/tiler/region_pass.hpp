@@ -28,6 +28,10 @@ struct RegionPassContext {
   std::vector<int64_t> nonempty_index;  // per region id: index among non-empty regions, -1 if empty
   int64_t nonempty = 0;
   PyramidCache* cache = nullptr;  // publish_parts keeps pyramids there for write_tiles
+  // The partitions this pass builds, [first_partition, end_partition) (-1: to the last): a
+  // distributed build gives each process its own block of consecutive partitions.
+  int64_t first_partition = 0, end_partition = -1;
+  int64_t partition_end() const { return end_partition < 0 ? partitions->count() : end_partition; }
 };
 
 struct TilePassResult {

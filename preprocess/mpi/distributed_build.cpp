@@ -1,0 +1,194 @@
+#include "distributed_build.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "cfdtiles/tiler/build_steps.hpp"
+#include "cfdtiles/tiler/dataset_writer.hpp"
+#include "cfdtiles/tiler/memory_plan.hpp"
+#include "comm.hpp"
+#include "distributed_time.hpp"
+
+namespace cfdtiles::mpi {
+namespace fs = std::filesystem;
+using namespace cfdtiles::build;
+namespace {
+using clock = std::chrono::steady_clock;
+double since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
+
+nlohmann::json figures_json(const std::vector<RankFigures>& ranks) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const RankFigures& f : ranks)
+    out.push_back({{"pieces", f.pieces},
+                   {"cells_read", f.cells_read},
+                   {"regions_built", f.regions_built},
+                   {"seconds",
+                    {{"read", f.read},
+                     {"bin", f.bin},
+                     {"exchange", f.exchange},
+                     {"halo_exchange", f.halo_exchange},
+                     {"lod", f.lod},
+                     {"write", f.write},
+                     {"pack_copy", f.pack_copy},
+                     {"total", f.total}}},
+                   {"bytes",
+                    {{"exchange_sent", f.exchange_sent},
+                     {"exchange_received", f.exchange_received},
+                     {"halo_sent", f.halo_sent},
+                     {"halo_received", f.halo_received},
+                     {"pack", f.pack_bytes}}},
+                   {"peak_rss_bytes", f.peak_rss}});
+  return out;
+}
+
+}  // namespace
+
+DistributedResult run_distributed_build(const CellSource& cells, const std::vector<int64_t>& piece_cells,
+                                        const GeometrySource* geometry, const SourceInfo& info,
+                                        const BuildOptions& o) {
+  const auto start = clock::now();
+  const World w = world();
+  const auto& qs = cells.quantities();
+  collective([&] {
+    if (o.append)
+      throw std::invalid_argument("--append is not supported by the MPI build (use cfdtiles-preprocess build --append)");
+    check_options(o, qs);
+    if (info.times.size() != cells.time_count())
+      throw std::invalid_argument("the source holds " + std::to_string(cells.time_count()) + " times, named " +
+                                  std::to_string(info.times.size()));
+    if (o.weights == "volume" && !cells.weights())
+      throw std::invalid_argument("--weights volume: the source gives no cell volumes (they come with --centres openfoam)");
+  });
+  const RegionGrid grid = RegionGrid::make(o.bounds ? *o.bounds : info.point_bounds, o.region_size);
+  std::vector<int> comps;
+  for (const auto& q : qs) comps.push_back(q.components);
+  const ValueLayout layout(comps, o.weights == "volume");
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const PieceShare share = piece_share(cells.piece_count(), w.rank, w.size);
+  int64_t my_cells = 0;
+  for (size_t i = share.first; i < share.first + share.count; ++i) my_cells += piece_cells.at(i);
+  const PieceSubset mine(cells, share, my_cells);
+  // The plan (and so the partitioning every rank must share) from the largest share of pieces.
+  const size_t most_pieces = (cells.piece_count() + static_cast<size_t>(w.size) - 1) / static_cast<size_t>(w.size);
+  MemoryPlan plan;
+  collective([&] {
+    plan = plan_memory(o.memory_budget, threads, most_pieces, grid.count(), o.max_lod, layout.record_slots(), o.halo,
+                       cells.computes());
+  });
+  const Partitioning partitions{grid.count(), plan.regions_per_partition};
+
+  DistributedResult out;
+  BuildResult& r = out.build;
+  RankFigures fig;
+  fig.pieces = static_cast<int64_t>(share.count);
+  r.regions = grid.count();
+  r.read_threads = plan.read_threads;
+  r.lod_threads = plan.lod_threads;
+  r.regions_per_partition = plan.regions_per_partition;
+  r.input_bytes = info.input_bytes;
+  r.cells = cells.cell_count();
+
+  // Rank 0 owns the dataset directory (and its lock); every rank writes into it.
+  std::optional<DatasetWriter> dataset;
+  std::string temp;
+  collective([&] {
+    if (!w.root()) return;
+    dataset.emplace(o.out, o.force);
+    temp = dataset->temp_dir().string();
+  });
+  temp = broadcast(temp);
+  const fs::path scratch =
+      o.temp_dir.empty() ? fs::path(temp) / (".scratch-" + std::to_string(w.rank))
+                         : o.temp_dir / ("cfdtiles-build-" + std::to_string(::getpid()) + "-" + std::to_string(w.rank));
+  struct Remove {
+    fs::path p;
+    ~Remove() {
+      std::error_code ec;
+      fs::remove_all(p, ec);
+    }
+  } remove_scratch{scratch};
+  collective([&] { fs::create_directories(scratch); });
+  Progress progress(o.progress && w.root());
+  SharedPack pack{fs::path(temp)};
+  SeriesStats series(qs.size());
+
+  TimeSeries s{&grid, &layout, &partitions, &plan, scratch, {}, {}, 0, cells.piece_count(), share, o.max_lod,
+               std::max<uint64_t>(o.memory_budget / 4 / static_cast<uint64_t>(w.size), 1 << 16), o.memory_budget / 2,
+               static_cast<unsigned>(threads)};
+  for (const auto& q : qs) s.settings.names.push_back(q.name);
+  s.settings.encoding = o.encoding;
+  s.settings.shuffle = o.shuffle;
+  s.settings.predict = o.predict;
+  s.settings.zstd_level = o.zstd_level;
+  s.settings.halo = o.halo;
+  for (size_t t = 0; t < cells.time_count(); ++t) {
+    s.settings.time = static_cast<uint32_t>(t);
+    if (cells.time_count() > 1)
+      progress.set_prefix("time " + info.times[t] + " (" + std::to_string(t + 1) + "/" +
+                          std::to_string(cells.time_count()) + ") ");
+    build_time(mine, t, info.times[t], s, o, pack, series, progress, r, fig);
+  }
+  progress.set_prefix("");
+  r.regions_nonempty = s.nonempty;
+  r.pack_bytes = pack.finish();
+  fig.total = since(start);
+  fig.peak_rss = peak_rss_bytes();
+
+  std::vector<uint8_t> mine_bytes(sizeof fig);
+  std::memcpy(mine_bytes.data(), &fig, sizeof fig);
+  std::vector<uint64_t> sizes;
+  const std::vector<uint8_t> all = gather(mine_bytes, sizes);
+  for (size_t i = 0; i + sizeof fig <= all.size(); i += sizeof fig) {
+    RankFigures f;
+    std::memcpy(&f, all.data() + i, sizeof f);
+    out.ranks.push_back(f);
+  }
+
+  // Rank 0: geometry.glb and manifest.json (as the serial build writes them); then, once every
+  // rank is known to have succeeded, the rename into place.
+  collective([&] {
+    if (!w.root()) return;
+    r.out = dataset->out();
+    Manifest m;
+    const auto t_geo = clock::now();
+    write_geometry(geometry, grid.bounds, scratch, dataset->temp_dir(), progress, m, r);
+    r.seconds_geometry = since(t_geo);
+    m.source_path = info.path;
+    m.source_cells = r.cells;
+    m.source_decomposed = info.decomposed;
+    m.input_bytes = info.input_bytes;
+    m.grid = grid;
+    m.max_lod = o.max_lod;
+    m.halo = o.halo;
+    m.pack_bytes = r.pack_bytes;
+    m.quantities = manifest_quantities(qs, o);
+    series.fill(m);
+    m.index_entries = m.regions.size() * m.quantities.size() * (static_cast<uint64_t>(o.max_lod) + 1) * m.times.size();
+    for (int64_t id = 0; id < grid.count(); ++id)
+      if (s.nonempty_index[static_cast<size_t>(id)] < 0) m.empty_regions.push_back(id);
+    std::error_code ec;
+    const uint64_t idx_bytes = fs::file_size(dataset->temp_dir() / "tiles.idx", ec);
+    for (const GeometryFile& g : m.geometry) r.output_bytes += g.bytes;
+    r.output_bytes += r.pack_bytes + (ec ? 0 : idx_bytes);
+    r.peak_rss = peak_rss_bytes();
+    r.seconds_total = since(start);
+    m.build = build_stats(r, o);
+    m.build["ranks"] = figures_json(out.ranks);
+    dataset->write_file("manifest.json", to_json(m).dump(1) + "\n");
+  });
+  collective([&] {
+    fs::remove_all(scratch);  // before the rename: the dataset holds no scratch
+    fault_point("publish");
+  });
+  collective([&] {
+    if (w.root()) dataset->commit();
+  });
+  return out;
+}
+
+}  // namespace cfdtiles::mpi
