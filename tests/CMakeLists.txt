@@ -15,6 +15,6 @@ function(cfdtiles_add_gtest name)
 endfunction()
 
 add_subdirectory(support)
-foreach(dir shared foam synth tiler derive server accuracy faults isosurface)
+foreach(dir shared foam synth tiler mpi derive server accuracy faults isosurface)
   add_subdirectory(${dir})
 endforeach()

@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# cfdtiles-preprocess-mpi against cfdtiles-preprocess build on generated cases:
+#   - a 50k-cell case decomposed into 4: np 1, 2, 4 (oversubscribed), 1 and 2 threads per rank;
+#   - a reconstructed case (one piece, read by rank 0) on 3 ranks;
+#   - three times, no halo, 3 pieces on 2 ranks;
+# tiles.pack, tiles.idx and geometry.glb byte-identical, manifest.json equal but for "build".
+# Then failures: a rank that throws (clean error from every rank), a rank that fails inside the
+# exchange (MPI_Abort), a rank killed by SIGKILL: non-zero exit, no dataset at OUT; a rerun
+# succeeds, identical, and leaves no temporary directory.
+#   mpi_build_test.sh BIN_DIR
+set -euo pipefail
+BIN=$(cd "$1" && pwd)
+. "$(dirname "$0")/mpi_env.sh"
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+cd "$W"
+fail() { echo "FAIL: $*"; exit 1; }
+same() {  # same REFERENCE DATASET
+  for f in tiles.pack tiles.idx geometry.glb; do
+    [ -f "$1/$f" ] || continue
+    cmp -s "$1/$f" "$2/$f" || fail "$2/$f differs from the serial $1/$f"
+  done
+  /usr/bin/python3 - "$1/manifest.json" "$2/manifest.json" <<'PY' || fail "$2/manifest.json differs from the serial one"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for m in (a, b):
+    m.pop("build")
+sys.exit(0 if a == b else 1)
+PY
+  echo "ok: $2 identical to $1"
+}
+build_opts=(--region-size 20 --max-lod 3 --quiet)
+
+"$BIN/cfdtiles-synth" case4 --target-cells 50000 --decompose 4 -q >/dev/null
+"$BIN/cfdtiles-preprocess" build case4 serial "${build_opts[@]}" --threads 2 >/dev/null
+for run in "1 2" "2 1" "2 2" "4 1"; do
+  set -- $run
+  mpi_run "$1" build case4 "np$1-t$2" "${build_opts[@]}" --threads "$2" >"np$1-t$2.log" 2>&1 ||
+    { cat "np$1-t$2.log"; fail "np $1, threads $2"; }
+  same serial "np$1-t$2"
+done
+grep -q "ranks     4" np4-t1.log || fail "the summary lists no ranks"
+
+"$BIN/cfdtiles-synth" whole --target-cells 20000 -q >/dev/null
+"$BIN/cfdtiles-preprocess" build whole whole-serial "${build_opts[@]}" >/dev/null
+mpi_run 3 build whole whole-np3 "${build_opts[@]}" >/dev/null 2>&1 || fail "reconstructed case on 3 ranks"
+same whole-serial whole-np3
+
+"$BIN/cfdtiles-synth" series --target-cells 20000 --decompose 3 --times 3 -q >/dev/null
+series_opts=(--region-size 20 --max-lod 3 --times all --halo 0 --quiet)
+"$BIN/cfdtiles-preprocess" build series series-serial "${series_opts[@]}" >/dev/null
+mpi_run 2 build series series-np2 "${series_opts[@]}" >/dev/null 2>&1 || fail "series on 2 ranks"
+same series-serial series-np2
+
+# A usage error is reported once, with exit code 2.
+set +e
+mpi_run 2 build case4 bad --region-size 10 --max-lod 3 --halo 2 --quiet >bad.log 2>&1
+rc=$?
+set -e
+[ "$rc" -ne 0 ] || fail "--halo 2 was accepted"
+[ "$(grep -c -- 'option --halo' bad.log)" = 1 ] || { cat bad.log; fail "the option error is not reported once"; }
+[ ! -e bad ] || fail "a dataset was left by a refused build"
+
+no_dataset() {  # no_dataset OUT LOG: nothing at OUT; the temporary directory at most (a killed job's)
+  [ ! -e "$1" ] || fail "$1 exists after a failed build"
+  for t in "$1".tmp-*; do
+    [ -e "$t" ] || continue
+    [ -f "$t/manifest.json" ] && fail "$t holds a manifest after a failed build"
+  done
+  echo "ok: $1 not published ($(head -c 200 "$2" | tr '\n' ' '))"
+}
+for fault in 1:lod 2:exchange 3:write:kill 0:publish; do
+  set +e
+  CFDTILES_MPI_FAULT=$fault mpi_run 4 build case4 faulty "${build_opts[@]}" >fault.log 2>&1
+  rc=$?
+  set -e
+  [ "$rc" -ne 0 ] || { cat fault.log; fail "fault $fault: exit code 0"; }
+  case $fault in
+    *:kill) ;;
+    *) grep -q "fault injected at phase" fault.log || { cat fault.log; fail "fault $fault: no message"; } ;;
+  esac
+  no_dataset faulty fault.log
+done
+# A killed job's processes may still be exiting when mpirun returns; the rerun removes their
+# temporary directories once they are gone.
+for t in faulty.tmp-*; do
+  [ -e "$t" ] || continue
+  pid=${t##*.tmp-}
+  for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
+done
+mpi_run 4 build case4 faulty "${build_opts[@]}" >/dev/null 2>&1 || fail "the rerun after the faults failed"
+same serial faulty
+ls -d faulty.tmp-* 2>/dev/null && fail "temporary directories left after the rerun"
+echo "mpi_build_test: all ok"

@@ -1,0 +1,21 @@
+# Sourced by the MPI tests and the MPI bench: how mpirun runs here and in CI (root, containers,
+# more ranks than cores). Exits 77 (CTest's skip) when mpirun or the MPI build is missing.
+#   mpi_run NP ARGS...   runs cfdtiles-preprocess-mpi ARGS on NP ranks
+if ! command -v mpirun >/dev/null 2>&1; then
+  echo "SKIP: mpirun not found (Debian: openmpi-bin)"
+  exit 77
+fi
+if [ ! -x "$BIN/cfdtiles-preprocess-mpi" ]; then
+  echo "SKIP: $BIN/cfdtiles-preprocess-mpi not built (CMake found no MPI)"
+  exit 77
+fi
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_rmaps_base_oversubscribe=1
+# Shared memory and loopback only; no single-copy (CMA needs ptrace, often denied in containers).
+export OMPI_MCA_btl=self,vader OMPI_MCA_btl_vader_single_copy_mechanism=none
+export OMPI_MCA_plm_rsh_agent=
+mpi_run() {
+  local np=$1
+  shift
+  mpirun --allow-run-as-root --oversubscribe -np "$np" "$BIN/cfdtiles-preprocess-mpi" "$@"
+}
