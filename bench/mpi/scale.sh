@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The MPI build against the serial build on the same cores: a cfdtiles-synth case decomposed
+# into 4 pieces, built by `cfdtiles-preprocess build --threads 2` (the peer) and by
+# `mpirun -np 2 cfdtiles-preprocess-mpi build --threads 1`, best of RUNS each, in alternation.
+# Prints both wall times and their ratio (goal: MPI / serial <= 1.15), checks that the packs
+# are byte-identical, then the per-phase figures of np 1, 2 and 4 from the manifests' build
+# records (read, bin, exchange and its bytes, halo exchange, LoD, write, pack copy; the
+# slowest rank's seconds) for docs/scale-out.md.
+#   bench/mpi/scale.sh [BUILD_DIR] [WORK_DIR]      defaults: build /tmp/cfdtiles-bench-mpi
+# Environment: CELLS (default 1000000), RUNS (default 3), REGION (50), LOD (5), NPS ("1 2 4").
+set -euo pipefail
+build=${1:-build}
+work=${2:-/tmp/cfdtiles-bench-mpi}
+cells=${CELLS:-1000000}
+runs=${RUNS:-3}
+region=${REGION:-50}
+lod=${LOD:-5}
+nps=${NPS:-1 2 4}
+BIN=$(cd "$build/bin" && pwd)
+. "$(cd "$(dirname "$0")" && pwd)/../../tests/mpi/mpi_env.sh"
+mkdir -p "$work"
+cd "$work"
+case_dir=case-$cells
+[ -d "$case_dir" ] || "$BIN/cfdtiles-synth" "$case_dir" --target-cells "$cells" --decompose 4 --buildings 12 -q
+opts=(--region-size "$region" --max-lod "$lod" --quiet --force)
+now() { date +%s.%N; }
+best_serial=999999 best_mpi=999999
+for i in $(seq "$runs"); do
+  t0=$(now); "$BIN/cfdtiles-preprocess" build "$case_dir" serial "${opts[@]}" --threads 2 >/dev/null; t1=$(now)
+  mpi_run 2 build "$case_dir" np2 "${opts[@]}" --threads 1 >/dev/null; t2=$(now)
+  s=$(echo "$t1 - $t0" | bc -l); m=$(echo "$t2 - $t1" | bc -l)
+  best_serial=$(echo "if ($s < $best_serial) $s else $best_serial" | bc -l)
+  best_mpi=$(echo "if ($m < $best_mpi) $m else $best_mpi" | bc -l)
+  printf "run %d: serial (2 threads) %.2f s   mpirun -np 2 (1 thread each) %.2f s\n" "$i" "$s" "$m"
+done
+cmp -s serial/tiles.pack np2/tiles.pack && cmp -s serial/tiles.idx np2/tiles.idx || { echo "FAIL: packs differ"; exit 1; }
+printf "%s cells, m = %s, LoD 0-%s: serial %.2f s, np 2 %.2f s, ratio %.3f (goal <= 1.15)\n" \
+  "$(grep -m1 -o '[0-9]* cells' "$case_dir"/constant/polyMesh/owner 2>/dev/null || echo "$cells")" "$region" "$lod" \
+  "$best_serial" "$best_mpi" "$(echo "$best_mpi / $best_serial" | bc -l)"
+
+for np in $nps; do
+  t0=$(now); mpi_run "$np" build "$case_dir" "np$np" "${opts[@]}" --threads 1 >/dev/null; t1=$(now)
+  printf "np %s (1 thread each): wall %.2f s\n" "$np" "$(echo "$t1 - $t0" | bc -l)"
+  /usr/bin/python3 - "np$np/manifest.json" <<'PY'
+import json, sys
+b = json.load(open(sys.argv[1]))["build"]
+ranks = b["ranks"]
+mx = lambda k: max(r["seconds"][k] for r in ranks)
+tot = lambda k: sum(r["bytes"][k] for r in ranks)
+print("  slowest rank s: read %.2f bin %.2f exchange %.2f halo-exchange %.2f lod %.2f write %.2f pack-copy %.2f total %.2f"
+      % tuple(mx(k) for k in ("read", "bin", "exchange", "halo_exchange", "lod", "write", "pack_copy", "total")))
+print("  bytes sent, all ranks: buckets %.1f MiB, halo parts %.1f MiB; pack %.1f MiB; peak RSS per rank max %.0f MiB"
+      % (tot("exchange_sent") / 2**20, tot("halo_sent") / 2**20, tot("pack") / 2**20,
+         max(r["peak_rss_bytes"] for r in ranks) / 2**20))
+print("  per rank: " + "; ".join("%d: %d pieces, %d cells, %d regions" % (i, r["pieces"], r["cells_read"], r["regions_built"])
+                                 for i, r in enumerate(ranks)))
+PY
+done
