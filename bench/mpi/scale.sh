@@ -24,23 +24,24 @@ case_dir=case-$cells
 [ -d "$case_dir" ] || "$BIN/cfdtiles-synth" "$case_dir" --target-cells "$cells" --decompose 4 --buildings 12 -q
 opts=(--region-size "$region" --max-lod "$lod" --quiet --force)
 now() { date +%s.%N; }
+calc() { awk "BEGIN { print $1 }"; }
 best_serial=999999 best_mpi=999999
 for i in $(seq "$runs"); do
   t0=$(now); "$BIN/cfdtiles-preprocess" build "$case_dir" serial "${opts[@]}" --threads 2 >/dev/null; t1=$(now)
   mpi_run 2 build "$case_dir" np2 "${opts[@]}" --threads 1 >/dev/null; t2=$(now)
-  s=$(echo "$t1 - $t0" | bc -l); m=$(echo "$t2 - $t1" | bc -l)
-  best_serial=$(echo "if ($s < $best_serial) $s else $best_serial" | bc -l)
-  best_mpi=$(echo "if ($m < $best_mpi) $m else $best_mpi" | bc -l)
+  s=$(calc "$t1 - $t0"); m=$(calc "$t2 - $t1")
+  best_serial=$(calc "$s < $best_serial ? $s : $best_serial")
+  best_mpi=$(calc "$m < $best_mpi ? $m : $best_mpi")
   printf "run %d: serial (2 threads) %.2f s   mpirun -np 2 (1 thread each) %.2f s\n" "$i" "$s" "$m"
 done
 cmp -s serial/tiles.pack np2/tiles.pack && cmp -s serial/tiles.idx np2/tiles.idx || { echo "FAIL: packs differ"; exit 1; }
 printf "%s cells, m = %s, LoD 0-%s: serial %.2f s, np 2 %.2f s, ratio %.3f (goal <= 1.15)\n" \
   "$(grep -m1 -o '[0-9]* cells' "$case_dir"/constant/polyMesh/owner 2>/dev/null || echo "$cells")" "$region" "$lod" \
-  "$best_serial" "$best_mpi" "$(echo "$best_mpi / $best_serial" | bc -l)"
+  "$best_serial" "$best_mpi" "$(calc "$best_mpi / $best_serial")"
 
 for np in $nps; do
   t0=$(now); mpi_run "$np" build "$case_dir" "np$np" "${opts[@]}" --threads 1 >/dev/null; t1=$(now)
-  printf "np %s (1 thread each): wall %.2f s\n" "$np" "$(echo "$t1 - $t0" | bc -l)"
+  printf "np %s (1 thread each): wall %.2f s\n" "$np" "$(calc "$t1 - $t0")"
   /usr/bin/python3 - "np$np/manifest.json" <<'PY'
 import json, sys
 b = json.load(open(sys.argv[1]))["build"]

@@ -3,6 +3,7 @@
 #   - a 50k-cell case decomposed into 4: np 1, 2, 4 (oversubscribed), 1 and 2 threads per rank;
 #   - a reconstructed case (one piece, read by rank 0) on 3 ranks;
 #   - three times, no halo, 3 pieces on 2 ranks;
+#   - a collated case (processors4/ from Debian's decomposePar, when installed) on 3 ranks;
 # tiles.pack, tiles.idx and geometry.glb byte-identical, manifest.json equal but for "build".
 # Then failures: a rank that throws (clean error from every rank), a rank that fails inside the
 # exchange (MPI_Abort), a rank killed by SIGKILL: non-zero exit, no dataset at OUT; a rerun
@@ -51,6 +52,25 @@ series_opts=(--region-size 20 --max-lod 3 --times all --halo 0 --quiet)
 "$BIN/cfdtiles-preprocess" build series series-serial "${series_opts[@]}" >/dev/null
 mpi_run 2 build series series-np2 "${series_opts[@]}" >/dev/null 2>&1 || fail "series on 2 ranks"
 same series-serial series-np2
+
+# A collated case (processors4/, written by Debian's decomposePar; skipped without OpenFOAM).
+export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam} FOAM_ETC=${FOAM_ETC:-/usr/share/openfoam/etc}
+if command -v decomposePar >/dev/null 2>&1; then
+  "$BIN/cfdtiles-synth" collated --target-cells 20000 -q >/dev/null
+  cat >collated/system/decomposeParDict <<'DICT'
+FoamFile { version 2.0; format ascii; class dictionary; object decomposeParDict; }
+numberOfSubdomains 4;
+method hierarchical;
+hierarchicalCoeffs { n (2 2 1); delta 0.001; order xyz; }
+DICT
+  (cd collated && decomposePar -fileHandler collated >../decompose.log 2>&1) || { cat decompose.log; fail "decomposePar"; }
+  [ -d collated/processors4 ] || fail "decomposePar wrote no processors4/"
+  "$BIN/cfdtiles-preprocess" build collated collated-serial "${build_opts[@]}" >/dev/null
+  mpi_run 3 build collated collated-np3 "${build_opts[@]}" >/dev/null 2>&1 || fail "collated case on 3 ranks"
+  same collated-serial collated-np3
+else
+  echo "skip: no decomposePar (Debian's openfoam), collated case not tested"
+fi
 
 # A usage error is reported once, with exit code 2.
 set +e
