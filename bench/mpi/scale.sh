@@ -7,13 +7,14 @@
 # records (read, bin, exchange and its bytes, halo exchange, LoD, write, pack copy; the
 # slowest rank's seconds) for docs/scale-out.md.
 #   bench/mpi/scale.sh [BUILD_DIR] [WORK_DIR]      defaults: build /tmp/cfdtiles-bench-mpi
-# Environment: CELLS (default 1000000), RUNS (default 3), REGION (50), LOD (5), NPS ("1 2 4").
+# Environment: CELLS (default 2000000), RUNS (default 3), REGION (25), LOD (5), NPS ("1 2 4").
+# Wall times include mpirun's start (about half a second here), which a small case cannot hide.
 set -euo pipefail
 build=${1:-build}
 work=${2:-/tmp/cfdtiles-bench-mpi}
-cells=${CELLS:-1000000}
+cells=${CELLS:-2000000}
 runs=${RUNS:-3}
-region=${REGION:-50}
+region=${REGION:-25}
 lod=${LOD:-5}
 nps=${NPS:-1 2 4}
 BIN=$(cd "$build/bin" && pwd)
@@ -25,6 +26,7 @@ case_dir=case-$cells
 opts=(--region-size "$region" --max-lod "$lod" --quiet --force)
 now() { date +%s.%N; }
 calc() { awk "BEGIN { print $1 }"; }
+echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores"
 best_serial=999999 best_mpi=999999
 for i in $(seq "$runs"); do
   t0=$(now); "$BIN/cfdtiles-preprocess" build "$case_dir" serial "${opts[@]}" --threads 2 >/dev/null; t1=$(now)
@@ -36,9 +38,10 @@ for i in $(seq "$runs"); do
 done
 cmp -s serial/tiles.pack np2/tiles.pack && cmp -s serial/tiles.idx np2/tiles.idx || { echo "FAIL: packs differ"; exit 1; }
 printf "%s cells, m = %s, LoD 0-%s: serial %.2f s, np 2 %.2f s, ratio %.3f (goal <= 1.15)\n" \
-  "$(grep -m1 -o '[0-9]* cells' "$case_dir"/constant/polyMesh/owner 2>/dev/null || echo "$cells")" "$region" "$lod" \
+  "$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["source"]["cells"])' serial/manifest.json)" "$region" "$lod" \
   "$best_serial" "$best_mpi" "$(calc "$best_mpi / $best_serial")"
 
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 for np in $nps; do
   t0=$(now); mpi_run "$np" build "$case_dir" "np$np" "${opts[@]}" --threads 1 >/dev/null; t1=$(now)
   printf "np %s (1 thread each): wall %.2f s\n" "$np" "$(calc "$t1 - $t0")"

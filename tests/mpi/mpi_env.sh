@@ -14,6 +14,9 @@ export OMPI_MCA_rmaps_base_oversubscribe=1
 # Shared memory and loopback only; no single-copy (CMA needs ptrace, often denied in containers).
 export OMPI_MCA_btl=self,vader OMPI_MCA_btl_vader_single_copy_mechanism=none
 export OMPI_MCA_plm_rsh_agent=
+# A rank waiting in a collective yields its core instead of spinning on it: on a machine whose
+# cores are shared (CI, or more ranks than cores) the spinning rank would slow the working ones.
+export OMPI_MCA_mpi_yield_when_idle=${OMPI_MCA_mpi_yield_when_idle:-1}
 mpi_run() {
   local np=$1
   shift
