@@ -94,37 +94,74 @@ ExchangeStats exchange_buckets(const TimeSeries& s, const BinResult& g, const st
   return exchange_ranges(send, recv, s.round_bytes);
 }
 
-// Each rank receives the boundary parts of the non-empty regions within one region layer of its
-// block (every neighbour of a region in [a, b) has an id in [a - W, b + W)), at their places in
-// its part store.
+// The non-empty regions outside rank r's block that neighbour one inside it (their parts make
+// its halos), as runs of consecutive non-empty indices.
+std::vector<std::pair<int64_t, int64_t>> halo_runs(const TimeSeries& s, int64_t first, int64_t end) {
+  std::vector<int64_t> need;
+  const auto& g = *s.grid;
+  for (int64_t id = first; id < end; ++id) {
+    if (s.nonempty_index[static_cast<size_t>(id)] < 0) continue;
+    const auto idx = g.index(id);
+    for (int t = 0; t < kDirections; ++t) {
+      if (t == 13) continue;
+      const auto d = direction_offset(t);
+      std::array<int64_t, 3> n{};
+      bool in_grid = true;
+      for (size_t a = 0; a < 3; ++a) {
+        n[a] = idx[a] + d[a];
+        in_grid &= n[a] >= 0 && n[a] < g.dims[a];
+      }
+      if (!in_grid) continue;
+      const int64_t nid = g.id(n[0], n[1], n[2]);
+      const int64_t k = s.nonempty_index[static_cast<size_t>(nid)];
+      if ((nid < first || nid >= end) && k >= 0) need.push_back(k);
+    }
+  }
+  std::sort(need.begin(), need.end());
+  need.erase(std::unique(need.begin(), need.end()), need.end());
+  std::vector<std::pair<int64_t, int64_t>> runs;
+  for (int64_t k : need) {
+    if (!runs.empty() && runs.back().second == k)
+      ++runs.back().second;
+    else
+      runs.emplace_back(k, k + 1);
+  }
+  return runs;
+}
+
+// Each rank receives, at their places in its part store, the boundary parts of the regions
+// that neighbour its block (halo_runs), from the ranks that built them.
 ExchangeStats exchange_parts(const TimeSeries& s, const std::vector<int64_t>& owner, const fs::path& parts) {
   const World w = world();
   const auto n = static_cast<size_t>(w.size);
   const int64_t regions = s.grid->count();
-  std::vector<int64_t> before(static_cast<size_t>(regions) + 1, 0);  // non-empty regions with a lower id
-  for (int64_t id = 0; id < regions; ++id)
-    before[static_cast<size_t>(id) + 1] = before[static_cast<size_t>(id)] + (s.nonempty_index[static_cast<size_t>(id)] >= 0);
-  const int64_t layer = s.grid->dims[0] * s.grid->dims[1] + s.grid->dims[0] + 1;
   auto region_at = [&](int64_t partition) { return std::min(regions, partition * s.partitions->per_partition); };
-  auto own = [&](size_t r) { return std::pair{before[static_cast<size_t>(region_at(owner[r]))],
-                                              before[static_cast<size_t>(region_at(owner[r + 1]))]}; };
-  auto need = [&](size_t r) {
-    if (owner[r] == owner[r + 1]) return std::pair<int64_t, int64_t>{0, 0};
-    const int64_t a = std::max<int64_t>(0, region_at(owner[r]) - layer);
-    const int64_t b = std::min(regions, region_at(owner[r + 1]) + layer);
-    return std::pair{before[static_cast<size_t>(a)], before[static_cast<size_t>(b)]};
-  };
+  // Non-empty index range of rank r's block (non-empty indices ascend with the region id).
+  std::vector<int64_t> first_index(n + 1, s.nonempty);
+  for (size_t r = n; r-- > 0;) {
+    first_index[r] = first_index[r + 1];
+    for (int64_t id = region_at(owner[r]); id < region_at(owner[r + 1]); ++id)
+      if (s.nonempty_index[static_cast<size_t>(id)] >= 0) {
+        first_index[r] = s.nonempty_index[static_cast<size_t>(id)];
+        break;
+      }
+  }
   const uint64_t bytes = region_parts_bytes(s.max_lod, s.layout->slots);
-  auto range = [&](std::pair<int64_t, int64_t> x, std::pair<int64_t, int64_t> y, std::vector<FileRange>& out) {
-    const int64_t lo = std::max(x.first, y.first), hi = std::min(x.second, y.second);
-    if (lo < hi) out.push_back({parts, static_cast<uint64_t>(lo) * bytes, static_cast<uint64_t>(hi - lo) * bytes});
+  // Splits runs at the block edges: runs[r] -> the ranges each owner sends.
+  auto add = [&](const std::vector<std::pair<int64_t, int64_t>>& runs, size_t from, std::vector<FileRange>& out) {
+    for (auto [lo, hi] : runs) {
+      lo = std::max(lo, first_index[from]);
+      hi = std::min(hi, first_index[from + 1]);
+      if (lo < hi) out.push_back({parts, static_cast<uint64_t>(lo) * bytes, static_cast<uint64_t>(hi - lo) * bytes});
+    }
   };
   std::vector<std::vector<FileRange>> send(n), recv(n);
   const auto me = static_cast<size_t>(w.rank);
+  const auto mine = halo_runs(s, region_at(owner[me]), region_at(owner[me + 1]));
   for (size_t peer = 0; peer < n; ++peer) {
     if (peer == me) continue;
-    range(own(me), need(peer), send[peer]);
-    range(own(peer), need(me), recv[peer]);
+    add(halo_runs(s, region_at(owner[peer]), region_at(owner[peer + 1])), me, send[peer]);
+    add(mine, peer, recv[peer]);
   }
   return exchange_ranges(send, recv, s.round_bytes);
 }
