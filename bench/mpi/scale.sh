@@ -24,27 +24,37 @@ cd "$work"
 case_dir=case-$cells
 [ -d "$case_dir" ] || "$BIN/cfdtiles-synth" "$case_dir" --target-cells "$cells" --decompose 4 --buildings 12 -q
 opts=(--region-size "$region" --max-lod "$lod" --quiet --force)
-now() { date +%s.%N; }
 calc() { awk "BEGIN { print $1 }"; }
+# timed FILE CMD...: runs CMD; FILE gets "wall user sys" (seconds; user and sys of every process
+# it started, mpirun's ranks included).
+timed() {
+  local out=$1
+  shift
+  local TIMEFORMAT='%R %U %S'
+  { time "$@" >/dev/null 2>&1; } 2>"$out"
+}
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores"
-best_serial=999999 best_mpi=999999
+best_serial=999999 best_mpi=999999 cpu_serial=0 cpu_mpi=0
 for i in $(seq "$runs"); do
-  t0=$(now); "$BIN/cfdtiles-preprocess" build "$case_dir" serial "${opts[@]}" --threads 2 >/dev/null; t1=$(now)
-  mpi_run 2 build "$case_dir" np2 "${opts[@]}" --threads 1 >/dev/null; t2=$(now)
-  s=$(calc "$t1 - $t0"); m=$(calc "$t2 - $t1")
-  best_serial=$(calc "$s < $best_serial ? $s : $best_serial")
-  best_mpi=$(calc "$m < $best_mpi ? $m : $best_mpi")
-  printf "run %d: serial (2 threads) %.2f s   mpirun -np 2 (1 thread each) %.2f s\n" "$i" "$s" "$m"
+  timed serial.time "$BIN/cfdtiles-preprocess" build "$case_dir" serial "${opts[@]}" --threads 2
+  timed mpi.time mpi_run 2 build "$case_dir" np2 "${opts[@]}" --threads 1
+  read -r s su ss <serial.time
+  read -r m mu ms <mpi.time
+  if [ "$(calc "$s < $best_serial")" = 1 ]; then best_serial=$s cpu_serial=$(calc "$su + $ss"); fi
+  if [ "$(calc "$m < $best_mpi")" = 1 ]; then best_mpi=$m cpu_mpi=$(calc "$mu + $ms"); fi
+  printf "run %d: serial (2 threads) %.2f s (CPU %.2f s)   mpirun -np 2 (1 thread each) %.2f s (CPU %.2f s)\n" \
+    "$i" "$s" "$(calc "$su + $ss")" "$m" "$(calc "$mu + $ms")"
 done
 cmp -s serial/tiles.pack np2/tiles.pack && cmp -s serial/tiles.idx np2/tiles.idx || { echo "FAIL: packs differ"; exit 1; }
-printf "%s cells, m = %s, LoD 0-%s: serial %.2f s, np 2 %.2f s, ratio %.3f (goal <= 1.15)\n" \
+printf "%s cells, m = %s, LoD 0-%s: serial %.2f s, np 2 %.2f s, ratio %.3f (goal <= 1.15); CPU of those runs %.2f s, %.2f s, ratio %.3f\n" \
   "$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["source"]["cells"])' serial/manifest.json)" "$region" "$lod" \
-  "$best_serial" "$best_mpi" "$(calc "$best_mpi / $best_serial")"
+  "$best_serial" "$best_mpi" "$(calc "$best_mpi / $best_serial")" "$cpu_serial" "$cpu_mpi" "$(calc "$cpu_mpi / $cpu_serial")"
 
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 for np in $nps; do
-  t0=$(now); mpi_run "$np" build "$case_dir" "np$np" "${opts[@]}" --threads 1 >/dev/null; t1=$(now)
-  printf "np %s (1 thread each): wall %.2f s\n" "$np" "$(calc "$t1 - $t0")"
+  timed np.time mpi_run "$np" build "$case_dir" "np$np" "${opts[@]}" --threads 1
+  read -r w u sy <np.time
+  printf "np %s (1 thread each): wall %.2f s, CPU %.2f s\n" "$np" "$w" "$(calc "$u + $sy")"
   /usr/bin/python3 - "np$np/manifest.json" <<'PY'
 import json, sys
 b = json.load(open(sys.argv[1]))["build"]

@@ -3,6 +3,9 @@
 #include <mpi.h>
 #include <signal.h>
 
+#include <time.h>
+
+#include <algorithm>
 #include <cstdlib>
 #include <limits>
 
@@ -14,6 +17,23 @@ int count_of(uint64_t n) {
   return static_cast<int>(n);
 }
 }  // namespace
+
+// MPI_Allreduce that waits without holding a core: Open MPI's blocking collectives poll (spin),
+// and a rank that finished its share early would then take CPU from the ranks still working on
+// the same machine. Polled with sleeps of up to a millisecond (a wait ends within about 1 ms).
+void idle_allreduce(const void* in, void* out, int count, MPI_Datatype type, MPI_Op op) {
+  MPI_Request request;
+  MPI_Iallreduce(in, out, count, type, op, MPI_COMM_WORLD, &request);
+  int done = 0;
+  long nanos = 20'000;
+  for (;;) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    const timespec pause{0, nanos};
+    ::nanosleep(&pause, nullptr);
+    nanos = std::min(nanos * 2, 1'000'000L);
+  }
+}
 
 World world() {
   World w;
@@ -36,7 +56,7 @@ void collective(const std::function<void()>& step) {
     failed = true;
   }
   int mine = failed ? w.rank : w.size, first = w.size;
-  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  idle_allreduce(&mine, &first, 1, MPI_INT, MPI_MIN);
   if (first == w.size) return;
   std::vector<char> text(error.begin(), error.end());
   int len = static_cast<int>(text.size());
@@ -44,6 +64,12 @@ void collective(const std::function<void()>& step) {
   text.resize(static_cast<size_t>(len));
   MPI_Bcast(text.data(), len, MPI_CHAR, first, MPI_COMM_WORLD);
   throw CollectiveError(first, std::string(text.begin(), text.end()));
+}
+
+int64_t idle_max(int64_t v) {
+  int64_t out = v;
+  idle_allreduce(&v, &out, 1, MPI_INT64_T, MPI_MAX);
+  return out;
 }
 
 void barrier() { MPI_Barrier(MPI_COMM_WORLD); }

@@ -32,6 +32,8 @@ class CollectiveError : public std::runtime_error {
 // lowest failing rank) on all of them, once all have finished their step.
 void collective(const std::function<void()>& step);
 
+// An int64 maximum over the ranks, waiting idle (not spinning) for the slower ranks.
+int64_t idle_max(int64_t v);
 void barrier();
 int64_t sum(int64_t v);
 uint64_t sum(uint64_t v);

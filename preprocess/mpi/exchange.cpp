@@ -109,8 +109,7 @@ ExchangeStats exchange_ranges(const std::vector<std::vector<FileRange>>& send,
     stats.received += left_in[r];
     my_rounds = std::max<int64_t>(my_rounds, static_cast<int64_t>((std::max(left_out[r], left_in[r]) + cap - 1) / cap));
   }
-  int64_t rounds = my_rounds;
-  MPI_Allreduce(&my_rounds, &rounds, 1, MPI_INT64_T, MPI_MAX, MPI_COMM_WORLD);
+  const int64_t rounds = idle_max(my_rounds);
   std::vector<int> scount(n), sdispl(n), rcount(n), rdispl(n);
   std::vector<uint8_t> sbuf, rbuf;
   for (int64_t round = 0; round < rounds; ++round) {
