@@ -27,6 +27,7 @@ nlohmann::json figures_json(const std::vector<RankFigures>& ranks) {
     out.push_back({{"pieces", f.pieces},
                    {"cells_read", f.cells_read},
                    {"regions_built", f.regions_built},
+                   {"exchange_rounds", f.exchange_rounds},
                    {"seconds",
                     {{"read", f.read},
                      {"bin", f.bin},

@@ -25,6 +25,7 @@ struct RankFigures {
   double read = 0, bin = 0, exchange = 0, halo_exchange = 0, lod = 0, write = 0, pack_copy = 0, total = 0;
   uint64_t exchange_sent = 0, exchange_received = 0, halo_sent = 0, halo_received = 0, pack_bytes = 0;
   int64_t pieces = 0, cells_read = 0, regions_built = 0;
+  int64_t exchange_rounds = 0;  // of the bucket exchange, the most of any time
   uint64_t peak_rss = 0;
 };
 

@@ -237,6 +237,7 @@ void build_time(const CellSource& mine, size_t t, const std::string& name, TimeS
   fig.exchange += moved.seconds;
   fig.exchange_sent += moved.sent;
   fig.exchange_received += moved.received;
+  fig.exchange_rounds = std::max<int64_t>(fig.exchange_rounds, moved.rounds);
 
   // 3. pyramids and halo parts of this rank's regions, then its neighbours' parts.
   RegionPassContext ctx{s.grid, s.layout, s.partitions, s.plan, &g, owned, o.max_lod, s.nonempty_index, 0, nullptr,

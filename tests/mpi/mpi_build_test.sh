@@ -4,6 +4,7 @@
 #   - a reconstructed case (one piece, read by rank 0) on 3 ranks;
 #   - three times, no halo, 3 pieces on 2 ranks;
 #   - a collated case (processors4/ from Debian's decomposePar, when installed) on 3 ranks;
+#   - --memory-budget 16M, so that the bucket exchange takes several rounds;
 # tiles.pack, tiles.idx and geometry.glb byte-identical, manifest.json equal but for "build".
 # Then failures: a rank that throws (clean error from every rank), a rank that fails inside the
 # exchange (MPI_Abort), a rank killed by SIGKILL: non-zero exit, no dataset at OUT; a rerun
@@ -71,6 +72,17 @@ DICT
 else
   echo "skip: no decomposePar (Debian's openfoam), collated case not tested"
 fi
+
+# The bucket exchange in several rounds: --memory-budget 16M gives rounds of 2 MiB per peer.
+"$BIN/cfdtiles-synth" rounds --target-cells 200000 --decompose 2 -q >/dev/null
+"$BIN/cfdtiles-preprocess" build rounds rounds-serial --region-size 20 --max-lod 3 --memory-budget 16M --quiet >/dev/null
+mpi_run 2 build rounds rounds-np2 --region-size 20 --max-lod 3 --memory-budget 16M --quiet >/dev/null 2>&1 ||
+  fail "16M budget on 2 ranks"
+same rounds-serial rounds-np2
+rounds=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["build"]["ranks"][0]["exchange_rounds"])' \
+  rounds-np2/manifest.json)
+[ "$rounds" -gt 1 ] || fail "the 16M build exchanged in $rounds round(s), expected several"
+echo "ok: exchange in $rounds rounds"
 
 # A usage error is reported once, with exit code 2.
 set +e
