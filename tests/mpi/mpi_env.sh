@@ -17,8 +17,10 @@ export OMPI_MCA_plm_rsh_agent=
 # A rank waiting in a collective yields its core instead of spinning on it: on a machine whose
 # cores are shared (CI, or more ranks than cores) the spinning rank would slow the working ones.
 export OMPI_MCA_mpi_yield_when_idle=${OMPI_MCA_mpi_yield_when_idle:-1}
-# Under the ASan build: Open MPI's own allocations left at exit are not the build's leaks.
-export LSAN_OPTIONS="suppressions=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+# Under the ASan build: Open MPI's own allocations left at exit are not the build's leaks. Its
+# components stay loaded (no dlclose) and stacks are unwound fully, so they are named and suppressed.
+export OMPI_MCA_mca_base_component_disable_dlclose=1 PMIX_MCA_mca_base_component_disable_dlclose=1
+export LSAN_OPTIONS="suppressions=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/lsan.supp:fast_unwind_on_malloc=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 mpi_run() {
   local np=$1
   shift
