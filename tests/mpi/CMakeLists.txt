@@ -5,6 +5,6 @@ if(TARGET cfdtiles-preprocess-mpi)
   add_test(NAME mpi_build_wind COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_wind_test.sh ${CMAKE_BINARY_DIR}/bin
                                        ${CFDTILES_TESTDATA})
   # The ASan build (scripts/test.sh) runs the test several times slower: full stack unwinding
-# (mpi_env.sh) for the leak suppressions.
-set_tests_properties(mpi_build mpi_build_wind PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # (mpi_env.sh) for the leak suppressions.
+  set_tests_properties(mpi_build mpi_build_wind PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
