@@ -7,7 +7,6 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <fstream>
 
 #include "cfdtiles/tiler/build_pipeline.hpp"
@@ -133,8 +132,8 @@ TEST(PredictedTiles, DecodeToTheTilesOfEveryVoxelForEveryEncodingShuffleAndHalo)
 }
 
 // By default a tile is predicted where that pays for a client holding nothing of the region
-// (tile_predict.hpp): by the frames' sizes, finer than kPredictMeasuredMaxLod against the finest
-// measured dense frame and only with enough inferred voxels. The chosen mix decodes to the tiles of every voxel.
+// (tile_predict.hpp): up to kPredictMeasuredMaxLod by the frames' sizes, finer by the share of
+// inferred voxels. The chosen mix decodes to the tiles of every voxel.
 TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
   testing::TempDir tmp;
   const Case c = mixed(glm::dvec3(0));
@@ -164,11 +163,10 @@ TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
       for (int lod = 1; lod <= kPredictMeasuredMaxLod + 1; ++lod) {
         const IndexEntry* x = entry(p, r.id, q, lod);
         const uint64_t flags = entry(p, r.id, 2, lod)->stored_size;
-        // Finer than the measured LoDs the finest measured dense frame stands in for the tile's.
-        const int compared = std::min(lod, kPredictMeasuredMaxLod);
-        const bool want = (lod <= kPredictMeasuredMaxLod || enough_inferred(lod, r.tiles[2].inferred[static_cast<size_t>(lod)])) &&
-                          prediction_pays(entry(e, r.id, q, lod)->stored_size, flags, chain,
-                                          entry(d, r.id, q, compared)->stored_size);
+        const bool want = lod <= kPredictMeasuredMaxLod
+                              ? prediction_pays(entry(e, r.id, q, lod)->stored_size, flags, chain,
+                                                entry(d, r.id, q, lod)->stored_size)
+                              : enough_inferred(lod, r.tiles[2].inferred[static_cast<size_t>(lod)]);
         const bool got = (x->flags & kEntryPredicted) != 0;
         EXPECT_EQ(got, want) << "region " << r.id << " quantity " << q << " lod " << lod;
         (got ? predicted : stored_dense) += 1;

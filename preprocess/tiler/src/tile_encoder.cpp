@@ -34,7 +34,6 @@ EncodedRegion encode_region(int64_t region, const RegionGrid& grid, const Region
     RegionTiles& rt = out.entry.tiles[q];
     std::vector<uint8_t> parent;  // the previous LoD's dense elements
     uint64_t chain = 0;           // the bytes of the previous LoD's frame and those it is decoded with
-    uint64_t measured_dense = 0;  // the dense frame's bytes at the finest LoD <= kPredictMeasuredMaxLod
     for (int lod = 0; lod <= max_lod; ++lod) {
       const LodLevel& lv = pyr.levels[static_cast<size_t>(lod)];
       assemble_values(pyr, layout, nb, lod, q, settings.halo, values);
@@ -45,9 +44,8 @@ EncodedRegion encode_region(int64_t region, const RegionGrid& grid, const Region
           return compress_elements(el.bytes, elem, settings.shuffle, settings.zstd_level, el.min, el.max);
         };
         const uint64_t flag_bytes = flag_tiles[static_cast<size_t>(lod)].bytes.size();
-        const bool measured = lod <= kPredictMeasuredMaxLod;
-        if (settings.predict && lod > 0 &&
-            (measured || settings.predict_every || enough_inferred(lod, lv.inferred))) {
+        const bool measured = lod <= kPredictMeasuredMaxLod && !settings.predict_every;
+        if (settings.predict && lod > 0 && (measured || settings.predict_every || enough_inferred(lod, lv.inferred))) {
           PredictLayout t;
           t.n = lv.n;
           t.halo = settings.halo;
@@ -57,18 +55,12 @@ EncodedRegion encode_region(int64_t region, const RegionGrid& grid, const Region
           std::vector<uint8_t> stream = predict_elements(el.bytes, flags[static_cast<size_t>(lod)], parent, t);
           tile = compress_elements(std::move(stream), elem, settings.shuffle, settings.zstd_level, el.min, el.max);
           tile.predicted = true;
-          if (!settings.predict_every) {
-            if (measured) {
-              EncodedTile d = dense();
-              measured_dense = d.bytes.size();
-              if (!prediction_pays(tile.bytes.size(), flag_bytes, chain, measured_dense)) tile = std::move(d);
-            } else if (!prediction_pays(tile.bytes.size(), flag_bytes, chain, measured_dense)) {
-              tile = dense();
-            }
+          if (measured) {
+            EncodedTile d = dense();
+            if (!prediction_pays(tile.bytes.size(), flag_bytes, chain, d.bytes.size())) tile = std::move(d);
           }
         } else {
           tile = dense();
-          if (measured) measured_dense = tile.bytes.size();
         }
         chain = tile.bytes.size() + (tile.predicted ? flag_bytes + chain : 0);
         parent = std::move(el.bytes);

@@ -42,23 +42,22 @@ bool skips_inferred(Encoding e);
 
 // The writer's choice. A client that holds nothing of a region fetches, for a predicted tile,
 // its flags tile and its parent with the parent's own chain as well: prediction pays where the
-// stream with those is smaller than the dense frame (prediction_pays; `chain`: the bytes the
-// parent costs with its chain, `flags`: the flags tile's). Up to kPredictMeasuredMaxLod the
-// dense frame is compressed too and compared. A finer tile's dense frame (most of a build's
-// compression time) is not: where at least kPredictMinInferred of the region's voxels at that LoD
-// are inferred, the stream is compared with the dense frame of the finest measured LoD instead,
-// which a finer tile's is almost never smaller than (docs/performance.md, "Storage and the LoD
-// pass"); with fewer inferred voxels the tile stays dense.
+// stream with those is smaller than the dense tile. Up to kPredictMeasuredMaxLod both frames are
+// small enough to compress and compare (`chain`: the bytes the parent costs with its chain,
+// `flags`: the flags tile's); finer tiles, whose dense frames are most of a build's compression
+// time, are predicted where at least kPredictMinInferred of the region's voxels at that LoD are
+// inferred (docs/performance.md, "Storage and the LoD pass").
 inline constexpr int kPredictMeasuredMaxLod = 4;
 inline constexpr double kPredictMinInferred = 0.35;
-constexpr bool prediction_pays(uint64_t predicted, uint64_t flags, uint64_t chain, uint64_t dense) {
-  return predicted + flags + chain < dense;
-}
 // Whether a tile of LoD > kPredictMeasuredMaxLod with `inferred` of its (2^lod)^3 voxels inferred
-// is worth a predicted stream at all.
+// is predicted.
 constexpr bool enough_inferred(int lod, int64_t inferred) {
   const double voxels = static_cast<double>(int64_t{1} << (3 * lod));
   return static_cast<double>(inferred) >= kPredictMinInferred * voxels;
+}
+// Whether a tile of LoD <= kPredictMeasuredMaxLod is predicted, from the frames' sizes.
+constexpr bool prediction_pays(uint64_t predicted, uint64_t flags, uint64_t chain, uint64_t dense) {
+  return predicted + flags + chain < dense;
 }
 
 // Encoder (trusted input): the dense elements of a tile -> its stream. Throws std::logic_error
