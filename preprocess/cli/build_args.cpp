@@ -197,7 +197,8 @@ void declare_build_options(Args& a) {
       .flag("no-shuffle", "the default, stated explicitly")
       .flag("no-predict",
             "store every voxel of every tile (format version 1's tiles); by default a tile of LoD >= 1 stores "
-            "only what its parent tile and flags do not say (lossless; about half the bytes)")
+            "only what its parent tile and flags do not say, where that costs a client fewer bytes than the "
+            "dense tile (lossless; about a third of the bytes on large graded cases)")
       .value("zstd-level", "K", "1..22 (default 3)")
       .value("halo", "0|1", "one-voxel halo copied from neighbouring regions (default 1)")
       .value("centres", "openfoam|vertex", "cell centre definition (default openfoam)")
