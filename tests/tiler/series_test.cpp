@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -263,16 +264,17 @@ TEST(Series, PeakMemoryDoesNotGrowWithTheNumberOfTimes) {
   GTEST_SKIP() << "peak RSS is not meaningful under AddressSanitizer (the Release suite checks it)";
 #endif
   testing::TempDir tmp;
-  const long three = peak_rss_of(tmp.path() / "three", 3);
-  const long twelve = peak_rss_of(tmp.path() / "twelve", 12);
-  RecordProperty("peak_rss_mib_3_times", std::to_string(three >> 20));
-  RecordProperty("peak_rss_mib_12_times", std::to_string(twelve >> 20));
-  EXPECT_LE(twelve, 64L << 20) << "peak RSS " << (twelve >> 20) << " MiB";
+  const long few = peak_rss_of(tmp.path() / "few", 3);
+  const long many = peak_rss_of(tmp.path() / "many", 24);
+  RecordProperty("peak_rss_mib_3_times", std::to_string(few >> 20));
+  RecordProperty("peak_rss_mib_24_times", std::to_string(many >> 20));
+  EXPECT_LE(many, 64L << 20) << "peak RSS " << (many >> 20) << " MiB";
   // From the second time on the allocator holds the heap the earlier times freed, a steady
-  // amount: 12 times are no higher than 3 but for noise (a leak of 1 MiB per time fails).
-  EXPECT_LE(twelve, three + three / 5) << "3 times: " << (three >> 20) << " MiB, 12 times: " << (twelve >> 20)
-                                       << " MiB";
-  EXPECT_EQ(manifest_of(tmp.path() / "twelve").times.size(), 12u);
+  // amount, which moves by up to about 9 MiB from run to run with the threads' timing: 24 times
+  // are no higher than 3 but for that (a leak of 1 MiB per time, +21 MiB, fails).
+  EXPECT_LE(many, few + std::max(few / 5, 10L << 20))
+      << "3 times: " << (few >> 20) << " MiB, 24 times: " << (many >> 20) << " MiB";
+  EXPECT_EQ(manifest_of(tmp.path() / "many").times.size(), 24u);
 }
 
 }  // namespace
