@@ -159,26 +159,8 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
     const auto t_geo = clock::now();
     write_geometry(geometry, grid.bounds, scratch, dataset->temp_dir(), progress, m, r);
     r.seconds_geometry = since(t_geo);
-    m.source_path = info.path;
-    m.source_cells = r.cells;
-    m.source_decomposed = info.decomposed;
     m.input_bytes = info.input_bytes;
-    m.grid = grid;
-    m.max_lod = o.max_lod;
-    m.halo = o.halo;
-    m.pack_bytes = r.pack_bytes;
-    m.quantities = manifest_quantities(qs, o);
-    series.fill(m);
-    m.index_entries = m.regions.size() * m.quantities.size() * (static_cast<uint64_t>(o.max_lod) + 1) * m.times.size();
-    for (int64_t id = 0; id < grid.count(); ++id)
-      if (s.nonempty_index[static_cast<size_t>(id)] < 0) m.empty_regions.push_back(id);
-    std::error_code ec;
-    const uint64_t idx_bytes = fs::file_size(dataset->temp_dir() / "tiles.idx", ec);
-    for (const GeometryFile& g : m.geometry) r.output_bytes += g.bytes;
-    r.output_bytes += r.pack_bytes + (ec ? 0 : idx_bytes);
-    r.peak_rss = peak_rss_bytes();
-    r.seconds_total = since(start);
-    m.build = build_stats(r, o);
+    finish_manifest(m, r, o, info, grid, qs, series, s.nonempty_index, dataset->temp_dir(), start);
     m.build["ranks"] = figures_json(out.ranks);
     dataset->write_file("manifest.json", to_json(m).dump(1) + "\n");
   });

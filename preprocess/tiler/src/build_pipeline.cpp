@@ -173,6 +173,32 @@ std::vector<Quantity> manifest_quantities(const std::vector<QuantitySpec>& qs, c
   return out;
 }
 
+
+void finish_manifest(Manifest& m, BuildResult& r, const BuildOptions& o, const SourceInfo& info, const RegionGrid& grid,
+                     const std::vector<QuantitySpec>& qs, const SeriesStats& series,
+                     const std::vector<int64_t>& nonempty_index, const fs::path& temp_dir, clock::time_point start) {
+  m.source_path = info.path;
+  m.source_cells = r.cells;
+  m.source_decomposed = info.decomposed;
+  m.grid = grid;
+  m.max_lod = o.max_lod;
+  m.halo = o.halo;
+  m.pack_bytes = r.pack_bytes;
+  m.quantities = manifest_quantities(qs, o);
+  series.fill(m);
+  m.index_entries = m.regions.size() * m.quantities.size() * (static_cast<uint64_t>(o.max_lod) + 1) * m.times.size();
+  for (int64_t id = 0; id < grid.count(); ++id)
+    if (nonempty_index[static_cast<size_t>(id)] < 0) m.empty_regions.push_back(id);
+
+  std::error_code ec;
+  const uint64_t idx_bytes = fs::file_size(temp_dir / "tiles.idx", ec);
+  for (const GeometryFile& g : m.geometry) r.output_bytes += g.bytes;
+  r.output_bytes += r.pack_bytes + (ec ? 0 : idx_bytes);
+  r.peak_rss = peak_rss_bytes();
+  r.seconds_total = since(start);
+  m.build = build_stats(r, o);
+}
+
 namespace {
 // Everything a time needs besides its own cells: built once, shared by the times.
 struct Series {
@@ -362,30 +388,11 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   scratch.remove();
   throw_if_cancelled();
 
-  m.source_path = info.path;
-  m.source_cells = r.cells;
-  m.source_decomposed = info.decomposed;
   // An extended dataset's input is its own plus the new times' fields (the mesh is the same).
   m.input_bytes = base ? base->input_bytes + (info.input_bytes - std::min(info.input_bytes, info.mesh_bytes))
                        : info.input_bytes;
   r.input_bytes = m.input_bytes;  // the reduction is the whole dataset's
-  m.grid = grid;
-  m.max_lod = o.max_lod;
-  m.halo = o.halo;
-  m.pack_bytes = r.pack_bytes;
-  m.quantities = manifest_quantities(qs, o);
-  series.fill(m);
-  m.index_entries = m.regions.size() * m.quantities.size() * (static_cast<uint64_t>(o.max_lod) + 1) * m.times.size();
-  for (int64_t id = 0; id < grid.count(); ++id)
-    if (s.nonempty_index[static_cast<size_t>(id)] < 0) m.empty_regions.push_back(id);
-
-  std::error_code ec;
-  const uint64_t idx_bytes = fs::file_size(dataset.temp_dir() / "tiles.idx", ec);
-  for (const GeometryFile& g : m.geometry) r.output_bytes += g.bytes;
-  r.output_bytes += r.pack_bytes + (ec ? 0 : idx_bytes);
-  r.peak_rss = peak_rss_bytes();
-  r.seconds_total = since(start);
-  m.build = build_stats(r, o);
+  finish_manifest(m, r, o, info, grid, qs, series, s.nonempty_index, dataset.temp_dir(), start);
   dataset.write_file("manifest.json", to_json(m).dump(1) + "\n");
   dataset.commit();
   return r;
