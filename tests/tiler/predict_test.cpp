@@ -132,8 +132,8 @@ TEST(PredictedTiles, DecodeToTheTilesOfEveryVoxelForEveryEncodingShuffleAndHalo)
 }
 
 // By default a tile is predicted where that pays for a client holding nothing of the region
-// (tile_predict.hpp): up to kPredictMeasuredMaxLod by the frames' sizes, finer by the share of
-// inferred voxels. The chosen mix decodes to the tiles of every voxel.
+// (tile_predict.hpp): up to kPredictMeasuredMaxLod and in sparse finer tiles by the frames'
+// sizes, in the other finer tiles by the share of inferred voxels. The chosen mix decodes to the tiles of every voxel.
 TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
   testing::TempDir tmp;
   const Case c = mixed(glm::dvec3(0));
@@ -156,6 +156,7 @@ TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
     return x;
   };
   size_t predicted = 0, stored_dense = 0, measured_predicted = 0, measured_dense = 0;
+  size_t sparse_compared = 0, share_chosen = 0;
   for (const Region& r : p.manifest->regions)
     for (uint16_t q = 0; q < 2; ++q) {
       uint64_t chain = entry(p, r.id, q, 0)->stored_size;
@@ -163,14 +164,17 @@ TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
       for (int lod = 1; lod <= kPredictMeasuredMaxLod + 1; ++lod) {
         const IndexEntry* x = entry(p, r.id, q, lod);
         const uint64_t flags = entry(p, r.id, 2, lod)->stored_size;
-        const bool want = lod <= kPredictMeasuredMaxLod
+        const int64_t inferred = r.tiles[2].inferred[static_cast<size_t>(lod)];
+        const bool compared = compare_frames(lod, inferred);
+        const bool want = compared
                               ? prediction_pays(entry(e, r.id, q, lod)->stored_size, flags, chain,
                                                 entry(d, r.id, q, lod)->stored_size)
-                              : enough_inferred(lod, r.tiles[2].inferred[static_cast<size_t>(lod)]);
+                              : enough_inferred(lod, inferred);
         const bool got = (x->flags & kEntryPredicted) != 0;
         EXPECT_EQ(got, want) << "region " << r.id << " quantity " << q << " lod " << lod;
         (got ? predicted : stored_dense) += 1;
         if (lod <= kPredictMeasuredMaxLod) (got ? measured_predicted : measured_dense) += 1;
+        if (lod > kPredictMeasuredMaxLod) (compared ? sparse_compared : share_chosen) += 1;
         chain = x->stored_size + (got ? flags + chain : 0);
       }
     }
@@ -178,9 +182,15 @@ TEST(PredictedTiles, ByDefaultWhereThePredictedStreamWithItsChainIsSmaller) {
   EXPECT_GT(measured_predicted, 0u);
   EXPECT_GT(measured_dense, 0u);
   EXPECT_GT(predicted - measured_predicted, 0u);
+  // Finer than that, sparse tiles (the single-cell regions) compare frames, the others do not.
+  EXPECT_GT(sparse_compared, 0u);
+  EXPECT_GT(share_chosen, 0u);
   EXPECT_EQ(expect_same_tiles(d, p), predicted);
   EXPECT_FALSE(enough_inferred(2, 22));
   EXPECT_TRUE(enough_inferred(2, 23));
+  EXPECT_TRUE(compare_frames(kPredictMeasuredMaxLod, 0));
+  EXPECT_TRUE(compare_frames(5, 32768 - 256));
+  EXPECT_FALSE(compare_frames(5, 32768 - 257));
 }
 
 void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }

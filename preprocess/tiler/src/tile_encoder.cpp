@@ -44,7 +44,7 @@ EncodedRegion encode_region(int64_t region, const RegionGrid& grid, const Region
           return compress_elements(el.bytes, elem, settings.shuffle, settings.zstd_level, el.min, el.max);
         };
         const uint64_t flag_bytes = flag_tiles[static_cast<size_t>(lod)].bytes.size();
-        const bool measured = lod <= kPredictMeasuredMaxLod && !settings.predict_every;
+        const bool measured = compare_frames(lod, lv.inferred) && !settings.predict_every;
         if (settings.predict && lod > 0 && (measured || settings.predict_every || enough_inferred(lod, lv.inferred))) {
           PredictLayout t;
           t.n = lv.n;

@@ -44,18 +44,26 @@ bool skips_inferred(Encoding e);
 // its flags tile and its parent with the parent's own chain as well: prediction pays where the
 // stream with those is smaller than the dense tile. Up to kPredictMeasuredMaxLod both frames are
 // small enough to compress and compare (`chain`: the bytes the parent costs with its chain,
-// `flags`: the flags tile's); finer tiles, whose dense frames are most of a build's compression
-// time, are predicted where at least kPredictMinInferred of the region's voxels at that LoD are
-// inferred (docs/performance.md, "Storage and the LoD pass").
+// `flags`: the flags tile's); so are finer tiles with at most 1/kPredictSparseVoxels of their
+// voxels measured: their dense frames are runs of copies, fast to compress, and can be smaller
+// than the stream with its chain. The other finer tiles, whose dense frames would be most of a
+// build's compression time, are predicted where at least kPredictMinInferred of the region's
+// voxels at that LoD are inferred (docs/performance.md, "Storage and the LoD pass").
 inline constexpr int kPredictMeasuredMaxLod = 4;
+inline constexpr int64_t kPredictSparseVoxels = 128;
 inline constexpr double kPredictMinInferred = 0.35;
-// Whether a tile of LoD > kPredictMeasuredMaxLod with `inferred` of its (2^lod)^3 voxels inferred
-// is predicted.
+// Whether both frames of a tile of LoD `lod` with `inferred` of its (2^lod)^3 voxels inferred
+// are compressed and compared (prediction_pays), rather than chosen by enough_inferred.
+constexpr bool compare_frames(int lod, int64_t inferred) {
+  const int64_t voxels = int64_t{1} << (3 * lod);
+  return lod <= kPredictMeasuredMaxLod || (voxels - inferred) * kPredictSparseVoxels <= voxels;
+}
+// Whether a tile that compare_frames leaves out is predicted.
 constexpr bool enough_inferred(int lod, int64_t inferred) {
   const double voxels = static_cast<double>(int64_t{1} << (3 * lod));
   return static_cast<double>(inferred) >= kPredictMinInferred * voxels;
 }
-// Whether a tile of LoD <= kPredictMeasuredMaxLod is predicted, from the frames' sizes.
+// Whether a tile that compare_frames takes is predicted, from the frames' sizes.
 constexpr bool prediction_pays(uint64_t predicted, uint64_t flags, uint64_t chain, uint64_t dense) {
   return predicted + flags + chain < dense;
 }
