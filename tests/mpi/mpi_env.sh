@@ -13,6 +13,9 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=1
 # Shared memory and loopback only; no single-copy (CMA needs ptrace, often denied in containers).
 export OMPI_MCA_btl=self,vader OMPI_MCA_btl_vader_single_copy_mechanism=none
+# The point-to-point layer over those (ob1): left to choose, Open MPI first tries UCX and others,
+# which costs most of a short job's start.
+export OMPI_MCA_pml=${OMPI_MCA_pml:-ob1}
 export OMPI_MCA_plm_rsh_agent=
 # A rank waiting in a collective yields its core instead of spinning on it: on a machine whose
 # cores are shared (CI, or more ranks than cores) the spinning rank would slow the working ones.
