@@ -19,6 +19,21 @@ inline void xor_into(uint8_t* dst, const uint8_t* a, const uint8_t* b, size_t by
   for (size_t k = 0; k < bytes; ++k) dst[k] = static_cast<uint8_t>(a[k] ^ b[k]);
 }
 
+// One voxel's elements equal. The common sizes are spelled out so that each compare is inlined
+// (a memcmp call per voxel cost as much as the rest of the writer's loop).
+inline bool same_bytes(const uint8_t* a, const uint8_t* b, size_t bytes) {
+  switch (bytes) {
+    case 1: return a[0] == b[0];
+    case 2: return std::memcmp(a, b, 2) == 0;
+    case 4: return std::memcmp(a, b, 4) == 0;
+    case 6: return std::memcmp(a, b, 6) == 0;
+    case 8: return std::memcmp(a, b, 8) == 0;
+    case 12: return std::memcmp(a, b, 12) == 0;
+    case 16: return std::memcmp(a, b, 16) == 0;
+    default: return std::memcmp(a, b, bytes) == 0;
+  }
+}
+
 // Calls visit(v, p, kind) for every voxel v of the tile with its parent voxel p; kind 0 =
 // stored, 1 = from the parent, 2 = clamped (visited after all others, with p = own source).
 template <class Visit>
@@ -68,9 +83,9 @@ std::vector<uint8_t> predict_elements(std::span<const uint8_t> elements, std::sp
       out.resize(at + vb);
       xor_into(out.data() + at, e, parent.data() + p * vb, vb);
     } else if (kind == 1) {
-      if (std::memcmp(e, parent.data() + p * vb, vb) != 0)
+      if (!same_bytes(e, parent.data() + p * vb, vb))
         throw std::logic_error("predict_elements: an inferred voxel differs from its parent");
-    } else if (std::memcmp(e, elements.data() + p * vb, vb) != 0) {
+    } else if (!same_bytes(e, elements.data() + p * vb, vb)) {
       throw std::logic_error("predict_elements: a clamped halo voxel differs from its source");
     }
   });

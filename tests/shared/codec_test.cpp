@@ -339,6 +339,17 @@ TEST(TilePredict, RoundTripAndRefusals) {
             "predicted stream size differs from its flags' stored voxels");
   EXPECT_EQ(refused(stream, std::span(flags).first(10), parent), "flags tile size differs from the tile's");
   EXPECT_EQ(refused(stream, flags, std::span(parent).first(8)), "parent tile size differs from the layout's");
+  // The writer (trusted input) refuses tiles whose unstored voxels do not hold what a decoder
+  // would put there: a builder bug, never stored.
+  std::vector<uint8_t> wrong = dense;
+  wrong[21 * 4 + 3] ^= 0x10;
+  EXPECT_THROW(predict_elements(wrong, flags, parent, t), std::logic_error);
+  wrong = dense;
+  wrong[4 * 4] ^= 0x01;  // voxel 4: clamped (x = 0)
+  EXPECT_THROW(predict_elements(wrong, flags, parent, t), std::logic_error);
+  wrong = dense;
+  wrong[5 * 4] ^= 0x01;  // voxel 5: stored
+  EXPECT_NO_THROW(predict_elements(wrong, flags, parent, t));
   // q16/q8 store inferred voxels too: one element more in the stream.
   t.skip_inferred = false;
   t.elem = 2;
