@@ -22,9 +22,12 @@ namespace cfdtiles::mpi {
 
 // What one rank did (rank 0 gathers every rank's for the summary and the build record).
 struct RankFigures {
-  double read = 0, bin = 0, exchange = 0, halo_exchange = 0, lod = 0, write = 0, pack_copy = 0, total = 0;
+  double derive = 0, read = 0, bin = 0, exchange = 0, halo_exchange = 0, lod = 0, write = 0, pack_copy = 0, total = 0;
   uint64_t exchange_sent = 0, exchange_received = 0, halo_sent = 0, halo_received = 0, pack_bytes = 0;
   int64_t pieces = 0, cells_read = 0, regions_built = 0;
+  // Derived quantities: the pieces whose mesh this rank passed over (its own and those across
+  // their processor patches) and their cells, over the times.
+  int64_t derive_pieces = 0, derive_cells = 0;
   int64_t exchange_rounds = 0;  // of the bucket exchange, the most of any time
   uint64_t peak_rss = 0;
 };

@@ -175,21 +175,30 @@ void build_time(const CellSource& mine, size_t t, const std::string& name, TimeS
   const auto& qs = mine.quantities();
   const size_t times = mine.time_count();
   const fs::path local = s.scratch / "local", owned = s.scratch / "owned", segment = s.scratch / "segment";
+  double derive_seconds = 0;
   collective([&] {
     fs::create_directories(local);
     fresh_dir(owned);
     fresh_dir(segment);
     const auto t_derive = clock::now();
     bool begun = false;
-    // Derived quantities need the whole mesh: every rank prepares them for its pieces' reads.
-    mine.prepare_time(t, s.derive_memory, s.derive_threads, s.scratch, [&](int64_t done, int64_t total) {
-      if (!begun) progress.begin("derive", static_cast<uint64_t>(total), "cells");
-      begun = true;
-      progress.update(static_cast<uint64_t>(done));
-    });
+    // Derived quantities: each rank prepares its own pieces, which passes over their meshes and
+    // those of the pieces across their processor patches (the halo of the gradients).
+    const PreparedWork work = mine.prepare_time(
+        t, s.derive_memory, s.derive_threads, s.scratch,
+        [&](int64_t done, int64_t total) {
+          if (!begun) progress.begin("derive", static_cast<uint64_t>(total), "cells");
+          begun = true;
+          progress.update(static_cast<uint64_t>(done));
+        },
+        std::nullopt);
     if (begun) progress.end();
-    r.seconds_derive += since(t_derive);
+    derive_seconds = since(t_derive);
+    fig.derive_pieces += work.pieces;
+    fig.derive_cells += work.cells;
   });
+  fig.derive += derive_seconds;
+  r.seconds_derive += max(derive_seconds);
 
   // 1. read + bin this rank's pieces.
   BinSettings bs{o.max_lod, o.bounds.has_value(), Placing::locate, t, name};

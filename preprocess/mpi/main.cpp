@@ -36,13 +36,14 @@ const char* kDescription =
     "  mpirun -np N cfdtiles-preprocess-mpi build CASE OUT --region-size M --max-lod L [options]";
 
 void print_ranks(const std::vector<mpi::RankFigures>& ranks) {
-  std::printf("  ranks     %zu:  rank pieces cells  read  bin  exchange(sent)  halo(sent)  lod  write  copy  total\n",
+  std::printf("  ranks     %zu:  rank pieces cells  derive(pieces)  read  bin  exchange(sent)  halo(sent)  lod  write  copy  "
+              "total\n",
               ranks.size());
   for (size_t i = 0; i < ranks.size(); ++i) {
     const mpi::RankFigures& f = ranks[i];
-    std::printf("            %4zu %5lld %s  %s  %s  %s (%s)  %s (%s)  %s  %s  %s  %s\n", i,
+    std::printf("            %4zu %5lld %s  %s (%lld)  %s  %s  %s (%s)  %s (%s)  %s  %s  %s  %s\n", i,
                 static_cast<long long>(f.pieces), human_count(static_cast<double>(f.cells_read)).c_str(),
-                human_seconds(f.read).c_str(), human_seconds(f.bin).c_str(), human_seconds(f.exchange).c_str(),
+                human_seconds(f.derive).c_str(), static_cast<long long>(f.derive_pieces), human_seconds(f.read).c_str(), human_seconds(f.bin).c_str(), human_seconds(f.exchange).c_str(),
                 human_bytes(static_cast<double>(f.exchange_sent)).c_str(), human_seconds(f.halo_exchange).c_str(),
                 human_bytes(static_cast<double>(f.halo_sent)).c_str(), human_seconds(f.lod).c_str(),
                 human_seconds(f.write).c_str(), human_seconds(f.pack_copy).c_str(), human_seconds(f.total).c_str());

@@ -1,8 +1,27 @@
 #include "rank_share.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace cfdtiles::mpi {
+
+build::PreparedWork PieceSubset::prepare_time(size_t time, uint64_t memory, unsigned threads,
+                                              const std::filesystem::path& scratch,
+                                              const std::function<void(int64_t, int64_t)>& progress,
+                                              const build::PieceSelection& pieces) const {
+  std::vector<size_t> theirs;
+  if (pieces) {
+    for (size_t i : *pieces) {
+      if (i >= share_.count)
+        throw std::out_of_range("piece " + std::to_string(i) + " of a share of " + std::to_string(share_.count));
+      theirs.push_back(share_.first + i);
+    }
+  } else {
+    for (size_t i = 0; i < share_.count; ++i) theirs.push_back(share_.first + i);
+  }
+  return source_.prepare_time(time, memory, threads, scratch, progress, theirs);
+}
 
 PieceShare piece_share(size_t pieces, int rank, int ranks) {
   const auto r = static_cast<size_t>(rank), n = static_cast<size_t>(ranks);

@@ -29,10 +29,10 @@ class PieceSubset : public build::CellSource {
   size_t time_count() const override { return source_.time_count(); }
   bool weights() const override { return source_.weights(); }
   bool computes() const override { return source_.computes(); }
-  void prepare_time(size_t time, uint64_t memory, unsigned threads, const std::filesystem::path& scratch,
-                    const std::function<void(int64_t, int64_t)>& progress) const override {
-    source_.prepare_time(time, memory, threads, scratch, progress);
-  }
+  // For the subset's pieces only (all of them for nullopt), as the source's.
+  build::PreparedWork prepare_time(size_t time, uint64_t memory, unsigned threads, const std::filesystem::path& scratch,
+                                   const std::function<void(int64_t, int64_t)>& progress,
+                                   const build::PieceSelection& pieces) const override;
   std::unique_ptr<build::PieceReader> open_piece(size_t piece, uint64_t reader_memory,
                                                  unsigned reader_threads) const override {
     return source_.open_piece(share_.first + piece, reader_memory, reader_threads);

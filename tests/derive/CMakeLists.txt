@@ -17,3 +17,7 @@ if(TARGET cfdtiles_accuracy)
   target_link_libraries(voxel_means_test PRIVATE cfdtiles_foam cfdtiles_accuracy cfdtiles_shared)
   add_dependencies(voxel_means_test cfdtiles-synth cfdtiles-preprocess)
 endif()
+# The derivation prepared for some of a decomposed case's pieces (a process of the MPI build).
+cfdtiles_add_gtest(derive_subset_test derive_subset_test.cpp openfoam_reference.cpp)
+target_link_libraries(derive_subset_test PRIVATE cfdtiles_foam)
+add_dependencies(derive_subset_test cfdtiles-synth)

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # cfdtiles-preprocess-mpi against cfdtiles-preprocess build on generated cases:
 #   - a 50k-cell case decomposed into 4: np 1, 2, 4 (oversubscribed), 1 and 2 threads per rank;
+#   - derived quantities (Q, vorticity) on 4 pieces: np 1, 2, 4, each rank preparing only its
+#     pieces and those across their processor patches;
 #   - a reconstructed case (one piece, read by rank 0) on 3 ranks;
 #   - three times, no halo, 3 pieces on 2 ranks;
 #   - a collated case (processors4/ from Debian's decomposePar, when installed) on 3 ranks;
@@ -42,6 +44,31 @@ for run in "1 2" "2 1" "2 2" "4 1"; do
   same serial "np$1-t$2"
 done
 grep -q "ranks     4" np4-t1.log || fail "the summary lists no ranks"
+
+# Derived quantities (gradients across the processor patches) on 1, 2 and 4 ranks: each rank
+# passes over the meshes of its own pieces and of those across their processor patches only
+# (4 slabs: piece i borders i - 1 and i + 1), which the build record's ranks say.
+"$BIN/cfdtiles-synth" derived --target-cells 30000 --decompose 4 -q >/dev/null
+derived_opts=(--region-size 20 --max-lod 3 --fields p,U,Q,vorticity --quiet)
+"$BIN/cfdtiles-preprocess" build derived derived-serial "${derived_opts[@]}" --threads 2 >/dev/null
+for run in "1 4" "2 3,3" "4 2,3,3,2"; do
+  set -- $run
+  mpi_run "$1" build derived "derived-np$1" "${derived_opts[@]}" --threads 1 >"derived-np$1.log" 2>&1 ||
+    { cat "derived-np$1.log"; fail "derived quantities on $1 ranks"; }
+  same derived-serial "derived-np$1"
+  /usr/bin/python3 - "derived-np$1/manifest.json" "$2" <<'PY2' || fail "derived quantities on $1 ranks: not the pieces expected"
+import json, sys
+m = json.load(open(sys.argv[1]))
+ranks, cells = m["build"]["ranks"], m["source"]["cells"]
+passed = [r["derive_pieces"] for r in ranks]
+expected = [int(n) for n in sys.argv[2].split(",")]
+print("  derive_pieces per rank %s (expected %s), derive_cells %s of %d" %
+      (passed, expected, [r["derive_cells"] for r in ranks], cells))
+ok = passed == expected and all(0 < r["derive_cells"] <= cells for r in ranks)
+ok = ok and all(r["derive_cells"] < cells for r in ranks if r["derive_pieces"] < 4)
+sys.exit(0 if ok else 1)
+PY2
+done
 
 "$BIN/cfdtiles-synth" whole --target-cells 20000 -q >/dev/null
 "$BIN/cfdtiles-preprocess" build whole whole-serial "${build_opts[@]}" >/dev/null

@@ -1,6 +1,7 @@
 // Derivation: the per-piece state (centres and volumes, the cells across processor patches) and
 // the order of the work; the arithmetic is in grad_pass.cpp.
 #include <algorithm>
+#include <stdexcept>
 #include <thread>
 
 #include "cfdtiles/foam/derive.hpp"
@@ -48,6 +49,8 @@ struct Derivation::Impl {
   struct PieceState {
     std::unique_ptr<TempFile> geometry;  // centres and volumes (cells * 4 doubles)
     bool geometry_complete = false;      // written whole (prepare(), or a first open() read to its end)
+    bool exports_ready = false;          // picks and export_centres computed (a pass over the mesh)
+    bool openable = false;               // wanted by the last prepare()
     Picks picks;
     std::vector<std::vector<glm::dvec3>> export_centres;                // [patch][face]
     std::vector<std::vector<std::vector<double>>> export_values;        // [input][patch][face * k]
@@ -61,7 +64,6 @@ struct Derivation::Impl {
   std::vector<std::pair<size_t, int>> request_input;  // [request]: (input, limiter index or -1)
   mutable std::vector<PieceState> pieces;
   std::string prepared_time;
-  bool decomposed_done = false;  // every piece's geometry and exports computed
 
   Impl(const Case& cs, std::vector<DeriveRequest> r) : c(cs), requests(std::move(r)) {
     for (const DeriveRequest& q : requests) {
@@ -140,12 +142,13 @@ struct Derivation::Impl {
               [](const Picks::Pick& a, const Picks::Pick& b) { return a.cell < b.cell; });
   }
 
-  // Centres and volumes of piece i into its geometry file; the processor patches' cell centres.
-  void geometry(size_t i, const std::function<void(int64_t)>& progress, int64_t& done) {
+  // The processor patches' cell centres of piece i; with `keep` (a piece to be opened) its
+  // centres and volumes into its geometry file too.
+  void geometry(size_t i, bool keep, const std::function<void(int64_t)>& progress, int64_t& done) {
     const Piece& piece = c.piece(i);
     PieceState& ps = pieces[i];
     read_picks(i);
-    ps.geometry = std::make_unique<TempFile>(opt.temp_dir);
+    if (keep) ps.geometry = std::make_unique<TempFile>(opt.temp_dir);
     ReadOptions ro;
     ro.memory_budget = opt.memory_budget;
     ro.threads = opt.threads;
@@ -165,17 +168,58 @@ struct Derivation::Impl {
         rows[4 * k + 2] = centres[k].z;
         rows[4 * k + 3] = vol[k];
       }
-      ps.geometry->append(rows.data(), rows.size() * sizeof(double));
+      if (keep) ps.geometry->append(rows.data(), rows.size() * sizeof(double));
       ps.picks.take(first, centres.size(),
                     [&](const Picks::Pick& p, size_t k) { ps.export_centres[p.patch][p.face] = centres[k]; });
       first += static_cast<int64_t>(centres.size());
       if (progress) progress(done + first);
     }
-    ps.geometry_complete = true;
     if (first != piece.mesh().n_cells)
       throw FoamError(piece.root().string() + ": " + std::to_string(first) + " centres for " +
                       std::to_string(piece.mesh().n_cells) + " cells");
+    ps.geometry_complete = keep;
+    ps.exports_ready = true;
     done += first;
+  }
+
+  // The wanted pieces (every piece for nullopt), ascending, each once.
+  std::vector<size_t> wanted_list(const PieceSelection& wanted) const {
+    std::vector<size_t> out;
+    if (!wanted) {
+      for (size_t i = 0; i < pieces.size(); ++i) out.push_back(i);
+      return out;
+    }
+    out = *wanted;
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    if (!out.empty() && out.back() >= pieces.size())
+      throw std::out_of_range("derived quantities: piece " + std::to_string(out.back()) + " wanted of a case of " +
+                              std::to_string(pieces.size()) + " pieces");
+    return out;
+  }
+
+  // The pieces across the processor patches of `want` (ascending): their cells are the halo.
+  std::vector<size_t> across(const std::vector<size_t>& want) const {
+    std::vector<size_t> out;
+    for (size_t i : want)
+      for (const auto& [j, patch] : pieces[i].partner)
+        if (j != SIZE_MAX) out.push_back(j);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+
+  // The pieces whose mesh prepare(want) passes over: `want` and those across, less those
+  // passed over before.
+  std::vector<size_t> passes(const std::vector<size_t>& want) const {
+    if (!c.decomposed()) return {};
+    std::vector<size_t> all = across(want), out;
+    all.insert(all.end(), want.begin(), want.end());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    for (size_t i : all)
+      if (!pieces[i].exports_ready) out.push_back(i);
+    return out;
   }
 
   // The values of every input at the processor patches' cells of piece i, at `time`.
@@ -303,32 +347,46 @@ Derivation::Derivation(const Case& c, std::vector<DeriveRequest> requests)
     : impl_(std::make_unique<Impl>(c, std::move(requests))) {}
 Derivation::~Derivation() = default;
 
-int64_t Derivation::prepare_work() const {
-  return impl_->c.decomposed() && !impl_->decomposed_done ? impl_->c.mesh_totals().n_cells : 0;
+std::vector<size_t> Derivation::prepare_pieces(const PieceSelection& wanted) const {
+  return impl_->passes(impl_->wanted_list(wanted));
 }
 
-void Derivation::prepare(const std::string& time, const DeriveOptions& opt,
-                         const std::function<void(int64_t)>& progress) {
+int64_t Derivation::prepare_work(const PieceSelection& wanted) const {
+  int64_t cells = 0;
+  for (size_t i : prepare_pieces(wanted)) cells += impl_->c.piece(i).mesh().n_cells;
+  return cells;
+}
+
+void Derivation::prepare(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress,
+                         const PieceSelection& wanted) {
   Impl& d = *impl_;
   d.opt = opt;
   if (d.opt.threads == 0) d.opt.threads = std::max(1u, std::thread::hardware_concurrency());
+  const std::vector<size_t> want = d.wanted_list(wanted);
+  for (auto& ps : d.pieces) ps.openable = false;
+  // Every piece's fields, also where this call opens none: each process of a distributed
+  // build then refuses a bad case with the same message.
   d.check_inputs(time);
   d.prepared_time = time;
-  if (!d.c.decomposed()) return;
-  if (!d.decomposed_done) {
+  if (d.c.decomposed()) {
+    std::vector<bool> keep(d.pieces.size(), false);
+    for (size_t i : want) keep[i] = true;
     int64_t done = 0;
-    for (size_t i = 0; i < d.pieces.size(); ++i) d.geometry(i, progress, done);
-    d.decomposed_done = true;
+    for (size_t i : d.passes(want)) d.geometry(i, keep[i], progress, done);
+    for (size_t i : d.across(want)) d.export_values(i, time);
   }
-  for (size_t i = 0; i < d.pieces.size(); ++i) d.export_values(i, time);
+  for (size_t i : want) d.pieces[i].openable = true;
 }
 
 std::unique_ptr<DerivedCells> Derivation::open(size_t piece, const std::string& time, const DeriveOptions& opt) const {
   Impl& d = *impl_;
   if (d.prepared_time != time) throw FoamError("derived quantities of time " + time + " opened before that time was prepared");
+  if (piece >= d.pieces.size() || !d.pieces[piece].openable)
+    throw std::logic_error("derived quantities of piece " + std::to_string(piece) + " at time " + time +
+                           " opened, but prepare() was not given that piece (its halo is not computed)");
   DeriveOptions o = opt;
   if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
-  Impl::PieceState& ps = d.pieces.at(piece);
+  Impl::PieceState& ps = d.pieces[piece];
   TempFile* keep = nullptr;
   if (!ps.geometry_complete && o.keep_geometry) {
     ps.geometry = std::make_unique<TempFile>(o.temp_dir);

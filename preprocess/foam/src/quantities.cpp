@@ -247,13 +247,19 @@ std::vector<std::pair<std::string, std::string>> Quantities::input_fields() cons
   return out;
 }
 
-int64_t Quantities::prepare_work() const { return derivation_ ? derivation_->prepare_work() : 0; }
+std::vector<size_t> Quantities::prepare_pieces(const PieceSelection& wanted) const {
+  return derivation_ ? derivation_->prepare_pieces(wanted) : std::vector<size_t>{};
+}
 
-void Quantities::prepare(const std::string& time, const DeriveOptions& opt,
-                         const std::function<void(int64_t)>& progress) {
+int64_t Quantities::prepare_work(const PieceSelection& wanted) const {
+  return derivation_ ? derivation_->prepare_work(wanted) : 0;
+}
+
+void Quantities::prepare(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress,
+                         const PieceSelection& wanted) {
   if (!derivation_) return;
   prepared_.clear();
-  derivation_->prepare(time, opt, progress);
+  derivation_->prepare(time, opt, progress, wanted);
   prepared_ = time;
 }
 

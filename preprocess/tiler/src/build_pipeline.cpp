@@ -228,7 +228,7 @@ void build_time(const CellSource& cells, size_t t, const std::string& name, Seri
       begun = true;
       progress.update(static_cast<uint64_t>(done));
       throw_if_cancelled();
-    });
+    }, std::nullopt);
     if (begun) progress.end();
     r.seconds_derive += since(t_derive);
   }

@@ -81,13 +81,15 @@ FoamCellSource::FoamCellSource(const foam::Case& c, std::vector<std::string> tim
   cells_ = case_.mesh_totals().n_cells;
 }
 
-void FoamCellSource::prepare_time(size_t time, uint64_t memory, unsigned threads, const fs::path& scratch,
-                                  const std::function<void(int64_t, int64_t)>& progress) const {
-  if (!q_.derives()) return;
+PreparedWork FoamCellSource::prepare_time(size_t time, uint64_t memory, unsigned threads, const fs::path& scratch,
+                                          const std::function<void(int64_t, int64_t)>& progress,
+                                          const PieceSelection& pieces) const {
+  if (!q_.derives()) return {};
   scratch_ = temp_dir_.empty() ? scratch : temp_dir_;
-  const int64_t total = q_.prepare_work();
-  q_.prepare(times_.at(time), derive_options(memory, threads),
-             [&](int64_t done) { progress(done, total); });
+  const PreparedWork work{static_cast<int64_t>(q_.prepare_pieces(pieces).size()), q_.prepare_work(pieces)};
+  q_.prepare(
+      times_.at(time), derive_options(memory, threads), [&](int64_t done) { progress(done, work.cells); }, pieces);
+  return work;
 }
 
 foam::DeriveOptions FoamCellSource::derive_options(uint64_t memory, unsigned threads) const {

@@ -57,6 +57,9 @@ struct DeriveOptions {
   enum class Strategy { automatic, window, table } strategy = Strategy::automatic;
 };
 
+// The pieces a build opens, by index into the case's pieces; nullopt: every piece.
+using PieceSelection = std::optional<std::vector<size_t>>;
+
 // The cells of a piece in order, with OpenFOAM's centres and volumes and each request's values.
 class DerivedCells {
  public:
@@ -76,14 +79,22 @@ class Derivation {
   Derivation(const Derivation&) = delete;
   Derivation& operator=(const Derivation&) = delete;
 
-  // What open() needs at `time` besides the piece itself: the fields checked, and for a
-  // decomposed case the cells across the processor patches (the first call computes every
-  // piece's centres, kept in temp files in opt.temp_dir; then their values at `time`).
-  // `progress`, if set, is called with the cells done of prepare_work().
-  void prepare(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress = {});
-  int64_t prepare_work() const;  // 0 when prepare() has nothing to compute
-  // The piece's cells at `time` (prepared); the gradient passes run as they are read.
-  // Thread-safe for different pieces.
+  // What open() needs at `time` besides the piece itself: the fields checked (in every piece),
+  // and for a decomposed case the cells across the processor patches of the pieces in `wanted`
+  // (nullopt: every piece). Those need the centres of the pieces across their processor
+  // patches: the first call that wants a piece passes over its mesh and the meshes of the
+  // pieces across (prepare_pieces()), keeping the wanted pieces' centres in temp files in
+  // opt.temp_dir; every call then reads those pieces' values at `time`. Only the wanted
+  // pieces can then be opened. `progress`, if set, is called with the cells done of
+  // prepare_work(wanted).
+  void prepare(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress = {},
+               const PieceSelection& wanted = std::nullopt);
+  // The pieces prepare(.., wanted) passes over (ascending; none for a reconstructed case or
+  // once an earlier call did), and their cells (0 when prepare() has nothing to compute).
+  std::vector<size_t> prepare_pieces(const PieceSelection& wanted = std::nullopt) const;
+  int64_t prepare_work(const PieceSelection& wanted = std::nullopt) const;
+  // The piece's cells at `time` (prepared, and wanted by that prepare(); std::logic_error
+  // otherwise); the gradient passes run as they are read. Thread-safe for different pieces.
   std::unique_ptr<DerivedCells> open(size_t piece, const std::string& time, const DeriveOptions& opt) const;
 
   size_t request_count() const;

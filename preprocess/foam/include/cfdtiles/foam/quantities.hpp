@@ -66,10 +66,15 @@ class Quantities {
   // The fields read, each once, with their class at the first time.
   std::vector<std::pair<std::string, std::string>> input_fields() const;
   bool derives() const { return derivation_ != nullptr; }
-  int64_t prepare_work() const;  // cells of work prepare() does (0: none)
+  // The pieces prepare(.., wanted) passes over and their cells (Derivation::prepare_pieces; none
+  // and 0 without derived quantities).
+  std::vector<size_t> prepare_pieces(const PieceSelection& wanted = std::nullopt) const;
+  int64_t prepare_work(const PieceSelection& wanted = std::nullopt) const;
 
-  // What the derived quantities of `time` need before open() (Derivation::prepare).
-  void prepare(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress = {});
+  // What the derived quantities of `time` need before open() of the pieces in `wanted`
+  // (nullopt: every piece; Derivation::prepare).
+  void prepare(const std::string& time, const DeriveOptions& opt, const std::function<void(int64_t)>& progress = {},
+               const PieceSelection& wanted = std::nullopt);
   // Values of quantity q in `piece` at `time`, cell order, `components` per cell. The derived
   // quantities of a piece share one computation (its memory and threads: `opt` of the first
   // open): open them all, then read them in step. Thread-safe for different pieces.

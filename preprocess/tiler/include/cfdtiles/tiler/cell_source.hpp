@@ -7,6 +7,7 @@
 #include <functional>
 #include <glm/vec3.hpp>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -38,6 +39,14 @@ class PieceReader {
   virtual bool next(CellChunk& chunk, size_t max_cells) = 0;
 };
 
+// Which of a source's pieces a build opens (their indices); nullopt: every piece.
+using PieceSelection = std::optional<std::vector<size_t>>;
+
+// What CellSource::prepare_time passed over: that many of the source's pieces, of that many cells.
+struct PreparedWork {
+  int64_t pieces = 0, cells = 0;
+};
+
 // A source may hold several times of the same cells (a transient result): the first time is
 // read with the centres, the others as values only, in the same cell order, so the builder
 // locates each cell once.
@@ -54,11 +63,15 @@ class CellSource {
   // a larger share of the memory budget (memory_plan.hpp).
   virtual bool computes() const { return false; }
   // Work a time needs before its cells are read (derived quantities: passes over the mesh),
-  // done here; called by the build once per time, before open_piece()/open_values() of that
-  // time. `memory` and `threads` are the build's; progress(done, total) reports it.
-  virtual void prepare_time(size_t /*time*/, uint64_t /*memory*/, unsigned /*threads*/,
-                            const std::filesystem::path& /*scratch*/,
-                            const std::function<void(int64_t, int64_t)>& /*progress*/) const {}
+  // done here for the pieces `pieces` (the only ones then opened); called by the build once per
+  // time, before open_piece()/open_values() of that time. `memory` and `threads` are the
+  // build's; progress(done, total) reports it.
+  virtual PreparedWork prepare_time(size_t /*time*/, uint64_t /*memory*/, unsigned /*threads*/,
+                                    const std::filesystem::path& /*scratch*/,
+                                    const std::function<void(int64_t, int64_t)>& /*progress*/,
+                                    const PieceSelection& /*pieces*/) const {
+    return {};
+  }
   // Centres and values of the first time. Safe to call from several threads for different
   // pieces. reader_memory: what the reader may spend on its own buffers, reader_threads: the
   // threads it may use for one piece (both from the build's memory plan; the output must not

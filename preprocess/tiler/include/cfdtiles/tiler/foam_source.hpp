@@ -17,7 +17,8 @@ namespace cfdtiles::build {
 // The quantities of `times` (numeric order): the first with the cell centres (and, with
 // `weights`, their volumes), the others values only. Derived quantities are computed while a
 // piece is read (prepare_time() does what must come first: a decomposed case's cells across the
-// processor patches); their computation gives the centres, which the first time then reads.
+// processor patches of the pieces to be read); their computation gives the centres, which the
+// first time then reads.
 class FoamCellSource : public CellSource {
  public:
   FoamCellSource(const foam::Case& c, std::vector<std::string> times, foam::Quantities& quantities,
@@ -28,8 +29,9 @@ class FoamCellSource : public CellSource {
   size_t time_count() const override { return times_.size(); }
   bool weights() const override { return weights_; }
   bool computes() const override { return q_.derives(); }
-  void prepare_time(size_t time, uint64_t memory, unsigned threads, const std::filesystem::path& scratch,
-                    const std::function<void(int64_t, int64_t)>& progress) const override;
+  PreparedWork prepare_time(size_t time, uint64_t memory, unsigned threads, const std::filesystem::path& scratch,
+                            const std::function<void(int64_t, int64_t)>& progress,
+                            const PieceSelection& pieces) const override;
   std::unique_ptr<PieceReader> open_piece(size_t piece, uint64_t reader_memory, unsigned reader_threads) const override;
   std::unique_ptr<PieceReader> open_values(size_t piece, size_t time, uint64_t reader_memory,
                                            unsigned reader_threads) const override;
