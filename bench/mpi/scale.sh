@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # The MPI build against the serial build on the same cores: a cfdtiles-synth case decomposed
-# into 4 pieces, built by `cfdtiles-preprocess build --threads 2` (the peer) and by
+# into 4 pieces (PIECES), built by `cfdtiles-preprocess build --threads 2` (the peer) and by
 # `mpirun -np 2 cfdtiles-preprocess-mpi build --threads 1`, best of RUNS each, in alternation.
 # Prints both wall times and their ratio (goal: MPI / serial <= 1.15), checks that the packs
 # are byte-identical, then the per-phase figures of np 1, 2 and 4 from the manifests' build
 # records (read, bin, exchange and its bytes, halo exchange, LoD, write, pack copy; the
 # slowest rank's seconds) for docs/scale-out.md.
 #   bench/mpi/scale.sh [BUILD_DIR] [WORK_DIR]      defaults: build /tmp/cfdtiles-bench-mpi
-# Environment: CELLS (default 2000000), RUNS (default 3), REGION (25), LOD (5), NPS ("1 2 4").
+# Environment: CELLS (default 2000000), PIECES (the decomposition, 4), RUNS (default 3), REGION (25), LOD (5), NPS ("1 2 4"),
+# FIELDS (--fields; default the case's p and U; e.g. p,U,Q: then also the derive seconds, the
+# slowest rank's, and the pieces each rank passed over to prepare them).
 # Wall times include mpirun's start (about half a second here), which a small case cannot hide.
 set -euo pipefail
 build=${1:-build}
@@ -21,9 +23,12 @@ BIN=$(cd "$build/bin" && pwd)
 . "$(cd "$(dirname "$0")" && pwd)/../../tests/mpi/mpi_env.sh"
 mkdir -p "$work"
 cd "$work"
+pieces=${PIECES:-4}
 case_dir=case-$cells
-[ -d "$case_dir" ] || "$BIN/cfdtiles-synth" "$case_dir" --target-cells "$cells" --decompose 4 --buildings 12 -q
+[ "$pieces" = 4 ] || case_dir=case-$cells-p$pieces
+[ -d "$case_dir" ] || "$BIN/cfdtiles-synth" "$case_dir" --target-cells "$cells" --decompose "$pieces" --buildings 12 -q
 opts=(--region-size "$region" --max-lod "$lod" --quiet --force)
+[ -z "${FIELDS:-}" ] || opts+=(--fields "$FIELDS")
 calc() { awk "BEGIN { print $1 }"; }
 # timed FILE CMD...: runs CMD; FILE gets "wall user sys" (seconds; user and sys of every process
 # it started, mpirun's ranks included).
@@ -50,6 +55,8 @@ printf "%s cells, m = %s, LoD 0-%s: serial %.2f s, np 2 %.2f s, ratio %.3f (goal
   "$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["source"]["cells"])' serial/manifest.json)" "$region" "$lod" \
   "$best_serial" "$best_mpi" "$(calc "$best_mpi / $best_serial")" "$cpu_serial" "$cpu_mpi" "$(calc "$cpu_mpi / $cpu_serial")"
 
+derive_s() { /usr/bin/python3 -c 'import json,sys; print("%.2f" % json.load(open(sys.argv[1]))["build"]["seconds"]["derive"])' "$1"; }
+[ -z "${FIELDS:-}" ] || echo "derive (last run): serial $(derive_s serial/manifest.json) s, np 2 $(derive_s np2/manifest.json) s"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 for np in $nps; do
   timed np.time mpi_run "$np" build "$case_dir" "np$np" "${opts[@]}" --threads 1
@@ -68,5 +75,8 @@ print("  bytes sent, all ranks: buckets %.1f MiB, halo parts %.1f MiB; pack %.1f
          max(r["peak_rss_bytes"] for r in ranks) / 2**20))
 print("  per rank: " + "; ".join("%d: %d pieces, %d cells, %d regions" % (i, r["pieces"], r["cells_read"], r["regions_built"])
                                  for i, r in enumerate(ranks)))
+if b["seconds"]["derive"] > 0:
+    print("  derive: %.2f s (slowest rank); pieces passed over per rank: %s"
+          % (b["seconds"]["derive"], [r.get("derive_pieces", "?") for r in ranks]))
 PY
 done
