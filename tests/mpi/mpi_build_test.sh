@@ -4,7 +4,7 @@
 #   - derived quantities (Q, vorticity) on 4 pieces: np 1, 2, 4, each rank preparing only its
 #     pieces and those across their processor patches;
 #   - a reconstructed case (one piece, read by rank 0) on 3 ranks;
-#   - three times, no halo, 3 pieces on 2 ranks;
+#   - three times, no halo, 3 pieces on 2 ranks (p and U, then with Q);
 #   - a collated case (processors4/ from Debian's decomposePar, when installed) on 3 ranks;
 #   - --memory-budget 16M, so that the bucket exchange takes several rounds;
 # tiles.pack, tiles.idx and geometry.glb byte-identical, manifest.json equal but for "build".
@@ -80,6 +80,10 @@ series_opts=(--region-size 20 --max-lod 3 --times all --halo 0 --quiet)
 "$BIN/cfdtiles-preprocess" build series series-serial "${series_opts[@]}" >/dev/null
 mpi_run 2 build series series-np2 "${series_opts[@]}" >/dev/null 2>&1 || fail "series on 2 ranks"
 same series-serial series-np2
+# The same with Q: the halo's values are read again at each time, the centres kept from the first.
+"$BIN/cfdtiles-preprocess" build series series-q-serial "${series_opts[@]}" --fields p,U,Q >/dev/null
+mpi_run 2 build series series-q-np2 "${series_opts[@]}" --fields p,U,Q >/dev/null 2>&1 || fail "series with Q on 2 ranks"
+same series-q-serial series-q-np2
 
 # A collated case (processors4/, written by Debian's decomposePar; skipped without OpenFOAM).
 export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam} FOAM_ETC=${FOAM_ETC:-/usr/share/openfoam/etc}
