@@ -1,5 +1,6 @@
 #include "distributed_build.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -50,11 +51,46 @@ nlohmann::json figures_json(const std::vector<RankFigures>& ranks) {
   return out;
 }
 
+// Every rank's scratch directory, where each rank sees all of them on its own scratch's file
+// system (one machine, or the default scratch inside OUT on a cluster's shared file system):
+// bucket files can then be linked instead of sent. Empty where any rank does not, or when
+// links are not wanted.
+std::vector<fs::path> linked_scratch(const fs::path& mine, bool wanted) {
+  const World w = world();
+  std::string joined;
+  {
+    const std::string me = mine.string();
+    std::vector<uint64_t> sizes;
+    const std::vector<uint8_t> all = gather(std::vector<uint8_t>(me.begin(), me.end()), sizes);
+    size_t at = 0;
+    for (uint64_t n : sizes) {
+      joined.append(all.begin() + static_cast<std::ptrdiff_t>(at), all.begin() + static_cast<std::ptrdiff_t>(at + n));
+      joined.push_back('\0');
+      at += n;
+    }
+  }
+  joined = broadcast(joined);
+  std::vector<fs::path> dirs;
+  for (size_t at = 0; at < joined.size();) {
+    const size_t end = joined.find('\0', at);
+    dirs.emplace_back(joined.substr(at, end - at));
+    at = end + 1;
+  }
+  struct stat own {};
+  bool sees_all = wanted && dirs.size() == static_cast<size_t>(w.size) && ::stat(mine.c_str(), &own) == 0;
+  for (const fs::path& d : dirs) {
+    struct stat st {};
+    sees_all = sees_all && ::stat(d.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && st.st_dev == own.st_dev;
+  }
+  if (sum(static_cast<int64_t>(sees_all ? 0 : 1)) != 0) dirs.clear();
+  return dirs;
+}
+
 }  // namespace
 
 DistributedResult run_distributed_build(const CellSource& cells, const std::vector<int64_t>& piece_cells,
                                         const GeometrySource* geometry, const SourceInfo& info,
-                                        const BuildOptions& o) {
+                                        const BuildOptions& o, Exchange exchange) {
   const auto start = clock::now();
   const World w = world();
   const auto& qs = cells.quantities();
@@ -123,7 +159,8 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
 
   TimeSeries s{&grid, &layout, &partitions, &plan, scratch, {}, {}, 0, cells.piece_count(), share, o.max_lod,
                std::max<uint64_t>(o.memory_budget / 4 / static_cast<uint64_t>(w.size), 1 << 16), o.memory_budget / 2,
-               static_cast<unsigned>(threads)};
+               static_cast<unsigned>(threads), {}};
+  s.linked_scratch = linked_scratch(scratch, exchange == Exchange::links_where_shared);
   for (const auto& q : qs) s.settings.names.push_back(q.name);
   s.settings.encoding = o.encoding;
   s.settings.shuffle = o.shuffle;
@@ -165,6 +202,7 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
     m.input_bytes = info.input_bytes;
     finish_manifest(m, r, o, info, grid, qs, series, s.nonempty_index, dataset->temp_dir(), start);
     m.build["ranks"] = figures_json(out.ranks);
+    m.build["bucket_exchange"] = s.linked_scratch.empty() ? "mpi" : "links";
     dataset->write_file("manifest.json", to_json(m).dump(1) + "\n");
   });
   collective([&] {

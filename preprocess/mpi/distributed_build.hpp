@@ -32,6 +32,10 @@ struct RankFigures {
   uint64_t peak_rss = 0;
 };
 
+// How bucket files reach their partitions' ranks: as hard links where every rank sees every
+// rank's scratch on one file system (no copy), else through MPI; or always through MPI.
+enum class Exchange { links_where_shared, mpi };
+
 struct DistributedResult {
   build::BuildResult build;
   std::vector<RankFigures> ranks;  // rank 0 only
@@ -42,6 +46,7 @@ struct DistributedResult {
 // CollectiveError (comm.hpp) on every rank for a failure every rank knows of.
 DistributedResult run_distributed_build(const build::CellSource& cells, const std::vector<int64_t>& piece_cells,
                                         const build::GeometrySource* geometry, const build::SourceInfo& info,
-                                        const build::BuildOptions& options);
+                                        const build::BuildOptions& options,
+                                        Exchange exchange = Exchange::links_where_shared);
 
 }  // namespace cfdtiles::mpi

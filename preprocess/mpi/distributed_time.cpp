@@ -91,7 +91,30 @@ ExchangeStats exchange_buckets(const TimeSeries& s, const BinResult& g, const st
         if (k > 0) recv[peer].push_back({bucket_path(owned, theirs.first + i, p), 0, k * rec});
       }
   }
-  return exchange_ranges(send, recv, s.round_bytes);
+  if (s.linked_scratch.empty()) return exchange_ranges(send, recv, s.round_bytes);
+  // A peer's bucket file becomes this rank's by a hard link: no bytes move. collective() returns
+  // once every rank has made its links, so the senders may then remove their names.
+  ExchangeStats stats;
+  const auto start = std::chrono::steady_clock::now();
+  for (const auto& ranges : send)
+    for (const FileRange& f : ranges) stats.sent += f.bytes;
+  collective([&] {
+    fault_point("exchange");
+    for (size_t peer = 0; peer < n; ++peer) {
+      if (peer == me) continue;
+      const PieceShare theirs = piece_share(s.pieces, static_cast<int>(peer), w.size);
+      const fs::path from = s.linked_scratch[peer] / "local";
+      for (int64_t p = owner[me]; p < owner[me + 1]; ++p)
+        for (size_t i = 0; i < theirs.count; ++i) {
+          const uint64_t k = g.records[theirs.first + i][static_cast<size_t>(p)];
+          if (k == 0) continue;
+          fs::create_hard_link(bucket_path(from, i, p), bucket_path(owned, theirs.first + i, p));
+          stats.received += k * rec;
+        }
+    }
+  });
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return stats;
 }
 
 // The non-empty regions outside rank r's block that neighbour one inside it (their parts make

@@ -30,6 +30,9 @@ struct TimeSeries {
   uint64_t round_bytes = 1 << 20;  // per peer and exchange round (exchange.hpp)
   uint64_t derive_memory = 0;
   unsigned derive_threads = 1;
+  // Every rank's scratch, where each rank sees all of them on one file system (bucket files are
+  // then handed over as hard links); empty: they go through MPI.
+  std::vector<std::filesystem::path> linked_scratch;
 };
 
 void build_time(const build::CellSource& mine, size_t t, const std::string& name, TimeSeries& s,

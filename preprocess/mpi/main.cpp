@@ -56,6 +56,12 @@ int run(const std::vector<std::string>& args) {
   cli::configure(app);
   cli::Args a{app};
   cli::declare_build_options(a);
+  std::string exchange = "auto";
+  app.add_option("--exchange", exchange,
+                 "how the bucket files reach their partitions' ranks: auto (as hard links where every rank sees "
+                 "every rank's scratch on one file system, else through MPI) or mpi (always through MPI)")
+      ->check(CLI::IsMember({"auto", "mpi"}))
+      ->capture_default_str();
   if (args.empty() || args[0] != "build") {
     if (w.root()) std::cerr << "usage: mpirun -np N cfdtiles-preprocess-mpi build CASE OUT [options]  (build --help)\n";
     return 2;
@@ -107,7 +113,8 @@ int run(const std::vector<std::string>& args) {
     info.point_bounds = Box{{lo[0], lo[1], lo[2]}, {hi[0], hi[1], hi[2]}};
   }
   const mpi::DistributedResult r =
-      mpi::run_distributed_build(*cells, piece_cells, walls ? &*walls : nullptr, info, o);
+      mpi::run_distributed_build(*cells, piece_cells, walls ? &*walls : nullptr, info, o,
+                                 exchange == "mpi" ? mpi::Exchange::mpi : mpi::Exchange::links_where_shared);
   if (w.root()) {
     cli::print_summary(r.build, o, plan);
     print_ranks(r.ranks);

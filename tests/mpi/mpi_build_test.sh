@@ -6,10 +6,11 @@
 #   - a reconstructed case (one piece, read by rank 0) on 3 ranks;
 #   - three times, no halo, 3 pieces on 2 ranks (p and U, then with Q);
 #   - a collated case (processors4/ from Debian's decomposePar, when installed) on 3 ranks;
-#   - --memory-budget 16M, so that the bucket exchange takes several rounds;
+#   - the bucket files linked between the ranks' scratch (the default on one machine) and sent
+#     through MPI (--exchange mpi), with --memory-budget 16M so that it takes several rounds;
 # tiles.pack, tiles.idx and geometry.glb byte-identical, manifest.json equal but for "build".
 # Then failures: a rank that throws (clean error from every rank), a rank that fails inside the
-# exchange (MPI_Abort), a rank killed by SIGKILL: non-zero exit, no dataset at OUT; a rerun
+# exchange (as links: a clean error; through MPI: MPI_Abort), a rank killed by SIGKILL: non-zero exit, no dataset at OUT; a rerun
 # succeeds, identical, and leaves no temporary directory.
 #   mpi_build_test.sh BIN_DIR
 set -euo pipefail
@@ -44,6 +45,13 @@ for run in "1 2" "2 1" "2 2" "4 1"; do
   same serial "np$1-t$2"
 done
 grep -q "ranks     4" np4-t1.log || fail "the summary lists no ranks"
+# On one machine every rank sees the others' scratch: the bucket files were linked, not sent;
+# --exchange mpi sends them through MPI, to the same dataset.
+exchange_of() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["build"]["bucket_exchange"])' "$1/manifest.json"; }
+[ "$(exchange_of np4-t1)" = links ] || fail "np4-t1: buckets exchanged by $(exchange_of np4-t1), expected links"
+mpi_run 4 build case4 np4-mpi "${build_opts[@]}" --threads 1 --exchange mpi >/dev/null 2>&1 || fail "np 4, --exchange mpi"
+same serial np4-mpi
+[ "$(exchange_of np4-mpi)" = mpi ] || fail "np4-mpi: buckets exchanged by $(exchange_of np4-mpi), expected mpi"
 
 # Derived quantities (gradients across the processor patches) on 1, 2 and 4 ranks: each rank
 # passes over the meshes of its own pieces and of those across their processor patches only
@@ -104,10 +112,10 @@ else
   echo "skip: no decomposePar (Debian's openfoam), collated case not tested"
 fi
 
-# The bucket exchange in several rounds: --memory-budget 16M gives rounds of 2 MiB per peer.
+# The bucket exchange through MPI in several rounds: --memory-budget 16M gives rounds of 2 MiB per peer.
 "$BIN/cfdtiles-synth" rounds --target-cells 200000 --decompose 2 -q >/dev/null
 "$BIN/cfdtiles-preprocess" build rounds rounds-serial --region-size 20 --max-lod 3 --memory-budget 16M --quiet >/dev/null
-mpi_run 2 build rounds rounds-np2 --region-size 20 --max-lod 3 --memory-budget 16M --quiet >/dev/null 2>&1 ||
+mpi_run 2 build rounds rounds-np2 --region-size 20 --max-lod 3 --memory-budget 16M --exchange mpi --quiet >/dev/null 2>&1 ||
   fail "16M budget on 2 ranks"
 same rounds-serial rounds-np2
 rounds=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["build"]["ranks"][0]["exchange_rounds"])' \
@@ -132,9 +140,12 @@ no_dataset() {  # no_dataset OUT LOG: nothing at OUT; the temporary directory at
   done
   echo "ok: $1 not published ($(head -c 200 "$2" | tr '\n' ' '))"
 }
-for fault in 1:lod 2:exchange 3:write:kill 0:publish; do
+# 2:exchange twice: in the links (a local error, told to every rank) and in MPI_Alltoallv (MPI_Abort).
+for fault in 1:lod 2:exchange 2:exchange:mpi 3:write:kill 0:publish; do
+  extra=()
+  [ "${fault%:mpi}" = "$fault" ] || { fault=${fault%:mpi}; extra=(--exchange mpi); }
   set +e
-  CFDTILES_MPI_FAULT=$fault mpi_run 4 build case4 faulty "${build_opts[@]}" >fault.log 2>&1
+  CFDTILES_MPI_FAULT=$fault mpi_run 4 build case4 faulty "${build_opts[@]}" "${extra[@]}" >fault.log 2>&1
   rc=$?
   set -e
   [ "$rc" -ne 0 ] || { cat fault.log; fail "fault $fault: exit code 0"; }
