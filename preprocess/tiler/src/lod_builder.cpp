@@ -20,9 +20,9 @@ ValueLayout::ValueLayout(std::vector<int> comps, bool weights) : components(std:
 RegionAccumulator::RegionAccumulator(int max_lod, int slots)
     : max_lod_(max_lod), slots_(slots), n_(int64_t{1} << max_lod) {
   const auto voxels = static_cast<size_t>(n_ * n_ * n_);
-  sum_.assign(voxels * static_cast<size_t>(slots), 0.0);
-  comp_.assign(voxels * static_cast<size_t>(slots), 0.0);
-  count_.assign(voxels, 0);
+  sum_.resize(voxels * static_cast<size_t>(slots));
+  comp_.resize(voxels * static_cast<size_t>(slots));
+  count_.resize(voxels);
 }
 
 uint64_t RegionAccumulator::bytes_for(int max_lod, int slots) {

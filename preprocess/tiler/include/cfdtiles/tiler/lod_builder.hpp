@@ -14,6 +14,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "cfdtiles/tiler/zeroed_allocator.hpp"
+
 namespace cfdtiles::build {
 
 inline constexpr uint8_t kFlagInferred = 1;
@@ -48,9 +50,9 @@ class RegionAccumulator {
   int slots() const { return slots_; }
   int64_t cells() const { return cells_; }
   // Neumaier sum and compensation per voxel*slots + slot, cell count per voxel.
-  const std::vector<double>& sum() const { return sum_; }
-  const std::vector<double>& comp() const { return comp_; }
-  const std::vector<uint64_t>& count() const { return count_; }
+  const double* sum() const { return sum_.data(); }
+  const double* comp() const { return comp_.data(); }
+  const uint64_t* count() const { return count_.data(); }
   // The voxels with cells, in the order their first cell came.
   const std::vector<uint32_t>& touched() const { return touched_; }
 
@@ -59,8 +61,9 @@ class RegionAccumulator {
   int max_lod_, slots_;
   int64_t n_;
   int64_t cells_ = 0;
-  std::vector<double> sum_, comp_;
-  std::vector<uint64_t> count_;
+  // All zero where no cell came (zeroed_allocator.hpp: untouched pages are never faulted in).
+  std::vector<double, ZeroedAllocator<double>> sum_, comp_;
+  std::vector<uint64_t, ZeroedAllocator<uint64_t>> count_;
   std::vector<uint32_t> touched_;
 };
 
