@@ -9,6 +9,7 @@
 #include <map>
 
 #include "cfdtiles/grid.hpp"
+#include "cfdtiles/tiler/halo.hpp"
 #include "test_cells.hpp"
 
 namespace cfdtiles::build {
@@ -138,6 +139,45 @@ TEST(LodBuilder, RefusesEmptyRegionAndLayoutMismatch) {
   const double v[4] = {1, 2, 3, 4};
   acc.add({0, 0, 0}, v);
   EXPECT_THROW(build_pyramid(std::move(acc), ValueLayout({1})), std::invalid_argument);
+}
+
+// The halo pass's shell-only pyramid: the same parts, bit for bit, as the whole pyramid's,
+// with one scratch pyramid kept across regions of different sizes and densities (the inner
+// voxels it leaves from earlier regions are never read).
+TEST(LodBuilder, ShellGivesTheWholePyramidsParts) {
+  const RegionGrid g = RegionGrid::make(Box{{0, 0, 0}, {40, 20, 20}}, 10);  // 4 x 2 x 2
+  auto cells = testing::random_cells(4000, {0, 0, 0}, {40, 20, 20}, 11);
+  const auto sparse = testing::random_cells(30, {0, 0, 0}, {40, 20, 20}, 12);
+  cells.insert(cells.end(), sparse.begin(), sparse.end());
+  const ValueLayout layout({1, 3});
+  auto accumulate = [&](int64_t region, int max_lod, const std::vector<Cell>& from) {
+    RegionAccumulator acc(max_lod, 4);
+    for (const Cell& c : from) {
+      if (g.region_of(c.c) != region) continue;
+      const auto vx = voxel_of(g, region, max_lod, c.c);
+      acc.add({static_cast<uint16_t>(vx[0]), static_cast<uint16_t>(vx[1]), static_cast<uint16_t>(vx[2])}, c.v.data());
+    }
+    return acc;
+  };
+  RegionPyramid shell;
+  int compared = 0;
+  for (int max_lod : {4, 2, 0, 3})
+    for (const std::vector<Cell>* from : {&sparse, static_cast<const std::vector<Cell>*>(&cells)})
+      for (int64_t r = 0; r < g.count(); ++r) {
+        RegionAccumulator a = accumulate(r, max_lod, *from);
+        RegionAccumulator b = accumulate(r, max_lod, *from);
+        if (a.cells() == 0) continue;
+        const RegionPyramid whole = build_pyramid(std::move(a), layout);
+        build_shell(std::move(b), layout, shell);
+        EXPECT_EQ(b.cells(), 0);  // consumed, ready for the next region
+        ASSERT_EQ(shell.levels.size(), whole.levels.size());
+        EXPECT_EQ(extract_parts(shell, layout), extract_parts(whole, layout))
+            << "region " << r << ", LoD 0-" << max_lod << ", " << from->size() << " cells";
+        ++compared;
+      }
+  EXPECT_GT(compared, 20);
+  RegionAccumulator empty(2, 4);
+  EXPECT_THROW(build_shell(std::move(empty), layout, shell), std::invalid_argument);
 }
 
 }  // namespace

@@ -103,27 +103,28 @@ void upsample(const float* src, int64_t n, size_t c, float* dst) {
   }
 }
 
-}  // namespace
+// The measured voxels of every level (ascending) and their means (per quantity, in that order),
+// bottom-up over the voxels with cells only, children in ascending voxel order (the order of
+// the dense loops this replaces, so every sum is the same); sums of level d feed level d-1.
+struct Measured {
+  std::vector<std::vector<uint32_t>> voxels;        // [lod]
+  std::vector<std::vector<std::vector<float>>> means;  // [lod][quantity]
+};
 
-RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout) {
+Measured bottom_up(RegionAccumulator& acc, const ValueLayout& layout, const char* who) {
   const int max_lod = acc.max_lod();
   const int slots = acc.slots();
-  if (slots != layout.record_slots())
-    throw std::invalid_argument("build_pyramid: value layout does not match accumulator");
-  if (acc.cells() == 0) throw std::invalid_argument("build_pyramid: region has no cells");
+  if (slots != layout.record_slots()) throw std::invalid_argument(std::string(who) + ": value layout does not match accumulator");
+  if (acc.cells() == 0) throw std::invalid_argument(std::string(who) + ": region has no cells");
   const auto nq = layout.components.size();
   const auto ks = static_cast<size_t>(slots);
   const auto levels = static_cast<size_t>(max_lod) + 1;
-  RegionPyramid pyr;
-  pyr.cells = acc.cells();
-  pyr.levels.resize(levels);
-
-  // Bottom-up over the voxels with cells only, children in ascending voxel order (the order
-  // of the dense loops this replaces, so every sum is the same): the means of the voxels with
-  // cells (measured[d], ascending; means[d][q] in that order); sums of level d feed level d-1.
-  std::vector<std::vector<uint32_t>> measured(levels);
-  std::vector<std::vector<std::vector<float>>> means(levels, std::vector<std::vector<float>>(nq));
-  Sums level{acc.sum_.data(), acc.comp_.data(), acc.count_.data(), acc.touched_};
+  Measured out;
+  auto& measured = out.voxels;
+  auto& means = out.means;
+  measured.resize(levels);
+  means.assign(levels, std::vector<std::vector<float>>(nq));
+  Sums level{acc.sum(), acc.comp(), acc.count(), acc.touched()};
   std::sort(level.voxels.begin(), level.voxels.end());
   std::vector<double> psum, pcomp, next_sum, next_comp;
   std::vector<uint64_t> pcount, next_count;
@@ -168,6 +169,21 @@ RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout) 
     pcount.swap(next_count);
     level = Sums{psum.data(), pcomp.data(), pcount.data(), std::move(parents)};
   }
+
+  return out;
+}
+
+}  // namespace
+
+RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout) {
+  const int max_lod = acc.max_lod();
+  const auto nq = layout.components.size();
+  Measured mv = bottom_up(acc, layout, "build_pyramid");
+  auto& measured = mv.voxels;
+  auto& means = mv.means;
+  RegionPyramid pyr;
+  pyr.cells = acc.cells();
+  pyr.levels.resize(static_cast<size_t>(max_lod) + 1);
 
   // Top-down: every voxel first takes its parent's (already final) value, then the measured
   // ones their means; the others are inferred. A level's range is that of its measured voxels
@@ -218,6 +234,51 @@ RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout) 
   }
   acc.reset();
   return pyr;
+}
+
+void build_shell(RegionAccumulator&& acc, const ValueLayout& layout, RegionPyramid& shell) {
+  const int max_lod = acc.max_lod();
+  const auto nq = layout.components.size();
+  const Measured mv = bottom_up(acc, layout, "build_shell");
+  shell.cells = acc.cells();
+  shell.levels.resize(static_cast<size_t>(max_lod) + 1);
+  // The shell of a level: the voxels with a coordinate 0 or n-1. A shell voxel's parent is on
+  // its parent level's shell, so the top-down pass of build_pyramid runs on shells alone.
+  auto for_shell = [](int64_t n, auto&& fn) {
+    for (int64_t z = 0; z < n; ++z)
+      for (int64_t y = 0; y < n; ++y) {
+        const bool side = z == 0 || z == n - 1 || y == 0 || y == n - 1;
+        for (int64_t x = 0; x < n; x += side || x == n - 1 ? 1 : n - 1) fn(x, y, z);
+      }
+  };
+  for (int d = 0; d <= max_lod; ++d) {
+    const auto di = static_cast<size_t>(d);
+    LodLevel& lv = shell.levels[di];
+    const int64_t n = int64_t{1} << d, h = n / 2;
+    const auto voxels = static_cast<size_t>(n * n * n);
+    lv.lod = d;
+    lv.n = n;
+    lv.flags.resize(voxels);  // kept from region to region: only the shell is written and read
+    lv.values.resize(nq);
+    for (size_t q = 0; q < nq; ++q) {
+      const auto c = static_cast<size_t>(layout.components[q]);
+      lv.values[q].resize(voxels * c);
+      float* dst = lv.values[q].data();
+      const float* parent = d > 0 ? shell.levels[di - 1].values[q].data() : nullptr;
+      for_shell(n, [&](int64_t x, int64_t y, int64_t z) {
+        const auto v = static_cast<size_t>(x + n * (y + n * z));
+        if (parent) std::copy_n(parent + static_cast<size_t>(x / 2 + h * (y / 2 + h * (z / 2))) * c, c, dst + v * c);
+      });
+      const float* m = mv.means[di][q].data();
+      for (const uint32_t v : mv.voxels[di]) {
+        std::copy_n(m, c, dst + v * c);
+        m += c;
+      }
+    }
+    for_shell(n, [&](int64_t x, int64_t y, int64_t z) { lv.flags[static_cast<size_t>(x + n * (y + n * z))] = kFlagInferred; });
+    for (const uint32_t v : mv.voxels[di]) lv.flags[v] = 0;
+  }
+  acc.reset();
 }
 
 }  // namespace cfdtiles::build

@@ -35,6 +35,7 @@ struct AccumulatorPool {
   }
 };
 thread_local AccumulatorPool pool;
+thread_local RegionPyramid shell;  // build_shell's arrays, kept from region to region
 
 // Accumulators of one partition's non-empty regions, filled from its bucket files.
 std::vector<std::unique_ptr<RegionAccumulator>> accumulate(const RegionPassContext& ctx, int64_t partition) {
@@ -102,10 +103,16 @@ double publish_parts(const RegionPassContext& ctx, PartStore& store, Progress& p
           if (!acc[i] || team.failed()) continue;
           throw_if_cancelled();
           const int64_t region = first + static_cast<int64_t>(i);
-          RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
+          const auto slot = ctx.nonempty_index[static_cast<size_t>(region)];
+          if (keep) {
+            RegionPyramid pyr = build_pyramid(std::move(*acc[i]), *ctx.layout);
+            store.put(slot, extract_parts(pyr, *ctx.layout));
+            kept.emplace_back(region, std::move(pyr));
+          } else {  // the tile pass builds the whole pyramid again: the parts need the shell only
+            build_shell(std::move(*acc[i]), *ctx.layout, shell);
+            store.put(slot, extract_parts(shell, *ctx.layout));
+          }
           pool.give(acc[i]);
-          store.put(ctx.nonempty_index[static_cast<size_t>(region)], extract_parts(pyr, *ctx.layout));
-          if (keep) kept.emplace_back(region, std::move(pyr));
           done.fetch_add(1);
         }
         if (keep) ctx.cache->put(partition, keep_bytes, std::move(kept));

@@ -89,5 +89,10 @@ uint64_t pyramid_bytes(int max_lod, int slots);
 // (dense) float levels.
 RegionPyramid build_pyramid(RegionAccumulator&& acc, const ValueLayout& layout);
 
+// What the halo needs of a pyramid, for less: `shell`'s levels get build_pyramid's values and
+// flags on the voxels with a coordinate 0 or n-1 (what extract_parts reads; the other voxels
+// hold anything, min/max and inferred are not set), without filling the inner voxels. `shell`
+// keeps its arrays from one call to the next. Consumes the accumulator as build_pyramid does.
+void build_shell(RegionAccumulator&& acc, const ValueLayout& layout, RegionPyramid& shell);
 
 }  // namespace cfdtiles::build
