@@ -70,8 +70,9 @@ mx = lambda k: max(r["seconds"][k] for r in ranks)
 tot = lambda k: sum(r["bytes"][k] for r in ranks)
 print("  slowest rank s: read %.2f bin %.2f exchange %.2f halo-exchange %.2f lod %.2f write %.2f pack-copy %.2f total %.2f"
       % tuple(mx(k) for k in ("read", "bin", "exchange", "halo_exchange", "lod", "write", "pack_copy", "total")))
-print("  bytes sent, all ranks: buckets %.1f MiB, halo parts %.1f MiB; pack %.1f MiB; peak RSS per rank max %.0f MiB"
-      % (tot("exchange_sent") / 2**20, tot("halo_sent") / 2**20, tot("pack") / 2**20,
+print("  bytes handed over, all ranks: buckets %.1f MiB (%s), halo parts %.1f MiB; pack %.1f MiB; peak RSS per rank max %.0f MiB"
+      % (tot("exchange_sent") / 2**20, "as hard links" if b.get("bucket_exchange") == "links" else "through MPI",
+         tot("halo_sent") / 2**20, tot("pack") / 2**20,
          max(r["peak_rss_bytes"] for r in ranks) / 2**20))
 print("  per rank: " + "; ".join("%d: %d pieces, %d cells, %d regions" % (i, r["pieces"], r["cells_read"], r["regions_built"])
                                  for i, r in enumerate(ranks)))

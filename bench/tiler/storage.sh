@@ -3,7 +3,8 @@
 # (the default) and with --no-predict (every voxel stored, as format version 1 did), against
 # VTK's vtkOpenFOAMReader only *reading* the same case (python3-vtk9; the peer).
 #   bench/tiler/storage.sh [BUILD_DIR] [WORK_DIR]        defaults: build /tmp/cfdtiles-bench-storage
-# Environment: CASES (default "thesis8m synth1m wind"), RUNS (default 1: best of RUNS), THREADS.
+# Environment: CASES (default "thesis8m synth1m wind"), RUNS (default 1: rounds of the peer and both
+# builds in turn; the best of each, and the median of the rounds' ratios), THREADS.
 # Cases: thesis8m = 8 M target cells over the thesis' study area (4757 x 7048 x 720 m at a UTM
 # offset, graded 4x in z, 30 buildings), m = 200, LoD 0-5; synth1m = 1 M target cells, 200 x 160
 # x 100 m, m = 50, LoD 0-5; wind = windAroundBuildings ($CFDTILES_TESTDATA, default ../shared/testdata), m = 50, LoD 0-5.
@@ -62,15 +63,38 @@ print(f"{float(wall):.2f} {int(rss) / 1024:.0f} {int(sys.argv[3]) / 2**20:.1f} {
 PY
 }
 
-best() {  # best (smallest wall) of $runs builds
-  for _ in $(seq "$runs"); do build_once "$@"; done | sort -n | head -1
+vtk_once() {
+  [ "$have_vtk" = 1 ] || { echo "-"; return; }
+  "$py" "$here/../read/vtk_peer.py" "$1" | awk '/^vtk read/ {print $3}'
 }
 
-vtk_read() {
-  [ "$have_vtk" = 1 ] || { echo "-"; return; }
-  for _ in $(seq "$runs"); do
-    "$py" "$here/../read/vtk_peer.py" "$1" | awk '/^vtk read/ {print $3}'
-  done | sort -n | head -1
+# The peer and both builds in turn, RUNS rounds (the machine's speed drifts over minutes: a round
+# compares what ran within seconds of each other); then the best of each and the median of the
+# rounds' ratios.
+rounds() {  # $1 case dir, $2 m, $3 lod, $4 case name; prints the rounds to stderr, the bests to stdout
+  local dir=$1 m=$2 lod=$3 c=$4 i v b1 b2 r1=() r2=()
+  : >"$work/$c.v1.runs"
+  : >"$work/$c.pred.runs"
+  : >"$work/$c.vtk.runs"
+  for i in $(seq "$runs"); do
+    v=$(vtk_once "$dir")
+    b1=$(build_once "$dir" "$m" "$lod" "$work/$c-v1" --no-predict)
+    b2=$(build_once "$dir" "$m" "$lod" "$work/$c-pred")
+    echo "$v" >>"$work/$c.vtk.runs"
+    echo "$b1" >>"$work/$c.v1.runs"
+    echo "$b2" >>"$work/$c.pred.runs"
+    if [ "$v" != - ]; then
+      r1+=("$(awk -v a="${b1%% *}" -v b="$v" 'BEGIN {printf "%.3f", a / b}')")
+      r2+=("$(awk -v a="${b2%% *}" -v b="$v" 'BEGIN {printf "%.3f", a / b}')")
+    fi
+    echo "  round $i: vtk ${v} s, every voxel ${b1%% *} s, predicted ${b2%% *} s" >&2
+  done
+  if [ ${#r2[@]} -gt 0 ]; then
+    local med1 med2
+    med1=$(printf '%s\n' "${r1[@]}" | sort -n | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}')
+    med2=$(printf '%s\n' "${r2[@]}" | sort -n | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}')
+    echo "  median of the rounds' wall / vtk: every voxel $med1, predicted $med2" >&2
+  fi
 }
 
 printf '%-9s | %-10s %7s %6s %6s %6s %6s %7s %8s | %7s %9s | %9s %9s\n' case tiles "wall s" read bin lod write \
@@ -78,12 +102,14 @@ printf '%-9s | %-10s %7s %6s %6s %6s %6s %7s %8s | %7s %9s | %9s %9s\n' case til
 for c in $cases; do
   read -r dir m lod <<<"$(make_case "$c")"
   [ "$dir" = skip ] && { echo "$c: skipped (no ../shared/testdata)"; continue; }
-  vtk=$(vtk_read "$dir")
-  read -r w1 r1 p1 t1 rd1 bn1 ld1 wr1 <<<"$(best "$dir" "$m" "$lod" "$work/$c-v1" --no-predict)"
-  read -r w2 r2 p2 t2 rd2 bn2 ld2 wr2 <<<"$(best "$dir" "$m" "$lod" "$work/$c-pred")"
+  rounds "$dir" "$m" "$lod" "$c" 2>"$work/$c.rounds"
+  vtk=$(sort -n "$work/$c.vtk.runs" | head -1)
+  read -r w1 r1 p1 t1 rd1 bn1 ld1 wr1 <<<"$(sort -n "$work/$c.v1.runs" | head -1)"
+  read -r w2 r2 p2 t2 rd2 bn2 ld2 wr2 <<<"$(sort -n "$work/$c.pred.runs" | head -1)"
   ratio() { [ "$2" = - ] && echo - || awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a / b}'; }
   printf '%-9s | %-10s %7s %6s %6s %6s %6s %7s %8s | %7s %9s | %9s %9s\n' "$c" "no-predict" "$w1" "$rd1" "$bn1" \
     "$ld1" "$wr1" "$r1" "$p1" "$vtk" "$(ratio "$w1" "$vtk")" "1.00" "$t1"
   printf '%-9s | %-10s %7s %6s %6s %6s %6s %7s %8s | %7s %9s | %9s %9s\n' "" "predicted" "$w2" "$rd2" "$bn2" \
     "$ld2" "$wr2" "$r2" "$p2" "$vtk" "$(ratio "$w2" "$vtk")" "$(ratio "$p2" "$p1")" "$t2"
+  cat "$work/$c.rounds"
 done
