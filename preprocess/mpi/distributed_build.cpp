@@ -56,6 +56,7 @@ nlohmann::json figures_json(const std::vector<RankFigures>& ranks) {
 // bucket files can then be linked instead of sent. Empty where any rank does not, or when
 // links are not wanted.
 std::vector<fs::path> linked_scratch(const fs::path& mine, bool wanted) {
+  if (!wanted) return {};  // the same option on every rank
   const World w = world();
   std::string joined;
   {
@@ -77,7 +78,7 @@ std::vector<fs::path> linked_scratch(const fs::path& mine, bool wanted) {
     at = end + 1;
   }
   struct stat own {};
-  bool sees_all = wanted && dirs.size() == static_cast<size_t>(w.size) && ::stat(mine.c_str(), &own) == 0;
+  bool sees_all = dirs.size() == static_cast<size_t>(w.size) && ::stat(mine.c_str(), &own) == 0;
   for (const fs::path& d : dirs) {
     struct stat st {};
     sees_all = sees_all && ::stat(d.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && st.st_dev == own.st_dev;

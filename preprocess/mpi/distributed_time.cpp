@@ -72,6 +72,7 @@ ExchangeStats exchange_buckets(const TimeSeries& s, const BinResult& g, const st
   const auto n = static_cast<size_t>(w.size);
   const uint64_t rec = record_size(s.layout->record_slots());
   std::vector<std::vector<FileRange>> send(n), recv(n);
+  std::vector<std::pair<fs::path, fs::path>> links;  // (a peer's file, this rank's name), when linked
   const auto me = static_cast<size_t>(w.rank);
   for (size_t peer = 0; peer < n; ++peer) {
     const PieceShare theirs = piece_share(s.pieces, static_cast<int>(peer), w.size);
@@ -88,7 +89,10 @@ ExchangeStats exchange_buckets(const TimeSeries& s, const BinResult& g, const st
     for (int64_t p = owner[me]; p < owner[me + 1]; ++p)
       for (size_t i = 0; i < theirs.count; ++i) {
         const uint64_t k = g.records[theirs.first + i][static_cast<size_t>(p)];
-        if (k > 0) recv[peer].push_back({bucket_path(owned, theirs.first + i, p), 0, k * rec});
+        if (k == 0) continue;
+        recv[peer].push_back({bucket_path(owned, theirs.first + i, p), 0, k * rec});
+        if (!s.linked_scratch.empty())
+          links.emplace_back(bucket_path(s.linked_scratch[peer] / "local", i, p), recv[peer].back().file);
       }
   }
   if (s.linked_scratch.empty()) return exchange_ranges(send, recv, s.round_bytes);
@@ -98,20 +102,11 @@ ExchangeStats exchange_buckets(const TimeSeries& s, const BinResult& g, const st
   const auto start = std::chrono::steady_clock::now();
   for (const auto& ranges : send)
     for (const FileRange& f : ranges) stats.sent += f.bytes;
+  for (const auto& ranges : recv)
+    for (const FileRange& f : ranges) stats.received += f.bytes;
   collective([&] {
     fault_point("exchange");
-    for (size_t peer = 0; peer < n; ++peer) {
-      if (peer == me) continue;
-      const PieceShare theirs = piece_share(s.pieces, static_cast<int>(peer), w.size);
-      const fs::path from = s.linked_scratch[peer] / "local";
-      for (int64_t p = owner[me]; p < owner[me + 1]; ++p)
-        for (size_t i = 0; i < theirs.count; ++i) {
-          const uint64_t k = g.records[theirs.first + i][static_cast<size_t>(p)];
-          if (k == 0) continue;
-          fs::create_hard_link(bucket_path(from, i, p), bucket_path(owned, theirs.first + i, p));
-          stats.received += k * rec;
-        }
-    }
+    for (const auto& [from, to] : links) fs::create_hard_link(from, to);
   });
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return stats;
