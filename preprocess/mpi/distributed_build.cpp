@@ -119,7 +119,7 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
   MemoryPlan plan;
   collective([&] {
     plan = plan_memory(o.memory_budget, threads, most_pieces, grid.count(), o.max_lod, layout.record_slots(), o.halo,
-                       cells.computes());
+                       cells.computes(), w.size);
   });
   const Partitioning partitions{grid.count(), plan.regions_per_partition};
 

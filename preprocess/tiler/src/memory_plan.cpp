@@ -19,10 +19,15 @@ namespace {
 // zstd contexts, assembly buffers and allocator slack per worker.
 constexpr uint64_t kWorkerOverhead = 4ull << 20;
 constexpr uint64_t kMaxBucketBuffers = 32ull << 20;
+// Partitions per LoD worker where the budget would allow fewer, larger ones: the workers then
+// share the load, and a partition's accumulators (a worker holds one partition's at a time)
+// stay few, so fewer of their pages are faulted in (docs/performance.md, "Figures behind
+// design choices").
+constexpr int64_t kPartitionsPerWorker = 16;
 }  // namespace
 
 MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo,
-                       bool computing_readers) {
+                       bool computing_readers, int processes) {
   MemoryPlan p;
   threads = std::max(1, threads);
   p.read_threads = static_cast<int>(std::clamp<size_t>(pieces, 1, static_cast<size_t>(threads)));
@@ -56,8 +61,10 @@ MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regi
   p.lod_threads = static_cast<int>(std::min<uint64_t>(static_cast<uint64_t>(threads), pass2 / one));
   const uint64_t per_worker = pass2 / static_cast<uint64_t>(p.lod_threads);
   int64_t per_partition = static_cast<int64_t>((per_worker - p.worker_fixed_bytes) / p.region_bytes);
-  // Enough partitions that the workers share the load; partitioning does not change output.
-  const int64_t balanced = (regions + 4 * p.lod_threads - 1) / (4 * p.lod_threads);
+  // Enough partitions that the workers of every process share the load; partitioning does not
+  // change the output.
+  const int64_t workers = static_cast<int64_t>(p.lod_threads) * std::max(1, processes);
+  const int64_t balanced = (regions + kPartitionsPerWorker * workers - 1) / (kPartitionsPerWorker * workers);
   p.regions_per_partition = std::clamp<int64_t>(std::min(per_partition, balanced), 1, std::max<int64_t>(1, regions));
   p.pyramid_cache_bytes = halo ? budget / 4 : 0;
   return p;

@@ -29,9 +29,11 @@ struct MemoryPlan {
 
 // `computing_readers`: the readers derive quantities as they read and get half of the budget
 // instead of a quarter (pass 1 holds only them and the bucket buffers, at most a quarter; the
-// LoD pass's half and the pyramid cache's quarter come after it).
+// LoD pass's half and the pyramid cache's quarter come after it). `processes`: the processes
+// (MPI ranks) whose LoD workers share the regions, each planned with this budget and `threads`;
+// every one of them must get the same plan.
 MemoryPlan plan_memory(uint64_t budget, int threads, size_t pieces, int64_t regions, int max_lod, int slots, int halo,
-                       bool computing_readers = false);
+                       bool computing_readers = false, int processes = 1);
 
 // Peak resident set size of this process so far (getrusage), bytes.
 uint64_t peak_rss_bytes();
