@@ -173,15 +173,27 @@ ExchangeStats exchange_parts(const TimeSeries& s, const std::vector<int64_t>& ow
       if (lo < hi) out.push_back({parts, static_cast<uint64_t>(lo) * bytes, static_cast<uint64_t>(hi - lo) * bytes});
     }
   };
-  std::vector<std::vector<FileRange>> send(n), recv(n);
+  std::vector<std::vector<FileRange>> send(n), recv(n), from(n);
   const auto me = static_cast<size_t>(w.rank);
   const auto mine = halo_runs(s, region_at(owner[me]), region_at(owner[me + 1]));
   for (size_t peer = 0; peer < n; ++peer) {
     if (peer == me) continue;
     add(halo_runs(s, region_at(owner[peer]), region_at(owner[peer + 1])), me, send[peer]);
     add(mine, peer, recv[peer]);
+    if (!s.linked_scratch.empty()) {
+      from[peer] = recv[peer];  // the same places in the peer's part store
+      for (FileRange& f : from[peer]) f.file = s.linked_scratch[peer] / parts.filename();
+    }
   }
-  return exchange_ranges(send, recv, s.round_bytes);
+  if (s.linked_scratch.empty()) return exchange_ranges(send, recv, s.round_bytes);
+  // Every rank's parts are complete (publish_parts was a collective); the peers' files stay
+  // until the tile pass's collective, which every rank enters after copying.
+  ExchangeStats stats;
+  collective([&] {
+    fault_point("exchange");
+    stats = copy_ranges(send, from, recv);
+  });
+  return stats;
 }
 
 }  // namespace

@@ -141,4 +141,29 @@ ExchangeStats exchange_ranges(const std::vector<std::vector<FileRange>>& send,
   return stats;
 }
 
+ExchangeStats copy_ranges(const std::vector<std::vector<FileRange>>& send,
+                          const std::vector<std::vector<FileRange>>& from,
+                          const std::vector<std::vector<FileRange>>& recv) {
+  const auto start = std::chrono::steady_clock::now();
+  if (from.size() != recv.size()) throw std::logic_error("copy_ranges: one list of sources per list of places");
+  ExchangeStats stats;
+  for (const auto& ranges : send)
+    for (const FileRange& f : ranges) stats.sent += f.bytes;
+  std::vector<uint8_t> buf(1 << 20);
+  for (size_t r = 0; r < recv.size(); ++r) {
+    Cursor in(from[r]), out(recv[r]);
+    uint64_t left = in.total();
+    if (left != out.total()) throw std::logic_error("copy_ranges: sources and places differ in size");
+    stats.received += left;
+    while (left > 0) {
+      const uint64_t n = std::min<uint64_t>(left, buf.size());
+      in.read(buf.data(), n);
+      out.write(buf.data(), n);
+      left -= n;
+    }
+  }
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return stats;
+}
+
 }  // namespace cfdtiles::mpi

@@ -25,4 +25,14 @@ struct ExchangeStats {
 ExchangeStats exchange_ranges(const std::vector<std::vector<FileRange>>& send,
                               const std::vector<std::vector<FileRange>>& recv, uint64_t round_bytes);
 
+// The same move where this rank can open the senders' files (every rank's scratch on one file
+// system): what rank s would send, from[s], is copied straight into recv[s] (the same bytes in
+// the same order), with no MPI traffic and no second copy through a buffer of MPI's. Not a
+// collective: the caller makes sure the senders' files are complete before (a collective
+// before) and kept until every rank has copied (a collective after). `sent`: the bytes of
+// `send`, which the peers copy from this rank.
+ExchangeStats copy_ranges(const std::vector<std::vector<FileRange>>& send,
+                          const std::vector<std::vector<FileRange>>& from,
+                          const std::vector<std::vector<FileRange>>& recv);
+
 }  // namespace cfdtiles::mpi
