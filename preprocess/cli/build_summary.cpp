@@ -17,6 +17,14 @@ std::string span_text(const std::vector<std::string>& times) {
 }
 }  // namespace
 
+void print_up_to_date(const BuildOptions& o, const TimePlan& plan, const std::filesystem::path& case_dir) {
+  std::printf("%s is up to date: it holds every time of %s up to %s\n", o.out.c_str(), case_dir.c_str(),
+              o.append->times.back().c_str());
+  if (!plan.before_end.empty())
+    std::printf("  not added %s: before the dataset's last time (rebuild with --force to include them)\n",
+                foam::Case::list_text(plan.before_end).c_str());
+}
+
 void print_summary(const BuildResult& r, const BuildOptions& o, const TimePlan& plan) {
   const double t = r.seconds_total;
   std::printf("built %s\n", r.out.c_str());

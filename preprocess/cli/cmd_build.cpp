@@ -39,11 +39,7 @@ int run(const Args& a) {
   const foam::Case c = foam::Case::open(cmd.case_dir);
   const TimePlan plan = plan_times(c, cmd.times);
   if (plan.times.empty()) {  // --append with nothing new
-    std::printf("%s is up to date: it holds every time of %s up to %s\n", o.out.c_str(), c.dir().c_str(),
-                o.append->times.back().c_str());
-    if (!plan.before_end.empty())
-      std::printf("  not added %s: before the dataset's last time (rebuild with --force to include them)\n",
-                  foam::Case::list_text(plan.before_end).c_str());
+    print_up_to_date(o, plan, c.dir());
     return 0;
   }
   std::vector<std::string> read;

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "cfdtiles/tiler/append_base.hpp"
 #include "cfdtiles/tiler/build_steps.hpp"
 #include "cfdtiles/tiler/dataset_writer.hpp"
 #include "cfdtiles/tiler/memory_plan.hpp"
@@ -95,17 +96,18 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
   const auto start = clock::now();
   const World w = world();
   const auto& qs = cells.quantities();
+  const Manifest* base = o.append ? &*o.append : nullptr;
   collective([&] {
-    if (o.append)
-      throw std::invalid_argument("--append is not supported by the MPI build (use cfdtiles-preprocess build --append)");
     check_options(o, qs);
+    if (base) check_append_base(*base, cells, o);
     if (info.times.size() != cells.time_count())
       throw std::invalid_argument("the source holds " + std::to_string(cells.time_count()) + " times, named " +
                                   std::to_string(info.times.size()));
     if (o.weights == "volume" && !cells.weights())
       throw std::invalid_argument("--weights volume: the source gives no cell volumes (they come with --centres openfoam)");
   });
-  const RegionGrid grid = RegionGrid::make(o.bounds ? *o.bounds : info.point_bounds, o.region_size);
+  const RegionGrid grid =
+      base ? base->grid : RegionGrid::make(o.bounds ? *o.bounds : info.point_bounds, o.region_size);
   std::vector<int> comps;
   for (const auto& q : qs) comps.push_back(q.components);
   const ValueLayout layout(comps, o.weights == "volume");
@@ -133,14 +135,18 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
   r.regions_per_partition = plan.regions_per_partition;
   r.input_bytes = info.input_bytes;
   r.cells = cells.cell_count();
+  if (base) r.times_kept = base->times.size();
+  Progress progress(o.progress && w.root());
 
-  // Rank 0 owns the dataset directory (and its lock); every rank writes into it.
+  // Rank 0 owns the dataset directory (and its lock); every rank writes into it. An extended
+  // dataset's pack is copied in first, under the lock.
   std::optional<DatasetWriter> dataset;
   std::string temp;
   collective([&] {
     if (!w.root()) return;
-    dataset.emplace(o.out, o.force);
+    dataset.emplace(o.out, o.force || base);
     temp = dataset->temp_dir().string();
+    if (base) take_over_dataset(dataset->out(), *base, dataset->temp_dir(), progress);
   });
   temp = broadcast(temp);
   const fs::path scratch =
@@ -154,9 +160,10 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
     }
   } remove_scratch{scratch};
   collective([&] { fs::create_directories(scratch); });
-  Progress progress(o.progress && w.root());
-  SharedPack pack{fs::path(temp)};
-  SeriesStats series(qs.size());
+  std::optional<SharedPack::Base> extended;
+  if (base) extended = SharedPack::Base{dataset ? dataset->out() : o.out, base};  // read by rank 0
+  SharedPack pack{fs::path(temp), extended};
+  SeriesStats series = base ? SeriesStats(*base) : SeriesStats(qs.size());
 
   TimeSeries s{&grid, &layout, &partitions, &plan, scratch, {}, {}, 0, cells.piece_count(), share, o.max_lod,
                std::max<uint64_t>(o.memory_budget / 4 / static_cast<uint64_t>(w.size), 1 << 16), o.memory_budget / 2,
@@ -168,9 +175,13 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
   s.settings.predict = o.predict;
   s.settings.zstd_level = o.zstd_level;
   s.settings.halo = o.halo;
+  if (base) {
+    s.nonempty_index.assign(static_cast<size_t>(grid.count()), -1);
+    for (const Region& reg : base->regions) s.nonempty_index[static_cast<size_t>(reg.id)] = s.nonempty++;
+  }
   for (size_t t = 0; t < cells.time_count(); ++t) {
-    s.settings.time = static_cast<uint32_t>(t);
-    if (cells.time_count() > 1)
+    s.settings.time = static_cast<uint32_t>(r.times_kept + t);
+    if (cells.time_count() > 1 || base)
       progress.set_prefix("time " + info.times[t] + " (" + std::to_string(t + 1) + "/" +
                           std::to_string(cells.time_count()) + ") ");
     build_time(mine, t, info.times[t], s, o, pack, series, progress, r, fig);
@@ -198,9 +209,13 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
     r.out = dataset->out();
     Manifest m;
     const auto t_geo = clock::now();
-    write_geometry(geometry, grid.bounds, scratch, dataset->temp_dir(), progress, m, r);
+    if (base)
+      m.geometry = base->geometry;  // linked by take_over_dataset
+    else
+      write_geometry(geometry, grid.bounds, scratch, dataset->temp_dir(), progress, m, r);
     r.seconds_geometry = since(t_geo);
-    m.input_bytes = info.input_bytes;
+    m.input_bytes = extended_input_bytes(base, info);
+    r.input_bytes = m.input_bytes;  // the reduction is the whole dataset's
     finish_manifest(m, r, o, info, grid, qs, series, s.nonempty_index, dataset->temp_dir(), start);
     m.build["ranks"] = figures_json(out.ranks);
     m.build["bucket_exchange"] = s.linked_scratch.empty() ? "mpi" : "links";

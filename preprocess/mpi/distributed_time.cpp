@@ -255,7 +255,7 @@ void build_time(const CellSource& mine, size_t t, const std::string& name, TimeS
     r.cells_binned = g.cells_binned;
     r.cells_outside = g.cells_outside;
   }
-  check_bins(g, qs, o, times > 1 ? "time " + name + ": " : "");
+  check_bins(g, qs, o, times > 1 || o.append ? "time " + name + ": " : "");
   if (s.nonempty_index.empty()) {
     s.nonempty_index.assign(static_cast<size_t>(s.grid->count()), -1);
     for (int64_t id = 0; id < s.grid->count(); ++id)

@@ -82,7 +82,8 @@ int run(const std::vector<std::string>& args) {
   mpi::collective([&] {
     c.emplace(foam::Case::open(cmd.case_dir));
     plan = plan_times(*c, cmd.times);
-    if (plan.times.empty()) throw std::invalid_argument("no time to build");
+    if (plan.times.empty() && !o.append) throw std::invalid_argument("no time to build");
+    if (plan.times.empty()) return;  // --append with nothing new
     std::vector<std::string> read;
     for (const auto& f : plan.quantities->input_fields()) read.push_back(f.first);
     if (w.root())
@@ -93,8 +94,9 @@ int run(const std::vector<std::string>& args) {
                   o.weights == "volume", o.temp_dir);
     if (w.root()) walls.emplace(*c);
     for (size_t i = 0; i < c->piece_count(); ++i) piece_cells.push_back(c->piece(i).mesh().n_cells);
-    // The study area: the points' bounding box, each rank streaming its own pieces' points.
-    if (o.bounds) return;
+    // The study area: the points' bounding box, each rank streaming its own pieces' points
+    // (an extended dataset keeps its own).
+    if (o.bounds || o.append) return;
     const auto mine = mpi::piece_share(c->piece_count(), w.rank, w.size);
     for (size_t i = mine.first; i < mine.first + mine.count; ++i) {
       const foam::Bounds b = c->piece(i).point_bounds();
@@ -105,7 +107,11 @@ int run(const std::vector<std::string>& args) {
       }
     }
   });
-  if (!o.bounds) {
+  if (plan.times.empty()) {  // --append with nothing new
+    if (w.root()) cli::print_up_to_date(o, plan, c->dir());
+    return 0;
+  }
+  if (!o.bounds && !o.append) {
     mpi::min(lo);
     mpi::max(hi);
     if (!(lo[0] <= hi[0]))

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cfdtiles/tiler/append_base.hpp"
 #include "comm.hpp"
 
 namespace cfdtiles::mpi {
@@ -72,11 +73,13 @@ struct Reader {
 
 }  // namespace
 
-SharedPack::SharedPack(const fs::path& dir) : dir_(dir), path_(dir / "tiles.pack") {
+SharedPack::SharedPack(const fs::path& dir, std::optional<Base> base)
+    : dir_(dir), path_(dir / "tiles.pack"), base_(std::move(base)) {
+  if (base_) end_ = base_->manifest->pack_bytes;
   collective([&] {
     if (!world().root()) return;
     // An unfinished header (zeros, as the PackWriter's): files of a failed build never validate.
-    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC | (base_ ? 0 : O_CREAT | O_TRUNC), 0644);
     if (fd_ < 0) throw io_error("cannot create", path_);
     const std::vector<uint8_t> zeros(kHeader, 0);
     if (::pwrite(fd_, zeros.data(), zeros.size(), 0) != static_cast<ssize_t>(zeros.size()))
@@ -140,6 +143,7 @@ uint64_t SharedPack::finish() {
     if (!world().root()) return;
     fs::resize_file(path_, end_);  // the last segments may be empty
     PackWriter pack(dir_, PackWriter::Continue{end_});
+    if (base_) build::keep_entries(base_->dir, *base_->manifest, pack);
     for (const IndexEntry& e : entries_) pack.keep(e);
     if (pack.finish() != end_) throw std::logic_error("shared pack: size mismatch");
   });

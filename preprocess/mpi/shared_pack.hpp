@@ -5,9 +5,11 @@
 // rank-ordered concatenation the serial build writes. Rank 0 gathers the index entries (their
 // offsets moved with the frames) and, once every rank has written, finishes the pack with the
 // serial PackWriter (index, headers, fsync): tiles.pack and tiles.idx are byte-identical to the
-// serial build's.
+// serial build's. An --append build's segments follow the extended dataset's pack, whose index
+// entries come first, as the serial build's PackWriter::Continue has them.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "cfdtiles/manifest.hpp"
@@ -17,8 +19,15 @@ namespace cfdtiles::mpi {
 
 class SharedPack {
  public:
-  // Collective; `dir` is the dataset's temporary directory (the same path on every rank).
-  explicit SharedPack(const std::filesystem::path& dir);
+  // The dataset an --append build extends: `dir` holds it (its tiles.idx is read at finish),
+  // and rank 0 has copied its tiles.pack into the new temporary directory (take_over_dataset).
+  struct Base {
+    std::filesystem::path dir;
+    const Manifest* manifest = nullptr;
+  };
+  // Collective; `dir` is the dataset's temporary directory (the same path on every rank). With
+  // `base`, the pack goes on after the copied one's bytes, and finish() keeps its entries.
+  explicit SharedPack(const std::filesystem::path& dir, std::optional<Base> base = std::nullopt);
   ~SharedPack();
   SharedPack(const SharedPack&) = delete;
   SharedPack& operator=(const SharedPack&) = delete;
@@ -30,6 +39,7 @@ class SharedPack {
 
  private:
   std::filesystem::path dir_, path_;
+  std::optional<Base> base_;
   int fd_ = -1;
   uint64_t end_ = 64;  // the pack's bytes so far (same on every rank)
   std::vector<IndexEntry> entries_;  // rank 0

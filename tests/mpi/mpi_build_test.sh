@@ -4,7 +4,8 @@
 #   - derived quantities (Q, vorticity) on 4 pieces: np 1, 2, 4, each rank preparing only its
 #     pieces and those across their processor patches;
 #   - a reconstructed case (one piece, read by rank 0) on 3 ranks;
-#   - three times, no halo, 3 pieces on 2 ranks (p and U, then with Q);
+#   - three times, no halo, 3 pieces on 2 ranks (p and U, then with Q); --append of the two
+#     later times to a dataset of the first, and with nothing new;
 #   - a collated case (processors4/ from Debian's decomposePar, when installed) on 3 ranks;
 #   - the bucket files linked between the ranks' scratch (the default on one machine) and sent
 #     through MPI (--exchange mpi), with --memory-budget 16M so that it takes several rounds;
@@ -92,6 +93,22 @@ same series-serial series-np2
 "$BIN/cfdtiles-preprocess" build series series-q-serial "${series_opts[@]}" --fields p,U,Q >/dev/null
 mpi_run 2 build series series-q-np2 "${series_opts[@]}" --fields p,U,Q >/dev/null 2>&1 || fail "series with Q on 2 ranks"
 same series-q-serial series-q-np2
+# --append: the first time built by the serial build, the two later ones added on 2 ranks, as
+# the serial build's --append adds them (halo 1, the default: the extended dataset's regions
+# and their parts); then, with nothing new, "up to date" and the dataset left as it is.
+first=$(ls series/processor0 | grep -v constant | sort -g | head -1)
+"$BIN/cfdtiles-preprocess" build series series-base --region-size 20 --max-lod 3 --times "$first" --quiet >/dev/null
+cp -a series-base series-append-serial
+cp -a series-base series-append-np2
+"$BIN/cfdtiles-preprocess" build series series-append-serial --append --quiet >/dev/null
+mpi_run 2 build series series-append-np2 --append --quiet >append.log 2>&1 || { cat append.log; fail "--append on 2 ranks"; }
+same series-append-serial series-append-np2
+/usr/bin/python3 -c 'import json,sys; m = json.load(open(sys.argv[1])); sys.exit(0 if len(m["times"]) == 3 else 1)' \
+  series-append-np2/manifest.json || fail "--append on 2 ranks: the dataset does not hold 3 times"
+cp series-append-np2/tiles.pack appended.pack
+mpi_run 2 build series series-append-np2 --append >append-again.log 2>&1 || { cat append-again.log; fail "--append with nothing new on 2 ranks"; }
+grep -q "is up to date" append-again.log || { cat append-again.log; fail "--append with nothing new: no 'up to date'"; }
+cmp -s appended.pack series-append-np2/tiles.pack || fail "--append with nothing new changed the dataset"
 
 # A collated case (processors4/, written by Debian's decomposePar; skipped without OpenFOAM).
 export WM_PROJECT_DIR=${WM_PROJECT_DIR:-/usr/share/openfoam} FOAM_ETC=${FOAM_ETC:-/usr/share/openfoam/etc}

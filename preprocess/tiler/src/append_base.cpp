@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <stdexcept>
 #include <string>
@@ -77,6 +78,41 @@ void copy_dataset_files(const fs::path& from, const Manifest& base, const fs::pa
     fs::create_hard_link(from / g.file, to / g.file, ec);  // never written in place, so sharing is safe
     if (ec) fs::copy_file(from / g.file, to / g.file, fs::copy_options::overwrite_existing);
   }
+}
+
+void check_append_base(const Manifest& base, const CellSource& cells, const BuildOptions& o) {
+  auto refuse = [&](const std::string& what) {
+    throw std::invalid_argument("--append to " + o.out.string() + ": " + what);
+  };
+  if (base.max_lod != o.max_lod) refuse("the dataset has max_lod " + std::to_string(base.max_lod));
+  if (base.halo != o.halo) refuse("the dataset has halo " + std::to_string(base.halo));
+  const auto& qs = cells.quantities();
+  if (base.quantities.size() != qs.size() + 1) refuse("the dataset has other quantities");
+  for (size_t q = 0; q < qs.size(); ++q) {
+    const Quantity& bq = base.quantities[q];
+    if (bq.name != qs[q].name || bq.components != qs[q].components)
+      refuse("quantity " + std::to_string(q) + " of the dataset is " + bq.name + ", the source's " + qs[q].name);
+    if (bq.encoding != o.encoding || bq.shuffle != o.shuffle)
+      refuse("quantity " + bq.name + " is stored as " + std::string(encoding_name(bq.encoding)) +
+             (bq.shuffle ? " shuffled" : ""));
+  }
+  if (base.source_cells != cells.cell_count())
+    refuse("the dataset was built from " + std::to_string(base.source_cells) + " cells, the case has " +
+           std::to_string(cells.cell_count()) + " (--append needs the same mesh)");
+}
+
+void take_over_dataset(const fs::path& out, const Manifest& base, const fs::path& temp, Progress& progress) {
+  const Manifest now = read_dataset_manifest(out);
+  if (now.times != base.times || now.pack_bytes != base.pack_bytes)
+    throw std::runtime_error(out.string() + " changed while this build started (another build replaced it); run "
+                                            "--append again");
+  copy_dataset_files(out, base, temp, progress);
+}
+
+uint64_t extended_input_bytes(const Manifest* base, const SourceInfo& info) {
+  if (!base) return info.input_bytes;
+  // The extended dataset's own input plus the new times' fields (the mesh is the same).
+  return base->input_bytes + (info.input_bytes - std::min(info.input_bytes, info.mesh_bytes));
 }
 
 void keep_entries(const fs::path& from, const Manifest& base, PackWriter& pack) {

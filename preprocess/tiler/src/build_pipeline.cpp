@@ -101,30 +101,6 @@ nlohmann::json build_stats(const BuildResult& r, const BuildOptions& o) {
             {"grad_scheme", o.grad_scheme ? nlohmann::json(*o.grad_scheme) : nlohmann::json(nullptr)}}}};
 }
 
-namespace {
-// The dataset being extended must be what this build would make of the source.
-void check_append_base(const Manifest& base, const CellSource& cells, const BuildOptions& o) {
-  auto refuse = [&](const std::string& what) {
-    throw std::invalid_argument("--append to " + o.out.string() + ": " + what);
-  };
-  if (base.max_lod != o.max_lod) refuse("the dataset has max_lod " + std::to_string(base.max_lod));
-  if (base.halo != o.halo) refuse("the dataset has halo " + std::to_string(base.halo));
-  const auto& qs = cells.quantities();
-  if (base.quantities.size() != qs.size() + 1) refuse("the dataset has other quantities");
-  for (size_t q = 0; q < qs.size(); ++q) {
-    const Quantity& bq = base.quantities[q];
-    if (bq.name != qs[q].name || bq.components != qs[q].components)
-      refuse("quantity " + std::to_string(q) + " of the dataset is " + bq.name + ", the source's " + qs[q].name);
-    if (bq.encoding != o.encoding || bq.shuffle != o.shuffle)
-      refuse("quantity " + bq.name + " is stored as " + std::string(encoding_name(bq.encoding)) +
-             (bq.shuffle ? " shuffled" : ""));
-  }
-  if (base.source_cells != cells.cell_count())
-    refuse("the dataset was built from " + std::to_string(base.source_cells) + " cells, the case has " +
-           std::to_string(cells.cell_count()) + " (--append needs the same mesh)");
-}
-
-}  // namespace
 
 void write_geometry(const GeometrySource* geometry, const Box& area, const fs::path& scratch, const fs::path& out_dir,
                     Progress& progress, Manifest& m, BuildResult& r) {
@@ -338,12 +314,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   // An extended dataset's frames and entries come first, as they are.
   std::optional<PackWriter> pack;
   if (base) {
-    // Under the writer's lock: the dataset must still be the one the times were chosen for.
-    const Manifest now = read_dataset_manifest(dataset.out());
-    if (now.times != base->times || now.pack_bytes != base->pack_bytes)
-      throw std::runtime_error(dataset.out().string() + " changed while this build started (another build replaced "
-                                                        "it); run --append again");
-    copy_dataset_files(dataset.out(), *base, dataset.temp_dir(), progress);
+    take_over_dataset(dataset.out(), *base, dataset.temp_dir(), progress);
     pack.emplace(dataset.temp_dir(), PackWriter::Continue{base->pack_bytes});
     keep_entries(dataset.out(), *base, *pack);
     r.times_kept = base->times.size();
@@ -388,9 +359,7 @@ BuildResult build(const CellSource& cells, const GeometrySource* geometry, const
   scratch.remove();
   throw_if_cancelled();
 
-  // An extended dataset's input is its own plus the new times' fields (the mesh is the same).
-  m.input_bytes = base ? base->input_bytes + (info.input_bytes - std::min(info.input_bytes, info.mesh_bytes))
-                       : info.input_bytes;
+  m.input_bytes = extended_input_bytes(base, info);
   r.input_bytes = m.input_bytes;  // the reduction is the whole dataset's
   finish_manifest(m, r, o, info, grid, qs, series, s.nonempty_index, dataset.temp_dir(), start);
   dataset.write_file("manifest.json", to_json(m).dump(1) + "\n");

@@ -6,6 +6,8 @@
 // rename (dataset_writer.hpp).
 #include <filesystem>
 
+#include "cfdtiles/tiler/cell_source.hpp"
+#include "cfdtiles/tiler/options.hpp"
 #include "cfdtiles/tiler/progress.hpp"
 #include "cfdtiles/manifest.hpp"
 #include "cfdtiles/pack.hpp"
@@ -14,6 +16,19 @@ namespace cfdtiles::build {
 
 // The manifest of the dataset at `dir`, validated; std::runtime_error naming the file.
 Manifest read_dataset_manifest(const std::filesystem::path& dir);
+
+// The dataset being extended must be what this build would make of the source:
+// std::invalid_argument naming what differs.
+void check_append_base(const Manifest& base, const CellSource& cells, const BuildOptions& o);
+
+// Under the dataset writer's lock: checks that the dataset at `out` is still `base` (the one
+// the new times were chosen for), then copy_dataset_files() into `temp`.
+void take_over_dataset(const std::filesystem::path& out, const Manifest& base, const std::filesystem::path& temp,
+                       Progress& progress);
+
+// The manifest's input_bytes: the source's, or with `base` the extended dataset's plus the new
+// times' fields.
+uint64_t extended_input_bytes(const Manifest* base, const SourceInfo& info);
 
 // Copies from/tiles.pack to to/tiles.pack (in blocks, cancellable, with progress) and links
 // or copies the geometry files `base` lists.
