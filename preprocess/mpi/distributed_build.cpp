@@ -179,12 +179,24 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
     s.nonempty_index.assign(static_cast<size_t>(grid.count()), -1);
     for (const Region& reg : base->regions) s.nonempty_index[static_cast<size_t>(reg.id)] = s.nonempty++;
   }
+  // geometry.glb by rank 0 once it has read its share of the first time: it has the fewest
+  // pieces (piece_share), none with a reconstructed case, so it writes while the others still
+  // read, instead of after every rank's tiles. An extended dataset keeps its own.
+  std::vector<GeometryFile> walls;
+  const std::function<void()> write_walls = [&] {
+    if (!w.root() || base) return;
+    const auto t_geo = clock::now();
+    Manifest m;
+    write_geometry(geometry, grid.bounds, scratch, dataset->temp_dir(), progress, m, r);
+    walls = std::move(m.geometry);
+    r.seconds_geometry = since(t_geo);
+  };
   for (size_t t = 0; t < cells.time_count(); ++t) {
     s.settings.time = static_cast<uint32_t>(r.times_kept + t);
     if (cells.time_count() > 1 || base)
       progress.set_prefix("time " + info.times[t] + " (" + std::to_string(t + 1) + "/" +
                           std::to_string(cells.time_count()) + ") ");
-    build_time(mine, t, info.times[t], s, o, pack, series, progress, r, fig);
+    build_time(mine, t, info.times[t], s, o, pack, series, progress, r, fig, t == 0 ? write_walls : nullptr);
   }
   progress.set_prefix("");
   r.regions_nonempty = s.nonempty;
@@ -202,18 +214,13 @@ DistributedResult run_distributed_build(const CellSource& cells, const std::vect
     out.ranks.push_back(f);
   }
 
-  // Rank 0: geometry.glb and manifest.json (as the serial build writes them); then, once every
-  // rank is known to have succeeded, the rename into place.
+  // Rank 0: manifest.json (as the serial build writes it); then, once every rank is known to
+  // have succeeded, the rename into place.
   collective([&] {
     if (!w.root()) return;
     r.out = dataset->out();
     Manifest m;
-    const auto t_geo = clock::now();
-    if (base)
-      m.geometry = base->geometry;  // linked by take_over_dataset
-    else
-      write_geometry(geometry, grid.bounds, scratch, dataset->temp_dir(), progress, m, r);
-    r.seconds_geometry = since(t_geo);
+    m.geometry = base ? base->geometry : walls;  // an extended dataset's linked by take_over_dataset
     m.input_bytes = extended_input_bytes(base, info);
     r.input_bytes = m.input_bytes;  // the reduction is the whole dataset's
     finish_manifest(m, r, o, info, grid, qs, series, s.nonempty_index, dataset->temp_dir(), start);

@@ -199,7 +199,8 @@ ExchangeStats exchange_parts(const TimeSeries& s, const std::vector<int64_t>& ow
 }  // namespace
 
 void build_time(const CellSource& mine, size_t t, const std::string& name, TimeSeries& s, const BuildOptions& o,
-                SharedPack& pack, SeriesStats& series, Progress& progress, BuildResult& r, RankFigures& fig) {
+                SharedPack& pack, SeriesStats& series, Progress& progress, BuildResult& r, RankFigures& fig,
+                const std::function<void()>& after_read) {
   const auto start = clock::now();
   const World w = world();
   const auto& qs = mine.quantities();
@@ -237,6 +238,7 @@ void build_time(const CellSource& mine, size_t t, const std::string& name, TimeS
   collective([&] {
     fault_point("read");
     bins = bin_cells(mine, *s.grid, *s.layout, *s.partitions, *s.plan, bs, local, progress);
+    if (after_read) after_read();
   });
   fig.read += bins.read_seconds;
   fig.bin += bins.bin_seconds;

@@ -1,6 +1,7 @@
 #pragma once
 // One time of the distributed build (distributed_build.hpp, steps 1-4 but the index).
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,10 @@ struct TimeSeries {
   std::vector<std::filesystem::path> linked_scratch;
 };
 
+// `after_read`, if set, runs on every rank once its share of time t is read and binned, inside
+// that step's collective (an exception there is every rank's error).
 void build_time(const build::CellSource& mine, size_t t, const std::string& name, TimeSeries& s,
                 const build::BuildOptions& o, SharedPack& pack, build::SeriesStats& series, build::Progress& progress,
-                build::BuildResult& r, RankFigures& fig);
+                build::BuildResult& r, RankFigures& fig, const std::function<void()>& after_read = {});
 
 }  // namespace cfdtiles::mpi

@@ -30,7 +30,7 @@ constexpr const char* kName = "cfdtiles-preprocess-mpi build";
 
 const char* kDescription =
     "Builds the dataset of `cfdtiles-preprocess build` with N MPI processes: each reads its share of the\n"
-    "processor pieces (a reconstructed case is read by rank 0), the cells are exchanged by region, and each\n"
+    "processor pieces (a reconstructed case is read by the last rank), the cells are exchanged by region, and each\n"
     "process builds and writes the tiles of its block of regions. tiles.pack and tiles.idx are identical to\n"
     "the serial build's; --memory-budget and --threads apply to each process.\n"
     "  mpirun -np N cfdtiles-preprocess-mpi build CASE OUT --region-size M --max-lod L [options]";

@@ -1,6 +1,6 @@
 #pragma once
 // What each rank does: its share of the source's pieces (processorN/ of a decomposed case;
-// a reconstructed case is one piece, read by rank 0), and the block of consecutive partitions
+// a reconstructed case is one piece, read by the last rank), and the block of consecutive partitions
 // whose regions it builds (balanced by their cells, known once every rank has binned).
 #include <cstdint>
 #include <memory>

@@ -3,7 +3,7 @@
 #   - a 50k-cell case decomposed into 4: np 1, 2, 4 (oversubscribed), 1 and 2 threads per rank;
 #   - derived quantities (Q, vorticity) on 4 pieces: np 1, 2, 4, each rank preparing only its
 #     pieces and those across their processor patches;
-#   - a reconstructed case (one piece, read by rank 0) on 3 ranks;
+#   - a reconstructed case (one piece, read by the last rank) on 3 ranks;
 #   - three times, no halo, 3 pieces on 2 ranks (p and U, then with Q); --append of the two
 #     later times to a dataset of the first, and with nothing new;
 #   - a collated case (processors4/ from Debian's decomposePar, when installed) on 3 ranks;
