@@ -266,12 +266,18 @@ describe('web client against cfdtiles-serve (headless Chromium)', {skip: why || 
     await page.waitForFunction(() => !document.querySelector('.cfd-missing').hidden, null, {timeout: 5000});
     const text = await page.textContent('.cfd-missing');
     assert.match(text, new RegExp(`${target.id}/p/lod \\d: HTTP 503`));
-    // The fault clears: after the back-off the tile is fetched again and drawn.
+    // The fault clears: after the back-off the tiles are fetched again and drawn. A 503 already on
+    // its way when the fault cleared can still arrive after the region's last miss was cleared,
+    // and waits out one more back-off: the client must get there in the end.
     failing = false;
-    await page.waitForFunction(
-        (id) => window.cfdtiles.stats().missing.every((m) => m.key.region !== id), target.id, {timeout: 30000});
-    s = await ready(page);
-    assert.equal(s.missing.length, 0);
+    const until = Date.now() + 30000;
+    do {
+      await page.waitForFunction(
+          (id) => window.cfdtiles.stats().missing.every((m) => m.key.region !== id), target.id, {timeout: 30000});
+      s = await ready(page);
+      if (s.missing.length > 0) await page.waitForTimeout(100);
+    } while (s.missing.length > 0 && Date.now() < until);
+    assert.equal(s.missing.length, 0, `still missing: ${JSON.stringify(s.missing)}`);
     await page.close();
   });
 
